@@ -65,11 +65,15 @@ def as_float_array(
         If the dimensions, the shape or the values are not as expected.
     """
     try:
-        arr = np.array(value, dtype=np.float64, copy=True) if copy else np.asarray(
-            value, dtype=np.float64
+        arr = (
+            np.array(value, dtype=np.float64, copy=True)
+            if copy
+            else np.asarray(value, dtype=np.float64)
         )
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected an array of numbers, got {type(value).__name__}") from exc
+        raise TypeError(
+            f"{name}: expected an array of numbers, got {type(value).__name__}"
+        ) from exc
     if ndim is not None:
         allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
         if arr.ndim not in allowed:

@@ -2,7 +2,7 @@ import h5py
 import numpy as np
 import pytest
 
-from compskill.data import DemoSet, Demonstration, concat_steps, load_demos
+from compskill.data import Demonstration, DemoSet, concat_steps, load_demos
 
 
 def _demo(n=5, d=3, k=2, seed=0, **kw):
@@ -58,8 +58,14 @@ def test_concat_steps_selects_transition_rows():
     ],
 )
 def test_bad_demonstration_names_the_field(change, message):
-    kw = dict(times=[0.0, 1.0, 2.0], states=np.zeros((3, 3)), controls=np.zeros((3, 2)),
-              transition=[0, 0, 1], success=True, score=0.5)
+    kw = dict(
+        times=[0.0, 1.0, 2.0],
+        states=np.zeros((3, 3)),
+        controls=np.zeros((3, 2)),
+        transition=[0, 0, 1],
+        success=True,
+        score=0.5,
+    )
     kw.update(change)
     with pytest.raises((ValueError, TypeError), match=message):
         Demonstration(**kw)

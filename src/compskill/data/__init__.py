@@ -3,8 +3,8 @@
 from compskill.data.demos import (
     FORMAT,
     FORMAT_VERSION,
-    DemoSet,
     Demonstration,
+    DemoSet,
     concat_steps,
     load_demos,
 )

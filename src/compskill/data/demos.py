@@ -117,7 +117,9 @@ class Demonstration:
         for key, value in dict(self.extras).items():
             arr = np.asarray(value)
             if arr.ndim == 0 or arr.shape[0] != n:
-                raise ValueError(f"extras.{key}: expected first axis of length {n}, got {arr.shape}")
+                raise ValueError(
+                    f"extras.{key}: expected first axis of length {n}, got {arr.shape}"
+                )
             extras[str(key)] = arr
         self.extras = extras
         json.dumps(self.metadata)  # fails early (TypeError) on values HDF5 could not store
@@ -270,8 +272,10 @@ def load_demos(path: str | os.PathLike[str]) -> DemoSet:
                 f"{path}: format_version {version!r} is not supported (this compskill reads "
                 f"version {FORMAT_VERSION})"
             )
-        names = {n: _json_attr(f.attrs, n, str(path), list) for n in
-                 ("state_names", "control_names", "transition_names")}
+        names = {
+            n: _json_attr(f.attrs, n, str(path), list)
+            for n in ("state_names", "control_names", "transition_names")
+        }
         demos = []
         for key in sorted(f.keys()):
             if not key.startswith("demo_"):
@@ -295,10 +299,12 @@ def load_demos(path: str | os.PathLike[str]) -> DemoSet:
                     style=str(g.attrs.get("style", "")),
                     seed=int(g.attrs.get("seed", 0)),
                     transition_scores=_json_attr(g.attrs, "transition_scores", key, dict)
-                    if "transition_scores" in g.attrs else {},
+                    if "transition_scores" in g.attrs
+                    else {},
                     extras=extras,
                     metadata=_json_attr(g.attrs, "metadata", key, dict)
-                    if "metadata" in g.attrs else {},
+                    if "metadata" in g.attrs
+                    else {},
                 )
             except (TypeError, ValueError) as exc:
                 raise ValueError(f"{key}.{exc}") from exc
