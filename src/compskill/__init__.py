@@ -2,7 +2,8 @@
 
 The method follows "Robot Composite Learning and the Nunchaku Flipping Challenge" (Section II):
 
-* learning from **definition**: the mentor's skill as an adaptive Petri net (:mod:`compskill.petri`);
+* learning from **definition**: the mentor's skill as an adaptive Petri net
+  (:mod:`compskill.petri`);
 * learning from **demonstration**: Gaussian-process policies on RRQR-conditioned data
   (:mod:`compskill.gp`);
 * learning from **evaluation**: criteria learned from the mentor's labels, used by the robot to
