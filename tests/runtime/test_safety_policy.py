@@ -1,0 +1,60 @@
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from compskill.runtime.policy import (
+    ContextualPolicy,
+    FunctionPolicy,
+    HoldPolicy,
+    ReactivePolicy,
+    TransitionPolicy,
+)
+from compskill.runtime.safety import SafetyLayer, SafetyLimits
+
+
+@given(st.lists(st.floats(-100, 100), min_size=2, max_size=2), st.floats(0.1, 50))
+def test_filter_respects_range_and_rate(u, rate):
+    layer = SafetyLayer(SafetyLimits([-1, -2], [1, 2], max_rate=[rate, rate]), ["a"], dt=1e-3)
+    layer.reset()
+    prev = np.zeros(2)
+    for _ in range(3):
+        out = layer.filter(np.array(u)).copy()
+        assert np.all(out >= [-1, -2]) and np.all(out <= [1, 2])
+        assert np.all(np.abs(out - prev) <= rate * 1e-3 + 1e-12)
+        prev = out
+
+
+def test_check_names_variable():
+    layer = SafetyLayer(SafetyLimits([-1], [1], state_bounds={"x": (-0.5, 0.5)}), ["v", "x"], 1e-3)
+    assert layer.check(np.array([9.0, 0.1])) is None
+    assert layer.check(np.array([0.0, 0.7])).startswith("x=0.7 outside")
+
+
+def test_limits_validation():
+    with pytest.raises(ValueError, match="control_low and control_high"):
+        SafetyLimits([1.0], [-1.0])
+    with pytest.raises(ValueError, match=r"state_bounds.x: expected low < high"):
+        SafetyLimits([-1.0], [1.0], state_bounds={"x": (1, 0)})
+    with pytest.raises(ValueError, match="unknown state variables"):
+        SafetyLayer(SafetyLimits([-1.0], [1.0], state_bounds={"q": (0, 1)}), ["x"], 1e-3)
+    lim = SafetyLimits([-1.0], [1.0], [2.0], {"x": (0, 1)})
+    assert SafetyLimits.from_dict(lim.to_dict()).to_dict() == lim.to_dict()
+
+
+def test_policies_share_interface():
+    rp = ReactivePolicy(lambda z: 2 * z, 1, input_index=[1])
+    assert isinstance(rp, TransitionPolicy)
+    np.testing.assert_allclose(rp(np.array([5.0, 3.0]), 0.0), [6.0])
+    cp = ContextualPolicy(lambda z: np.array([0.0, 10.0, 20.0, 40.0]) + z[0], [0.0, 0.1], 2)
+    cp.start(np.array([1.0]), 0.0)
+    np.testing.assert_allclose(cp(None, 0.05), [11.0, 26.0])
+    np.testing.assert_allclose(cp(None, 1.0), [21.0, 41.0])
+    np.testing.assert_allclose(cp(None, -1.0), [1.0, 11.0])
+    assert HoldPolicy([0.0, 1.0])(None, 3.0).tolist() == [0.0, 1.0]
+    assert FunctionPolicy(lambda x, t: [t], 1)(None, 0.5).tolist() == [0.5]
+
+
+def test_contextual_rejects_bad_knots():
+    with pytest.raises(ValueError, match="knot_times"):
+        ContextualPolicy(lambda z: z, [0.1, 0.1], 1)
