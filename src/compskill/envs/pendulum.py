@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import mujoco
@@ -59,7 +59,7 @@ DEFAULT_OBS_NOISE: tuple[float, ...] = (1e-3, 1e-2, 2e-3, 2e-3, 2e-2, 0.05)
 
 
 class PhysicsError(RuntimeError):
-    """The simulation became numerically unstable (MuJoCo reported bad accelerations)."""
+    """The simulation became numerically unstable (MuJoCo reported bad qpos, qvel, qacc or ctrl)."""
 
 
 class PendulumPhysics:
@@ -90,7 +90,16 @@ class PendulumPhysics:
         self.force_limit = float(model.actuator("force").ctrlrange[1])
         sensors = ("cart_pos", "cart_vel", "pole_angle", "pole_vel", "effort")
         self._sens = np.array([int(model.sensor(n).adr[0]) for n in sensors])
-        self._badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
+        # MuJoCo resets the state silently after these warnings; their counters reveal it.
+        self._bad = [
+            int(w)
+            for w in (
+                mujoco.mjtWarning.mjWARN_BADQPOS,
+                mujoco.mjtWarning.mjWARN_BADQVEL,
+                mujoco.mjtWarning.mjWARN_BADQACC,
+                mujoco.mjtWarning.mjWARN_BADCTRL,
+            )
+        ]
 
     # -- state -------------------------------------------------------------------------------
     def set_state(
@@ -110,16 +119,19 @@ class PendulumPhysics:
         Raises
         ------
         PhysicsError
-            If MuJoCo reports bad accelerations (it would reset the state silently otherwise).
+            If MuJoCo reports bad positions, velocities, accelerations or controls
+            (``mjWARN_BADQPOS``, ``mjWARN_BADQVEL``, ``mjWARN_BADQACC``, ``mjWARN_BADCTRL``);
+            it would reset the state silently.
         """
         self.data.ctrl[0] = force
-        before = self.data.warning[self._badqacc].number
+        warning = self.data.warning
+        before = sum(warning[w].number for w in self._bad)
         for _ in range(n_steps):
             mujoco.mj_step(self.model, self.data)
-        if self.data.warning[self._badqacc].number != before:
+        if sum(warning[w].number for w in self._bad) != before:
             raise PhysicsError(
-                "pendulum simulation unstable (MuJoCo warning mjWARN_BADQACC); reduce the "
-                "timestep or the force limit, or increase the masses"
+                "pendulum simulation unstable (MuJoCo reported bad qpos/qvel/qacc/ctrl, reset "
+                "the state); reduce the timestep or the force limit, or increase the masses"
             )
 
     # -- named accessors ---------------------------------------------------------------------
@@ -256,8 +268,10 @@ class PendulumSwingUpEnv(gym.Env):
     - 0.05 (x / rail_limit)^2`` with ``u`` the applied force.
 
     Termination: the cart reaches a rail end (``info["failure"] = "rail"``) or MuJoCo reports
-    bad accelerations (``info["failure"] = "unstable"``; the state is then frozen and the
-    observation is the last good one). Truncation: ``max_episode_seconds`` elapsed.
+    bad positions, velocities, accelerations or controls (``data.warning`` counters of
+    ``mjWARN_BADQPOS``, ``mjWARN_BADQVEL``, ``mjWARN_BADQACC``, ``mjWARN_BADCTRL``;
+    ``info["failure"] = "unstable"``, reward -0.1, and the observation is the last good one,
+    since MuJoCo has reset the state). Truncation: ``max_episode_seconds`` elapsed.
 
     ``info`` carries ground truth for labels and metrics (never for policies): ``time``,
     ``pole_angle`` (unwrapped), ``pole_angle_wrapped``, ``pole_velocity``, ``cart_position``,
@@ -265,7 +279,7 @@ class PendulumSwingUpEnv(gym.Env):
     ``failure`` (``None``, ``"rail"`` or ``"unstable"``).
     """
 
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(
         self,
@@ -330,7 +344,6 @@ class PendulumSwingUpEnv(gym.Env):
         self.physics = PendulumPhysics(self.model)
         self.dt = self.model.opt.timestep * self.frame_skip
         self.max_steps = max(1, round(self.max_episode_seconds / self.dt))
-        self.metadata = {**self.metadata, "render_fps": 50}
         self.observation_names = OBSERVATION_NAMES
         self.force_limit = self.physics.force_limit
         self.rail_limit = self.physics.rail_limit
