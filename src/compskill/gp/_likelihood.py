@@ -1,0 +1,155 @@
+"""Log marginal likelihood of the weighted GP and its analytic gradient; hyperparameter search.
+
+The model (Eq. (5)-(8) with per-sample noise): outputs ``Y`` of shape (n, k), each column an
+independent GP with the shared kernel of Eq. (5) and noise variance ``sigma_n**2 / w_i`` on sample
+``i``. With ``K_y = K + sigma_n**2 diag(1 / w)`` and ``alpha = K_y^-1 Y``,
+
+.. math::
+
+    \\log p(Y) = -\\tfrac12 \\operatorname{tr}(Y^T \\alpha) - k \\sum_i \\log L_{ii}
+                 - \\tfrac{n k}{2} \\log 2\\pi,
+
+    \\frac{\\partial \\log p}{\\partial \\theta}
+        = \\tfrac12 \\operatorname{tr}\\left((\\alpha\\alpha^T - k K_y^{-1})
+          \\frac{\\partial K_y}{\\partial \\theta}\\right).
+
+Hyperparameters are searched in log space, ``theta = [log sigma, log l (1 or d entries),
+log sigma_n]``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import LinAlgError, cho_solve, cholesky
+from scipy.optimize import minimize
+
+from compskill.gp.kernels import _scaled_sqdist
+
+__all__ = ["BOUNDS", "fit_hyperparameters", "log_marginal_likelihood"]
+
+#: Search bounds (standardised units): sigma, length scale, noise sigma_n.
+BOUNDS = {"sigma": (1e-2, 1e2), "length_scale": (1e-2, 1e3), "noise": (1e-6, 1e1)}
+
+
+def _split(theta: np.ndarray) -> tuple[float, np.ndarray, float]:
+    return float(np.exp(theta[0])), np.exp(theta[1:-1]), float(np.exp(theta[-1]))
+
+
+def log_marginal_likelihood(
+    theta: np.ndarray,
+    Z: np.ndarray,
+    Y: np.ndarray,
+    inv_w: np.ndarray,
+    *,
+    eval_gradient: bool = True,
+) -> tuple[float, np.ndarray]:
+    """Log marginal likelihood of ``Y`` given ``Z`` and its gradient with respect to ``theta``.
+
+    Parameters
+    ----------
+    theta : ndarray of shape (2 + n_ls,)
+        ``[log sigma, log l_1..l_n_ls, log sigma_n]``; ``n_ls`` is 1 (isotropic, Eq. (5)) or the
+        number of features (ARD).
+    Z : ndarray of shape (n, d)
+        Inputs (standardised).
+    Y : ndarray of shape (n, k)
+        Outputs (centred and scaled).
+    inv_w : ndarray of shape (n,)
+        Inverse sample weights: sample ``i`` has noise variance ``sigma_n**2 * inv_w[i]``.
+    eval_gradient : bool, default True
+
+    Returns
+    -------
+    lml : float
+        ``-inf`` if the covariance is not positive definite.
+    grad : ndarray of shape (2 + n_ls,)
+        Zeros unless ``eval_gradient``.
+    """
+    sigma, ls, noise = _split(theta)
+    n, k = Y.shape
+    Zs = Z / ls
+    D2 = _scaled_sqdist(Zs, Zs)
+    Kf = np.exp(-D2)
+    Kf *= sigma * sigma
+    Ky = Kf.copy()
+    Ky[np.diag_indices(n)] += noise * noise * inv_w
+    grad = np.zeros_like(theta)
+    try:
+        L = cholesky(Ky, lower=True, check_finite=False)
+    except LinAlgError:
+        return -np.inf, grad
+    alpha = cho_solve((L, True), Y, check_finite=False)
+    lml = (
+        -0.5 * float(np.sum(Y * alpha))
+        - k * float(np.sum(np.log(np.diag(L))))
+        - 0.5 * n * k * np.log(2.0 * np.pi)
+    )
+    if not eval_gradient:
+        return lml, grad
+    W = alpha @ alpha.T
+    W -= k * cho_solve((L, True), np.eye(n), check_finite=False)
+    WK = W * Kf
+    grad[0] = float(WK.sum())
+    if ls.shape[0] == 1:
+        grad[1] = float(np.sum(WK * D2))
+    else:
+        for j in range(ls.shape[0]):
+            diff = Zs[:, j][:, None] - Zs[:, j][None, :]
+            grad[1 + j] = float(np.sum(WK * (diff * diff)))
+    grad[-1] = noise * noise * float(np.sum(np.diag(W) * inv_w))
+    return lml, grad
+
+
+def _log_bounds(n_ls: int) -> list[tuple[float, float]]:
+    b = [np.log(BOUNDS["sigma"])]
+    b += [np.log(BOUNDS["length_scale"])] * n_ls
+    b += [np.log(BOUNDS["noise"])]
+    return [(float(lo), float(hi)) for lo, hi in b]
+
+
+def fit_hyperparameters(
+    theta0: np.ndarray,
+    Z: np.ndarray,
+    Y: np.ndarray,
+    inv_w: np.ndarray,
+    n_restarts: int,
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, float]:
+    """Maximise :func:`log_marginal_likelihood` with L-BFGS-B from ``theta0`` and restarts.
+
+    Restarts draw ``sigma`` log-uniformly in [0.3, 3], ``l`` in [0.3, 3] * sqrt(d) (the scale
+    of distances between standardised inputs) and ``sigma_n`` in [1e-3, 0.3].
+
+    Returns
+    -------
+    theta : ndarray
+        The best optimum found (clipped to :data:`BOUNDS`).
+    lml : float
+        Its log marginal likelihood.
+    """
+    bounds = _log_bounds(theta0.shape[0] - 2)
+    lo = np.array([b[0] for b in bounds])
+    hi = np.array([b[1] for b in bounds])
+    starts = [np.clip(theta0, lo, hi)]
+    d = Z.shape[1]
+    for _ in range(n_restarts):
+        t = np.empty_like(theta0)
+        t[0] = rng.uniform(np.log(0.3), np.log(3.0))
+        t[1:-1] = rng.uniform(np.log(0.3), np.log(3.0), size=theta0.shape[0] - 2) + 0.5 * np.log(d)
+        t[-1] = rng.uniform(np.log(1e-3), np.log(0.3))
+        starts.append(np.clip(t, lo, hi))
+
+    def objective(t: np.ndarray) -> tuple[float, np.ndarray]:
+        lml, g = log_marginal_likelihood(t, Z, Y, inv_w)
+        if not np.isfinite(lml):
+            return 1e300, np.zeros_like(t)
+        return -lml, -g
+
+    best_t, best_v = starts[0], -np.inf
+    for t0 in starts:
+        res = minimize(objective, t0, jac=True, method="L-BFGS-B", bounds=bounds)
+        t = np.clip(res.x, lo, hi)
+        v, _ = log_marginal_likelihood(t, Z, Y, inv_w, eval_gradient=False)
+        if v > best_v:
+            best_t, best_v = t, v
+    return best_t, float(best_v)
