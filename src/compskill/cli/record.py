@@ -1,0 +1,124 @@
+"""``compskill record TASK --demos N --seed S -o demos.h5 [--workers W]``.
+
+Records labelled demonstrations of a task with its simulated mentor and writes them to an HDF5
+file (:mod:`compskill.data.demos`), then prints a per-style summary table. A task names a
+``record_demos(n_demos, seed, *, workers, progress, env_kwargs) -> DemoSet`` function in
+:data:`TASKS`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from compskill.data import DemoSet
+
+__all__ = ["TASKS", "load_recorder", "register", "run"]
+
+#: Task name -> ``"module:function"`` of its mentor's ``record_demos``.
+TASKS: dict[str, str] = {
+    "pendulum": "compskill.mentors.pendulum:record_demos",
+    "nunchaku": "compskill.mentors.nunchaku:record_demos",
+}
+
+
+class TaskUnavailableError(RuntimeError):
+    """The task's mentor module or function cannot be imported."""
+
+
+def load_recorder(task: str) -> Callable[..., DemoSet]:
+    """Return the ``record_demos`` function of ``task``.
+
+    Raises
+    ------
+    ValueError
+        If ``task`` is not a key of :data:`TASKS`.
+    TaskUnavailableError
+        If the task's mentor is not installed in this version of compskill.
+    """
+    if task not in TASKS:
+        raise ValueError(f"task: must be one of {sorted(TASKS)}, got {task!r}")
+    module_name, func_name = TASKS[task].split(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        if exc.name is not None and module_name.startswith(exc.name):
+            raise TaskUnavailableError(
+                f"task {task!r} is not available: its mentor module {module_name} is missing"
+            ) from exc
+        raise
+    func = getattr(module, func_name, None)
+    if func is None:
+        raise TaskUnavailableError(
+            f"task {task!r} is not available: {module_name} has no function {func_name!r}"
+        )
+    return func
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``record`` command to ``subparsers``."""
+    p = subparsers.add_parser(
+        "record",
+        help="record labelled demonstrations with a simulated mentor",
+        description=__doc__.split("\n\n")[1] if __doc__ else None,
+    )
+    p.add_argument("task", metavar="TASK", choices=sorted(TASKS), help="one of: %(choices)s")
+    p.add_argument("--demos", "-n", type=_positive_int, required=True, help="number of demos")
+    p.add_argument("--seed", "-s", type=_seed, required=True, help="experiment seed (>= 0)")
+    p.add_argument("--output", "-o", type=Path, required=True, help="HDF5 file to write")
+    p.add_argument(
+        "--workers", "-w", type=_positive_int, default=None, help="worker processes (all cores)"
+    )
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.add_argument("--force", action="store_true", help="overwrite an existing output file")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Record, save and summarise; return the exit status (0 ok, 1 error)."""
+    from compskill.mentors._common import format_summary, summarize
+
+    out: Path = args.output
+    if out.exists() and not args.force:
+        print(f"error: --output: {out} exists (use --force to overwrite)", file=sys.stderr)
+        return 1
+    if out.exists() and out.is_dir():
+        print(f"error: --output: {out} is a directory", file=sys.stderr)
+        return 1
+    try:
+        record = load_recorder(args.task)
+    except (ValueError, TaskUnavailableError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    start = time.perf_counter()
+    demos = record(args.demos, args.seed, workers=args.workers, progress=not args.no_progress)
+    elapsed = time.perf_counter() - start
+    demos.save(out)
+    print(format_summary(summarize(demos)))
+    print(f"\n{len(demos)} demonstrations of {args.task!r} in {elapsed:.1f} s -> {out}")
+    return 0
