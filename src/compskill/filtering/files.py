@@ -1,0 +1,180 @@
+"""CSV in, CSV out: the file side of ``compskill filter``.
+
+Input: a header row, then one row per sample. One column is named ``t`` (the arrival time in
+seconds); every other column is a channel (e.g. a joint of the capture device). Every cell must
+hold a finite number. Output: a column ``t`` (the output times), the same channel columns
+(estimated positions) in the same order, then one column ``<name>_d1`` per channel (estimated
+first derivatives). The output is written atomically: on any error nothing is written.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from compskill._io import atomic_path
+from compskill.filtering.samples import FilterOutput, filter_samples
+
+__all__ = ["filter_csv", "read_samples_csv", "write_estimates_csv"]
+
+
+def read_samples_csv(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Read a capture file.
+
+    Parameters
+    ----------
+    path : path-like
+        The CSV file (UTF-8, a byte-order mark is accepted).
+
+    Returns
+    -------
+    t : numpy.ndarray of shape (n_samples,)
+        The ``t`` column.
+    Y : numpy.ndarray of shape (n_samples, n_channels)
+        The other columns, in file order.
+    names : list of str
+        The channel names.
+
+    Raises
+    ------
+    OSError
+        If the file cannot be read.
+    ValueError
+        Naming the file, line and column: no header, no ``t`` column, no channel column,
+        duplicate or empty column names, a row with the wrong number of cells, an empty or
+        non-numeric or non-finite cell, or time stamps that do not increase.
+    """
+    where = str(path)
+    with open(path, newline="", encoding="utf-8-sig") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise ValueError(f"{where}: empty file, expected a header row with a column 't'")
+    header = [h.strip() for h in rows[0]]
+    if "t" not in header:
+        raise ValueError(f"{where}, line 1: no column 't' (the arrival times), got {header}")
+    for j, name in enumerate(header):
+        if not name:
+            raise ValueError(f"{where}, line 1: column {j + 1} has an empty name")
+        if header.index(name) != j:
+            raise ValueError(f"{where}, line 1: column name {name!r} appears twice")
+    if len(header) < 2:
+        raise ValueError(f"{where}, line 1: expected at least one channel column besides 't'")
+    values: list[list[float]] = []
+    for line, row in enumerate(rows[1:], start=2):
+        if not row or all(not c.strip() for c in row):
+            continue  # blank line
+        if len(row) != len(header):
+            raise ValueError(f"{where}, line {line}: expected {len(header)} cells, got {len(row)}")
+        values.append([_cell(c, where, line, name) for c, name in zip(row, header, strict=True)])
+    if not values:
+        raise ValueError(f"{where}: no samples after the header")
+    lines = [i for i, row in enumerate(rows) if row and any(c.strip() for c in row)][1:]
+    data = np.array(values)
+    j_t = header.index("t")
+    t = data[:, j_t]
+    back = np.flatnonzero(np.diff(t) <= 0)
+    if back.size:
+        i = int(back[0]) + 1
+        raise ValueError(
+            f"{where}, line {lines[i] + 1}, column 't': time stamps must increase, got "
+            f"{t[i]:g} after {t[i - 1]:g} on line {lines[i - 1] + 1}"
+        )
+    names = [h for h in header if h != "t"]
+    Y = np.delete(data, j_t, axis=1)
+    return t, Y, names
+
+
+def _cell(text: str, where: str, line: int, column: str) -> float:
+    s = text.strip()
+    if not s:
+        raise ValueError(f"{where}, line {line}, column {column!r}: empty cell (missing value)")
+    try:
+        v = float(s)
+    except ValueError:
+        raise ValueError(
+            f"{where}, line {line}, column {column!r}: expected a number, got {s!r}"
+        ) from None
+    if not math.isfinite(v):
+        raise ValueError(
+            f"{where}, line {line}, column {column!r}: expected a finite number, got {s!r}"
+        )
+    return v
+
+
+def write_estimates_csv(path: str | os.PathLike[str], out: FilterOutput, names: list[str]) -> None:
+    """Write ``t``, the positions and the ``<name>_d1`` derivatives, atomically.
+
+    Parameters
+    ----------
+    path : path-like
+        The output file.
+    out : FilterOutput
+        Estimates with ``out.x`` of shape (n_out, len(names), r + 1), ``r >= 1``.
+    names : list of str
+        Channel names.
+
+    Raises
+    ------
+    ValueError
+        If a derivative column name collides with a channel name, or the shapes do not match.
+    """
+    if out.x.shape[1] != len(names):
+        raise ValueError(f"names: expected {out.x.shape[1]} names, got {len(names)}")
+    if out.x.shape[2] < 2:
+        raise ValueError("order: must be >= 1 to write the derivative columns, got 0")
+    header = ["t", *names, *(f"{n}_d1" for n in names)]
+    clash = sorted({h for h in header if header.count(h) > 1})
+    if clash:
+        raise ValueError(f"names: output column names would repeat: {clash}")
+    table = np.column_stack([out.t, out.x[:, :, 0], out.x[:, :, 1]])
+    with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(header)
+        writer.writerows([repr(float(v)) for v in row] for row in table)
+
+
+def filter_csv(
+    in_path: str | os.PathLike[str],
+    out_path: str | os.PathLike[str],
+    *,
+    rate_in: float,
+    delay: float,
+    rate_out: float,
+    **options: Any,
+) -> FilterOutput:
+    """Filter a capture file: :func:`read_samples_csv`, :func:`filter_samples`,
+    :func:`write_estimates_csv`. The Python side of ``compskill filter``.
+
+    Parameters
+    ----------
+    in_path, out_path : path-like
+        Input and output CSV files (see the module docstring for their columns).
+    rate_in, delay, rate_out : float
+        As in :func:`~compskill.filtering.filter_samples`.
+    **options
+        Further keyword arguments of :func:`~compskill.filtering.filter_samples` (``order``,
+        ``meas_std``, ``q``, ``q_min``, ``q_max``, ``adaptive``, ``window``, ``gain``,
+        ``smooth``).
+
+    Returns
+    -------
+    FilterOutput
+        What was written.
+
+    Raises
+    ------
+    OSError
+        If a file cannot be read or written.
+    ValueError
+        For a malformed input (naming the line and column) or unusable rates or delay; then
+        ``out_path`` is left untouched.
+    """
+    t, Y, names = read_samples_csv(in_path)
+    out = filter_samples(t, Y, rate_in=rate_in, delay=delay, rate_out=rate_out, **options)
+    write_estimates_csv(Path(out_path), out, names)
+    return out
