@@ -1,0 +1,1 @@
+../../src/compskill/skills/nunchaku_flip.yaml

@@ -1,0 +1,1 @@
+../../src/compskill/skills/pendulum_swingup.yaml

@@ -1,0 +1,315 @@
+"""The mentor's skill file: a YAML definition of an adaptive Petri net (paper Section II-A).
+
+Format (``format: compskill-skill``, ``format_version: 1``)::
+
+    format: compskill-skill
+    format_version: 1
+    name: pendulum_swingup
+    description: free text
+    state: [cart_pos, cart_vel, pole_cos, pole_sin, pole_vel, effort]   # state vector names
+    control: [force]                                                    # control vector names
+    places:
+      P0: {tokens: 1, description: at rest}           # role defaults to normal
+      PF_success: {role: success}                     # terminal: success | failure
+    transitions:
+      t1:
+        inputs: [P1]              # place names, or {place: weight}; weights default to 1
+        outputs: [P1]
+        policy: swing             # default: the transition's name
+        form: reactive            # reactive | contextual
+        fire_prob: 1.0            # lambda_i in [0, 1]
+        condition: {kind: below, var: pole_cos, value: 0.85}     # default: always
+        duration: 0.5             # seconds (optional)
+        termination: {kind: above, var: pole_cos, value: 0.85}   # optional
+        priority: 0               # conflict priority, higher first (see compskill.petri.apn)
+        description: free text
+    audit: []                     # adaptation records, written by compskill
+
+Condition kinds: ``always``; ``above``/``below`` (``var``, ``value``); ``between`` (``var``,
+``low``, ``high``); ``place_elapsed``/``skill_elapsed`` (``seconds``); ``all``/``any`` (``of``: a
+list); ``not`` (``of``: one condition); ``prototype`` (``vars``, ``center``, ``tolerance``,
+``n_samples``; learned by Eq. (4)). After an adaptation a saved file also holds
+``initial_fire_prob`` (the reset value) where it differs from ``fire_prob``.
+
+Loading validates everything and raises one :class:`SkillFileError` listing *every* problem,
+each with the path of the bad field (``transitions.t2.fire_prob: must be in [0, 1], got 1.5``).
+Saving validates first and writes atomically, so a bad skill never reaches the disk.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from compskill._io import atomic_write_text
+from compskill.petri._schema import FORMAT, FORMAT_VERSION, net_from_dict, net_to_dict
+from compskill.petri.apn import AdaptivePetriNet
+from compskill.petri.net import TransitionInfo
+
+__all__ = [
+    "FORMAT",
+    "FORMAT_VERSION",
+    "SkillDefinition",
+    "SkillFileError",
+    "builtin_skill",
+    "builtin_skills",
+    "check_skill_file",
+    "dump_skill",
+    "load_skill",
+    "loads_skill",
+    "save_skill",
+    "skill_from_dict",
+]
+
+
+class SkillFileError(ValueError):
+    """A skill file (or dict) with problems; ``problems`` lists every one of them."""
+
+    def __init__(self, problems: list[str], source: str = "skill") -> None:
+        self.problems = list(problems)
+        self.source = source
+        n = len(self.problems)
+        body = "\n".join(f"  - {p}" for p in self.problems)
+        super().__init__(f"{source}: {n} problem{'s' if n != 1 else ''}:\n{body}")
+
+
+@dataclass(eq=False)
+class SkillDefinition:
+    """A skill: its adaptive Petri net plus the names around it.
+
+    Parameters
+    ----------
+    name : str
+        The skill's name.
+    net : AdaptivePetriNet
+        The net; it also holds the state names, place roles, per-transition metadata and the
+        audit log.
+    control_names : tuple of str
+        Names of the control vector's components.
+    description : str
+        Free text.
+    """
+
+    name: str
+    net: AdaptivePetriNet
+    control_names: tuple[str, ...] = ()
+    description: str = ""
+    source: str | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.net, AdaptivePetriNet):
+            raise TypeError(f"net: expected an AdaptivePetriNet, got {type(self.net).__name__}")
+        self.control_names = tuple(self.control_names)
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """Names of the state vector's components (``net.state_names``)."""
+        return self.net.state_names
+
+    def transition_info(self, transition: str) -> TransitionInfo:
+        """Policy name, form, duration, termination, priority and description of ``transition``."""
+        return self.net.transition_info(transition)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The skill-file dict (what `save_skill` writes)."""
+        return net_to_dict(self.net, self.name, self.description, list(self.control_names))
+
+    def copy(self) -> SkillDefinition:
+        """An independent copy (the net is copied)."""
+        return SkillDefinition(
+            self.name, self.net.copy(), self.control_names, self.description, self.source
+        )
+
+    def equals(self, other: object, *, audit: bool = True) -> bool:
+        """Value equality (``audit=False`` ignores the audit logs)."""
+        return (
+            isinstance(other, SkillDefinition)
+            and (self.name, self.control_names, self.description)
+            == (other.name, other.control_names, other.description)
+            and self.net.equals(other.net, audit=audit)
+        )
+
+    def __eq__(self, other: object) -> bool:
+        return self.equals(other)
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def skill_from_dict(obj: Any, source: str = "skill") -> SkillDefinition:
+    """Build a skill from its plain-dict form, validating everything.
+
+    Raises
+    ------
+    SkillFileError
+        Listing every problem, each prefixed with the path of the bad field.
+    """
+    errors: list[str] = []
+    head, net = net_from_dict(obj, errors)
+    if errors or net is None:
+        raise SkillFileError(errors or ["(top level): could not build the net"], source)
+    return SkillDefinition(head["name"], net, tuple(head["control"]), head["description"], source)
+
+
+def _duplicate_keys(node: yaml.Node, path: str, errors: list[str]) -> None:
+    if isinstance(node, yaml.MappingNode):
+        seen: dict[Any, int] = {}
+        for key, value in node.value:
+            k = key.value if isinstance(key, yaml.ScalarNode) else None
+            sub = f"{path}.{k}" if path else str(k)
+            if k is not None and k in seen:
+                errors.append(
+                    f"{sub}: duplicate name (lines {seen[k] + 1} and {key.start_mark.line + 1})"
+                )
+            elif k is not None:
+                seen[k] = key.start_mark.line
+            _duplicate_keys(value, sub, errors)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _duplicate_keys(item, f"{path}[{i}]", errors)
+
+
+def _parse_yaml(text: str, source: str) -> Any:
+    loader = yaml.SafeLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            raise SkillFileError(["(top level): the file is empty"], source)
+        errors: list[str] = []
+        _duplicate_keys(node, "", errors)
+        if errors:
+            raise SkillFileError(errors, source)
+        return loader.construct_document(node)
+    except yaml.YAMLError as exc:
+        raise SkillFileError([f"(top level): not valid YAML: {exc}"], source) from exc
+    finally:
+        loader.dispose()
+
+
+def loads_skill(text: str, source: str = "skill") -> SkillDefinition:
+    """Parse and validate a skill file's text.
+
+    Raises
+    ------
+    SkillFileError
+        Listing every problem (YAML syntax, duplicate names, schema).
+    """
+    return skill_from_dict(_parse_yaml(text, source), source)
+
+
+def load_skill(path: str | os.PathLike[str]) -> SkillDefinition:
+    """Load and validate a skill file.
+
+    Parameters
+    ----------
+    path : path-like
+        A YAML skill file.
+
+    Returns
+    -------
+    SkillDefinition
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    SkillFileError
+        Listing every problem of the file.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"skill file not found: {p}")
+    return loads_skill(p.read_text(encoding="utf-8"), str(p))
+
+
+def check_skill_file(path: str | os.PathLike[str]) -> list[str]:
+    """Every problem of a skill file, or an empty list when it is valid.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    """
+    try:
+        load_skill(path)
+    except SkillFileError as exc:
+        return exc.problems
+    return []
+
+
+class _Dumper(yaml.SafeDumper):
+    """Block style for the structure, flow style for small leaves (conditions, name lists)."""
+
+
+def _represent_dict(dumper: yaml.SafeDumper, data: dict) -> yaml.Node:
+    flat = all(not isinstance(v, (dict, list)) for v in data.values()) or (
+        data.get("kind") is not None and len(str(data)) < 90
+    )
+    return dumper.represent_mapping("tag:yaml.org,2002:map", data, flow_style=flat and bool(data))
+
+
+def _represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
+    flat = all(not isinstance(v, (dict, list)) for v in data) or len(str(data)) < 60
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flat)
+
+
+_Dumper.add_representer(dict, _represent_dict)
+_Dumper.add_representer(list, _represent_list)
+
+
+def dump_skill(skill: SkillDefinition) -> str:
+    """The YAML text of ``skill``, validated by parsing it back.
+
+    Raises
+    ------
+    SkillFileError
+        If the skill would not load back (for example it has no success place).
+    """
+    if not isinstance(skill, SkillDefinition):
+        raise TypeError(f"skill: expected a SkillDefinition, got {type(skill).__name__}")
+    text = (
+        f"# compskill skill file (format {FORMAT} v{FORMAT_VERSION}), written by "
+        "compskill.petri.save_skill\n"
+        + yaml.dump(skill.to_dict(), Dumper=_Dumper, sort_keys=False, width=100)
+    )
+    back = loads_skill(text, skill.name or "skill")
+    if not back.equals(skill):
+        raise SkillFileError(["(internal): the saved text does not load back equal"], skill.name)
+    return text
+
+
+def save_skill(skill: SkillDefinition, path: str | os.PathLike[str]) -> Path:
+    """Validate ``skill`` and write it to ``path`` atomically (nothing is written on error).
+
+    Raises
+    ------
+    SkillFileError
+        If the skill does not validate; ``path`` is then untouched.
+    """
+    text = dump_skill(skill)
+    atomic_write_text(path, text)
+    return Path(path)
+
+
+def builtin_skills() -> list[str]:
+    """Names of the skill files shipped with compskill."""
+    root = resources.files("compskill") / "skills"
+    return sorted(p.name[: -len(".yaml")] for p in root.iterdir() if p.name.endswith(".yaml"))
+
+
+def builtin_skill(name: str) -> Path:
+    """Path of the shipped skill file ``name`` (for example ``"nunchaku_flip"``).
+
+    Raises
+    ------
+    ValueError
+        If there is no such skill; the message lists those there are.
+    """
+    available = builtin_skills()
+    if name not in available:
+        raise ValueError(f"name: unknown built-in skill {name!r}, expected one of {available}")
+    return Path(str(resources.files("compskill") / "skills" / f"{name}.yaml"))
