@@ -20,8 +20,10 @@ log sigma_n]``.
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import LinAlgError, cho_solve, cholesky
+from scipy.linalg import cho_solve
+from scipy.linalg.lapack import dpotrf, dpotri
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from compskill.gp.kernels import _scaled_sqdist
 
@@ -33,6 +35,60 @@ BOUNDS = {"sigma": (1e-2, 1e2), "length_scale": (1e-2, 1e3), "noise": (1e-6, 1e1
 
 def _split(theta: np.ndarray) -> tuple[float, np.ndarray, float]:
     return float(np.exp(theta[0])), np.exp(theta[1:-1]), float(np.exp(theta[-1]))
+
+
+class _Data:
+    """Squared distances precomputed once per optimisation (they do not depend on theta)."""
+
+    def __init__(self, Z: np.ndarray, Y: np.ndarray, inv_w: np.ndarray, n_ls: int) -> None:
+        self.Y, self.inv_w = Y, inv_w
+        if n_ls == 1:
+            self.D2 = _scaled_sqdist(Z, Z)  # |z_i - z_j|^2
+            self.diff2 = None
+        else:
+            diff = Z.T[:, :, None] - Z.T[:, None, :]
+            self.diff2 = diff * diff  # (d, n, n): (z_ik - z_jk)^2
+            self.D2 = None
+
+
+def _lml(theta: np.ndarray, data: _Data, eval_gradient: bool) -> tuple[float, np.ndarray]:
+    sigma, ls, noise = _split(theta)
+    Y, inv_w = data.Y, data.inv_w
+    n, k = Y.shape
+    if data.diff2 is None:
+        D2 = data.D2 / (ls[0] * ls[0])
+    else:
+        D2 = np.tensordot(1.0 / (ls * ls), data.diff2, axes=1)
+    Kf = np.exp(-D2)
+    Kf *= sigma * sigma
+    Ky = Kf.copy()
+    Ky[np.diag_indices(n)] += noise * noise * inv_w
+    grad = np.zeros_like(theta)
+    L, info = dpotrf(Ky, lower=1, clean=1, overwrite_a=1)
+    if info != 0:
+        return -np.inf, grad
+    alpha = cho_solve((L, True), Y, check_finite=False)
+    lml = (
+        -0.5 * float(np.sum(Y * alpha))
+        - k * float(np.sum(np.log(np.diag(L))))
+        - 0.5 * n * k * np.log(2.0 * np.pi)
+    )
+    if not eval_gradient:
+        return lml, grad
+    Kinv, info = dpotri(L, lower=1)
+    if info != 0:
+        return -np.inf, grad
+    Kinv = np.tril(Kinv) + np.tril(Kinv, -1).T
+    W = alpha @ alpha.T
+    W -= k * Kinv
+    WK = W * Kf
+    grad[0] = float(WK.sum())
+    if data.diff2 is None:
+        grad[1] = float(np.sum(WK * D2))
+    else:
+        grad[1:-1] = np.tensordot(data.diff2, WK, axes=([1, 2], [0, 1])) / (ls * ls)
+    grad[-1] = noise * noise * float(np.sum(np.diag(W) * inv_w))
+    return lml, grad
 
 
 def log_marginal_likelihood(
@@ -65,39 +121,8 @@ def log_marginal_likelihood(
     grad : ndarray of shape (2 + n_ls,)
         Zeros unless ``eval_gradient``.
     """
-    sigma, ls, noise = _split(theta)
-    n, k = Y.shape
-    Zs = Z / ls
-    D2 = _scaled_sqdist(Zs, Zs)
-    Kf = np.exp(-D2)
-    Kf *= sigma * sigma
-    Ky = Kf.copy()
-    Ky[np.diag_indices(n)] += noise * noise * inv_w
-    grad = np.zeros_like(theta)
-    try:
-        L = cholesky(Ky, lower=True, check_finite=False)
-    except LinAlgError:
-        return -np.inf, grad
-    alpha = cho_solve((L, True), Y, check_finite=False)
-    lml = (
-        -0.5 * float(np.sum(Y * alpha))
-        - k * float(np.sum(np.log(np.diag(L))))
-        - 0.5 * n * k * np.log(2.0 * np.pi)
-    )
-    if not eval_gradient:
-        return lml, grad
-    W = alpha @ alpha.T
-    W -= k * cho_solve((L, True), np.eye(n), check_finite=False)
-    WK = W * Kf
-    grad[0] = float(WK.sum())
-    if ls.shape[0] == 1:
-        grad[1] = float(np.sum(WK * D2))
-    else:
-        for j in range(ls.shape[0]):
-            diff = Zs[:, j][:, None] - Zs[:, j][None, :]
-            grad[1 + j] = float(np.sum(WK * (diff * diff)))
-    grad[-1] = noise * noise * float(np.sum(np.diag(W) * inv_w))
-    return lml, grad
+    theta = np.asarray(theta, dtype=float)
+    return _lml(theta, _Data(Z, Y, inv_w, theta.shape[0] - 2), eval_gradient)
 
 
 def _log_bounds(n_ls: int) -> list[tuple[float, float]]:
@@ -139,17 +164,22 @@ def fit_hyperparameters(
         t[-1] = rng.uniform(np.log(1e-3), np.log(0.3))
         starts.append(np.clip(t, lo, hi))
 
+    data = _Data(Z, Y, inv_w, theta0.shape[0] - 2)
+
     def objective(t: np.ndarray) -> tuple[float, np.ndarray]:
-        lml, g = log_marginal_likelihood(t, Z, Y, inv_w)
+        lml, g = _lml(t, data, True)
         if not np.isfinite(lml):
             return 1e300, np.zeros_like(t)
         return -lml, -g
 
     best_t, best_v = starts[0], -np.inf
-    for t0 in starts:
-        res = minimize(objective, t0, jac=True, method="L-BFGS-B", bounds=bounds)
-        t = np.clip(res.x, lo, hi)
-        v, _ = log_marginal_likelihood(t, Z, Y, inv_w, eval_gradient=False)
-        if v > best_v:
-            best_t, best_v = t, v
+    # Small dense factorisations: BLAS threads cost more than they bring (measured 20x slower
+    # Cholesky at n = 500 with 2 OpenBLAS threads on a loaded 2-core machine).
+    with threadpool_limits(limits=1, user_api="blas"):
+        for t0 in starts:
+            res = minimize(objective, t0, jac=True, method="L-BFGS-B", bounds=bounds)
+            t = np.clip(res.x, lo, hi)
+            v, _ = _lml(t, data, False)
+            if v > best_v:
+                best_t, best_v = t, v
     return best_t, float(best_v)

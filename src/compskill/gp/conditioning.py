@@ -122,6 +122,13 @@ class SubsetResult:
         """Number of selected points."""
         return int(self.indices.shape[0])
 
+    def __repr__(self) -> str:
+        return (
+            f"SubsetResult(m={self.m}, method={self.method!r}, residual={self.residual:.3g}, "
+            f"n_swaps={self.n_swaps}, max_rho={self.max_rho:.3g}, converged={self.converged}, "
+            f"exhausted={self.exhausted})"
+        )
+
 
 class _KernelColumns:
     """Columns of the unit-amplitude, weighted SE kernel ``W^1/2 K W^1/2`` on demand."""
