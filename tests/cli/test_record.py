@@ -1,0 +1,76 @@
+import pytest
+
+from compskill.cli import main
+from compskill.cli import record as record_cli
+from compskill.data import load_demos
+
+
+def _argv(path, *extra, task="pendulum", demos="2"):
+    return ["record", task, "--demos", demos, "--seed", "3", "-o", str(path), *extra]
+
+
+def test_record_writes_a_loadable_file_and_prints_a_summary(tmp_path, capsys):
+    path = tmp_path / "demos.h5"
+    assert main(_argv(path, "--workers", "1", "--no-progress")) == 0
+    ds = load_demos(path)
+    assert ds.task == "pendulum" and len(ds) == 2
+    out = capsys.readouterr().out
+    assert "style" in out and "all" in out and "2 demonstrations of 'pendulum'" in out
+    for d in ds:
+        assert d.style in out
+
+
+def test_existing_output_is_kept_unless_forced(tmp_path, capsys):
+    path = tmp_path / "demos.h5"
+    path.write_bytes(b"keep me")
+    assert main(_argv(path, "--workers", "1", "--no-progress")) == 1
+    assert "exists (use --force to overwrite)" in capsys.readouterr().err
+    assert path.read_bytes() == b"keep me"
+    assert main(_argv(path, "--workers", "1", "--no-progress", "--force", demos="1")) == 0
+    assert len(load_demos(path)) == 1
+
+
+@pytest.mark.parametrize(
+    ("argv_kwargs", "message"),
+    [
+        ({"demos": "0"}, "--demos/-n: must be >= 1, got 0"),
+        ({"demos": "many"}, "--demos/-n: expected an integer, got 'many'"),
+        ({"task": "juggling"}, "invalid choice: 'juggling'"),
+    ],
+)
+def test_bad_arguments_give_clear_errors_and_write_nothing(tmp_path, capsys, argv_kwargs, message):
+    path = tmp_path / "demos.h5"
+    with pytest.raises(SystemExit) as exc:
+        main(_argv(path, **argv_kwargs))
+    assert exc.value.code == 2
+    assert message in capsys.readouterr().err
+    assert not path.exists()
+
+
+def test_bad_seed_and_workers_are_rejected(tmp_path, capsys):
+    path = tmp_path / "demos.h5"
+    for argv in (
+        ["record", "pendulum", "--demos", "1", "--seed", "-4", "-o", str(path)],
+        _argv(path, "--workers", "0"),
+    ):
+        with pytest.raises(SystemExit):
+            main(argv)
+        assert "must be >= " in capsys.readouterr().err
+    assert not path.exists()
+
+
+def test_missing_mentor_module_says_the_task_is_not_available(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(record_cli.TASKS, "nunchaku", "compskill.mentors._absent:record_demos")
+    path = tmp_path / "demos.h5"
+    assert main(_argv(path, task="nunchaku")) == 1
+    err = capsys.readouterr().err
+    assert "task 'nunchaku' is not available" in err and "compskill.mentors._absent" in err
+    assert not path.exists()
+
+
+def test_load_recorder_resolves_the_pendulum_and_rejects_unknown_tasks():
+    from compskill.mentors.pendulum import record_demos
+
+    assert record_cli.load_recorder("pendulum") is record_demos
+    with pytest.raises(ValueError, match="task: must be one of"):
+        record_cli.load_recorder("juggling")
