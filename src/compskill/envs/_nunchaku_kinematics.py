@@ -1,0 +1,80 @@
+"""Planar kinematics of the arm in its swing plane (J1 = J5 = 0).
+
+With J1 and J5 at zero, J2, J3, J4 and J6 all turn about the world y axis and the fist's
+centre moves in the x-z plane. Angles follow MuJoCo's right-hand rule about +y: a direction at
+angle ``a`` is ``(sin a, cos a)`` in (x, z), so 0 points up and +pi/2 points forward (+x).
+
+The hand pose is ``(x, z, pitch)``: the fist centre and the angle of the fist's tall axis (the
+held stick's axis, chain end first). Forward kinematics::
+
+    J4 = (0, d1) + a2 (sin q2, cos q2) + a3 (sin(q2 + q3), cos(q2 + q3))
+    centre = J4 + d5 (sin b, cos b),   b = q2 + q3 + q4,   pitch = b + q6
+
+The inverse is analytic. Pitch is shared between J4 and J6 (``q6 = share * (pitch - pitch0)``)
+so that both wrist joints carry the fast pitching of the flip; the elbow stays "up" (q3 >= 0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from compskill.envs._nunchaku_model import A2, A3, D1, D5
+
+__all__ = ["PITCH0", "WRIST_SHARE", "hand_fk", "hand_ik"]
+
+#: Reference pitch (the fist lying forward, palm down) and J6's share of pitch offsets from it.
+PITCH0 = np.pi / 2
+WRIST_SHARE = 0.5
+
+
+def hand_fk(q: np.ndarray) -> np.ndarray:
+    """Hand pose from joint angles.
+
+    Parameters
+    ----------
+    q : ndarray of shape (..., 6)
+        Joint angles q1..q6 (q1 and q5 are taken as zero).
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        ``(x, z, pitch)`` of the fist centre.
+    """
+    q = np.asarray(q, dtype=float)
+    q2, q3, q4, q6 = q[..., 1], q[..., 2], q[..., 3], q[..., 5]
+    a = q2 + q3
+    b = a + q4
+    x = A2 * np.sin(q2) + A3 * np.sin(a) + D5 * np.sin(b)
+    z = D1 + A2 * np.cos(q2) + A3 * np.cos(a) + D5 * np.cos(b)
+    return np.stack([x, z, b + q6], axis=-1)
+
+
+def hand_ik(pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Joint angles that put the fist at ``pose`` (elbow up, pitch shared by J4 and J6).
+
+    Parameters
+    ----------
+    pose : ndarray of shape (..., 3)
+        ``(x, z, pitch)`` targets.
+
+    Returns
+    -------
+    q : ndarray of shape (..., 6)
+        Joint angles (q1 = q5 = 0). Unreachable targets are projected onto the workspace.
+    reachable : ndarray of bool, shape (...)
+        False where the target was out of reach.
+    """
+    pose = np.asarray(pose, dtype=float)
+    x, z, pitch = pose[..., 0], pose[..., 1], pose[..., 2]
+    q6 = WRIST_SHARE * (pitch - PITCH0)
+    b = pitch - q6
+    wx = x - D5 * np.sin(b)
+    wz = z - D5 * np.cos(b) - D1
+    dist2 = wx * wx + wz * wz
+    c3 = (dist2 - A2 * A2 - A3 * A3) / (2 * A2 * A3)
+    reachable = np.abs(c3) <= 1.0
+    q3 = np.arccos(np.clip(c3, -1.0, 1.0))
+    q2 = np.arctan2(wx, wz) - np.arctan2(A3 * np.sin(q3), A2 + A3 * np.cos(q3))
+    q4 = b - q2 - q3
+    zero = np.zeros_like(x)
+    return np.stack([zero, q2, q3, q4, zero, q6], axis=-1), reachable

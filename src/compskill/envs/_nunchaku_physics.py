@@ -1,0 +1,493 @@
+"""Physics of the nunchaku challenge: the MuJoCo model, named accessors and the grasp rule.
+
+:class:`NunchakuPhysics` owns one ``MjModel``/``MjData`` pair. It steps the arm's velocity
+servos and the hand's tendons at 1 kHz and applies the grasp rule of :class:`CatchRule` after
+every step, and it judges the trial on ground truth (:meth:`NunchakuPhysics.outcome`). The
+Gymnasium environment and the simulated mentor (which searches on a second instance) share it.
+
+The grasp rule
+--------------
+The grip is a weld between the hand and stick 1 that the hand's state switches:
+
+* **release**: the held stick is let go once the fingers are opening (hand command below
+  ``command_threshold``) and the measured closure has fallen below ``release_closure``;
+* **catch**: a free stick is caught when the fingers are closing (command at or above
+  ``command_threshold``, closure at least ``catch_closure``) while the stick lies inside the
+  hand: its axis between the palm face and the closing fingers (``capture_depth``), the point of
+  its axis level with the fist centre on its grippable length (``end_margin`` from either end),
+  its axis within ``max_angle`` of the fist's tall axis (chain end up), and its speed relative
+  to the hand at that point below ``max_rel_speed`` and ``max_rel_spin``. The weld then holds
+  the current relative pose, anchored at that point of the stick (its pose is written into
+  ``model.eq_data`` before the weld is switched on), so nothing jumps.
+
+Outcome (ground truth)
+----------------------
+*flip* is the rotation of stick 1 relative to the fist since the release. Success: a catch with
+``|flip| >= min_flip`` and the stick still held ``hold_time`` later. Failures: ``missed_catch``
+(caught with too little flip, or not caught within ``catch_window`` after the release),
+``dropped`` (stick 1 more than ``drop_distance`` from the fist, or let go during the hold),
+``unstable`` (MuJoCo's bad-acceleration warning), ``timed_out`` (set by the environment).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from compskill._validation import check_real
+from compskill.envs._nunchaku_model import BodyLimits, HandGeometry, NunchakuParams, build_mjcf
+
+__all__ = ["PHASES", "CatchRule", "NunchakuPhysics"]
+
+PHASES = ("held", "flight", "caught", "success", "failed")
+_CLOSURE_FULL = np.pi  # tendon length (sum of the two finger joint angles) of a closed finger
+_CLOSE_TARGET = 3.4  # tendon target of a full command: past closed, so that the fingers squeeze
+_HOLD_GAIN = 20.0  # 1/s, the velocity loop that holds J1 and J5
+
+
+@dataclass(frozen=True)
+class CatchRule:
+    """Thresholds of the grasp rule and of the success judgement (SI units, radians)."""
+
+    command_threshold: float = 0.5
+    catch_closure: float = 0.35
+    release_closure: float = 0.6
+    capture_depth: float = 0.03
+    end_margin: float = 0.02
+    max_angle: float = np.deg2rad(35.0)
+    max_rel_speed: float = 2.0
+    max_rel_spin: float = 30.0
+    min_flip: float = np.deg2rad(300.0)
+    hold_time: float = 0.3
+    catch_window: float = 1.2
+    drop_distance: float = 0.6
+
+    def __post_init__(self) -> None:
+        for name in self.__dataclass_fields__:
+            check_real(getattr(self, name), name, low=0.0)
+
+
+class NunchakuPhysics:
+    """The simulated arm, hand and nunchaku with the grasp rule.
+
+    Parameters
+    ----------
+    params : NunchakuParams, optional
+        The nunchaku.
+    limits : BodyLimits, optional
+        Joint speed and torque limits of the body.
+    rule : CatchRule, optional
+        Grasp rule and judging thresholds.
+    """
+
+    def __init__(
+        self,
+        params: NunchakuParams | None = None,
+        limits: BodyLimits | None = None,
+        rule: CatchRule | None = None,
+    ) -> None:
+        self.params = params or NunchakuParams()
+        self.limits = limits or BodyLimits()
+        self.rule = rule or CatchRule()
+        self.hand_geometry = HandGeometry()
+        self.model = mujoco.MjModel.from_xml_string(build_mjcf(self.params, self.limits))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._arm_qpos = np.array([m.jnt_qposadr[m.joint(f"q{j}").id] for j in range(1, 7)])
+        self._arm_dof = np.array([m.jnt_dofadr[m.joint(f"q{j}").id] for j in range(1, 7)])
+        self._s1 = m.jnt_qposadr[m.joint("stick1_x").id]  # x, z, hinge are consecutive
+        self._s1v = m.jnt_dofadr[m.joint("stick1_x").id]
+        self._chain = np.array(
+            [m.jnt_qposadr[m.joint(f"chain{i}").id] for i in range(self.params.n_links)]
+            + [m.jnt_qposadr[m.joint("stick2_hinge").id]]
+        )
+        self._chain_v = np.array(
+            [m.jnt_dofadr[m.joint(f"chain{i}").id] for i in range(self.params.n_links)]
+            + [m.jnt_dofadr[m.joint("stick2_hinge").id]]
+        )
+        self.hand_body = m.body("hand").id
+        self.stick1_body = m.body("stick1").id
+        self.stick2_body = m.body("stick2").id
+        self.grip = m.equality("grip").id
+        self._fingers = [f"f{i}" for i in range(len(self.hand_geometry.finger_z))] + ["th"]
+        self._tendons = np.array([m.tendon(f"{n}_tendon").id for n in self._fingers])
+        self._sens = {}
+        for k in range(m.nsensor):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SENSOR, k)
+            adr, dim = m.sensor_adr[k], m.sensor_dim[k]
+            self._sens[name] = slice(adr, adr + dim)
+        self._finger_touch = np.concatenate(
+            [
+                np.arange(self._sens[f"{n}_t{j}"].start, self._sens[f"{n}_t{j}"].stop)
+                for n in self._fingers
+                for j in (1, 2)
+            ]
+        )
+        self._geom_role = self._classify_geoms()
+        hg = self.hand_geometry
+        self.x_palm = hg.half_depth
+        self.x_grasp = hg.half_depth + self.params.stick_radius + 0.001
+        self._ctrl = np.zeros(m.nu)
+        self._jac = np.zeros((3, m.nv))
+        self._fingers_qpos = np.array(
+            [m.jnt_qposadr[m.joint(f"{n}_j{k}").id] for n in self._fingers for k in (1, 2)]
+        )
+        self._fingers_closed = np.full(len(self._fingers_qpos), 1.5)
+        self._q_hold = np.zeros(6)
+        self.hand_cmd = 1.0
+        self._reset_fsm()
+        self._settle_fingers()
+
+    # ------------------------------------------------------------------ set-up
+    def _settle_fingers(self) -> None:
+        """Find the closed fingers' pose on the held stick, so that a reset starts gripping."""
+        from compskill.envs._nunchaku_kinematics import PITCH0, hand_ik
+
+        q, _ = hand_ik(np.array([0.45, 0.55, PITCH0]))
+        chain = np.zeros(self.params.n_links + 1)
+        chain[0] = np.pi / 2
+        self.reset(q, chain)
+        for _ in range(300):
+            self.step(np.zeros(6), 1.0)
+        self._fingers_closed = self.data.qpos[self._fingers_qpos].copy()
+
+    def _classify_geoms(self) -> np.ndarray:
+        m = self.model
+        role = np.zeros(
+            m.ngeom, dtype=np.int8
+        )  # 0 other, 1 fist, 2 finger, 3 stick1, 4 chain, 5 stick2
+        for g in range(m.ngeom):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
+            if name in ("palm", "fist_top", "fist_bottom"):
+                role[g] = 1
+            elif name.startswith(("f", "th")) and "_g" in name:
+                role[g] = 2
+            elif name == "stick1":
+                role[g] = 3
+            elif name.startswith("link"):
+                role[g] = 4
+            elif name == "stick2":
+                role[g] = 5
+        return role
+
+    def _reset_fsm(self) -> None:
+        self.phase = "held"
+        self.t_release: float | None = None
+        self.t_catch: float | None = None
+        self.rel0 = 0.0
+        self.failure: str | None = None
+        self.catch_point: float | None = None
+        self.max_flip = 0.0
+        self._bad0 = int(self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number)
+
+    def reset(self, q_arm: np.ndarray, chain_angles: np.ndarray) -> None:
+        """Put the arm at ``q_arm`` with stick 1 gripped and the chain at ``chain_angles``.
+
+        Parameters
+        ----------
+        q_arm : ndarray of shape (6,)
+            Joint angles.
+        chain_angles : ndarray of shape (n_links + 1,)
+            Hinge angles of the links and of stick 2 (each relative to its parent).
+        """
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[self._arm_qpos] = q_arm
+        mujoco.mj_kinematics(m, d)
+        hand_x, hand_z, pitch = self.hand_pose()
+        n = np.array([np.cos(pitch), -np.sin(pitch)])  # palm normal in (x, z)
+        u = np.array([np.sin(pitch), np.cos(pitch)])  # the fist's tall axis
+        centre = np.array([hand_x, hand_z]) + self.x_grasp * n
+        centre += (self.params.grasp_offset - self.params.stick_length / 2) * u
+        d.qpos[self._s1 : self._s1 + 3] = (centre[0], centre[1], pitch)
+        d.qpos[self._chain] = chain_angles
+        d.qpos[self._fingers_qpos] = self._fingers_closed
+        tendon_target = _CLOSE_TARGET
+        d.ctrl[6:] = tendon_target
+        mujoco.mj_kinematics(m, d)
+        self._write_weld(self.params.grasp_offset - self.params.stick_length / 2)
+        d.eq_active[self.grip] = 1
+        mujoco.mj_forward(m, d)
+        self._q_hold = np.array(q_arm, dtype=float)
+        self._reset_fsm()
+
+    def _write_weld(self, t_anchor: float) -> None:
+        """Weld the current relative pose, anchored at stick 1's axis point ``t_anchor``."""
+        m, d = self.model, self.data
+        h, s = self.hand_body, self.stick1_body
+        anchor = np.array([0.0, 0.0, t_anchor])
+        world = d.xpos[s] + d.xmat[s].reshape(3, 3) @ anchor
+        rel_pos = d.xmat[h].reshape(3, 3).T @ (world - d.xpos[h])
+        q_inv = np.empty(4)
+        mujoco.mju_negQuat(q_inv, d.xquat[h])
+        rel_q = np.empty(4)
+        mujoco.mju_mulQuat(rel_q, q_inv, d.xquat[s])
+        m.eq_data[self.grip, 0:3] = anchor
+        m.eq_data[self.grip, 3:6] = rel_pos
+        m.eq_data[self.grip, 6:10] = rel_q
+        m.eq_data[self.grip, 10] = 1.0
+        m.eq_data[self.grip, 11] = 0.0
+
+    # ------------------------------------------------------------------ accessors
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def held(self) -> bool:
+        return bool(self.data.eq_active[self.grip])
+
+    def arm_q(self) -> np.ndarray:
+        return self.data.qpos[self._arm_qpos].copy()
+
+    def arm_dq(self) -> np.ndarray:
+        return self.data.qvel[self._arm_dof].copy()
+
+    def arm_tau(self) -> np.ndarray:
+        return self.data.qfrc_actuator[self._arm_dof].copy()
+
+    def hand_pose(self) -> np.ndarray:
+        """``(x, z, pitch)`` of the fist centre in the swing plane."""
+        q = self.data.qpos[self._arm_qpos]
+        p = self.data.xpos[self.hand_body]
+        return np.array([p[0], p[2], q[1] + q[2] + q[3] + q[5]])
+
+    def hand_pitch_rate(self) -> float:
+        v = self.data.qvel[self._arm_dof]
+        return float(v[1] + v[2] + v[3] + v[5])
+
+    def stick1_pose(self) -> np.ndarray:
+        """``(x, z, angle)`` of stick 1's centre and axis (chain end direction)."""
+        return self.data.qpos[self._s1 : self._s1 + 3].copy()
+
+    def stick2_angle(self) -> float:
+        """World angle of stick 2's axis (from the chain towards its free end)."""
+        return float(self.data.qpos[self._s1 + 2] + self.data.qpos[self._chain].sum())
+
+    def stick2_tip(self) -> np.ndarray:
+        """(x, z) of stick 2's chain end."""
+        p = self.data.xpos[self.stick2_body]
+        return np.array([p[0], p[2]])
+
+    def chain_angles(self) -> np.ndarray:
+        return self.data.qpos[self._chain].copy()
+
+    def chain_rates(self) -> np.ndarray:
+        return self.data.qvel[self._chain_v].copy()
+
+    def closure(self) -> float:
+        """Measured hand closure in [0, 1] (mean finger tendon length over the closed length)."""
+        return float(np.clip(self.data.ten_length[self._tendons].mean() / _CLOSURE_FULL, 0, 1))
+
+    def relative_angle(self) -> float:
+        """Stick 1's in-plane angle relative to the fist (continuous, radians)."""
+        return float(self.data.qpos[self._s1 + 2] - self.hand_pose()[2])
+
+    def flip(self) -> float:
+        """Rotation of stick 1 relative to the fist since the release (radians, signed)."""
+        if self.t_release is None:
+            return 0.0
+        return self.relative_angle() - self.rel0
+
+    def sensors(self) -> dict[str, np.ndarray | float]:
+        """Touch (N) and wrist force/torque (N, N m) readings, noise free."""
+        s = self.data.sensordata
+        return {
+            "touch_fingers": float(s[self._finger_touch].sum()),
+            "touch_palm": float(s[self._sens["palm"]][0]),
+            "touch_back": float(s[self._sens["back"]][0]),
+            "force": s[self._sens["wrist_force"]].copy(),
+            "torque": s[self._sens["wrist_torque"]].copy(),
+        }
+
+    def contacts(self) -> dict[str, bool]:
+        """Which parts of the nunchaku touch the fist or the fingers now."""
+        d = self.data
+        out = {
+            "stick1_hand": False,
+            "chain_hand": False,
+            "stick2_hand": False,
+            "stick1_fingers": False,
+        }
+        n = d.ncon
+        if n == 0:
+            return out
+        g1 = self._geom_role[d.contact.geom1[:n]]
+        g2 = self._geom_role[d.contact.geom2[:n]]
+        pairs = set(zip(g1.tolist(), g2.tolist(), strict=True))
+        pairs |= {(b, a) for a, b in pairs}
+        out["stick1_hand"] = (1, 3) in pairs
+        out["chain_hand"] = (1, 4) in pairs
+        out["stick2_hand"] = (1, 5) in pairs
+        out["stick1_fingers"] = (2, 3) in pairs
+        return out
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, dq_cmd: np.ndarray, hand_cmd: float) -> None:
+        """Advance 1 ms with joint velocity commands and a hand closure command.
+
+        ``dq_cmd`` is clipped to the body's speed limits; J1 and J5 are held at their reset
+        angles by a velocity loop (the model is planar), whatever their commands.
+        """
+        d = self.data
+        ctrl = self._ctrl
+        ctrl[:6] = dq_cmd
+        q = d.qpos[self._arm_qpos]
+        ctrl[0] = -_HOLD_GAIN * (q[0] - self._q_hold[0])
+        ctrl[4] = -_HOLD_GAIN * (q[4] - self._q_hold[4])
+        ctrl[6:] = min(max(hand_cmd, 0.0), 1.0) * _CLOSE_TARGET
+        d.ctrl[:] = ctrl
+        self.hand_cmd = hand_cmd
+        mujoco.mj_step(self.model, d)
+        self._update(hand_cmd)
+
+    def _update(self, hand_cmd: float) -> None:
+        if self.phase in ("success", "failed"):
+            return
+        d, rule = self.data, self.rule
+        if int(d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number) > self._bad0:
+            self._fail("unstable")
+            return
+        closing = hand_cmd >= rule.command_threshold
+        if self.phase == "held":
+            if not closing and self.closure() < rule.release_closure:
+                d.eq_active[self.grip] = 0
+                self.phase = "flight"
+                self.t_release = self.time
+                self.rel0 = self.relative_angle()
+            return
+        if self.phase == "flight":
+            flip = abs(self.flip())
+            self.max_flip = max(self.max_flip, flip)
+            if closing and self.closure() >= rule.catch_closure:
+                t = self._catch_point()
+                if t is not None:
+                    self._write_weld(t)
+                    d.eq_active[self.grip] = 1
+                    self.catch_point = t
+                    self.t_catch = self.time
+                    if flip < rule.min_flip:
+                        self._fail("missed_catch")
+                    else:
+                        self.phase = "caught"
+                    return
+            if self._too_far():
+                self._fail("dropped")
+            elif self.time - self.t_release > rule.catch_window:
+                self._fail("missed_catch")
+            return
+        if self.phase == "caught":
+            if not closing and self.closure() < rule.release_closure:
+                d.eq_active[self.grip] = 0
+                self._fail("dropped")
+            elif self.time - self.t_catch >= rule.hold_time:
+                self.phase = "success"
+
+    def _fail(self, why: str) -> None:
+        self.phase = "failed"
+        self.failure = why
+
+    def _too_far(self) -> bool:
+        hx, hz, _ = self.hand_pose()
+        s = self.data.qpos[self._s1 : self._s1 + 2]
+        return bool(np.hypot(s[0] - hx, s[1] - hz) > self.rule.drop_distance)
+
+    def capture_slack(self) -> tuple[float, float | None]:
+        """How well stick 1 sits for a catch now.
+
+        Returns
+        -------
+        slack : float
+            The smallest normalised slack over the catch conditions (geometry and relative
+            speed): positive when the closing fingers would catch the stick, 1 at the best.
+        t : float or None
+            The stick's axis coordinate (from its centre) at the fist centre level.
+        """
+        rule, d = self.rule, self.data
+        hx, hz, pitch = self.hand_pose()
+        sx, sz, th = d.qpos[self._s1 : self._s1 + 3]
+        u = np.array([np.sin(pitch), np.cos(pitch)])
+        n = np.array([np.cos(pitch), -np.sin(pitch)])
+        v = np.array([np.sin(th), np.cos(th)])
+        rel = np.array([sx - hx, sz - hz])
+        ang = np.arccos(np.clip(u @ v, -1.0, 1.0))
+        # the stick's axis point level with the fist centre (along the fist's tall axis)
+        cos_a = max(u @ v, 1e-3)
+        t = -(rel @ u) / cos_a
+        depth = rel @ n + t * (v @ n)  # palm-normal coordinate of that point
+        L, r = self.params.stick_length, self.params.stick_radius
+        lo_d, hi_d = self.x_palm + r - 0.006, self.x_palm + r + rule.capture_depth
+        half = L / 2 - rule.end_margin
+        point = np.array([sx, sz]) + t * v
+        m = self.model
+        mujoco.mj_jac(m, d, self._jac, None, np.array([point[0], 0.0, point[1]]), self.hand_body)
+        vh = self._jac @ d.qvel
+        sv = d.qvel[self._s1v : self._s1v + 3]
+        vs = sv[:2] + t * sv[2] * np.array([np.cos(th), -np.sin(th)])
+        dv = np.hypot(vs[0] - vh[0], vs[1] - vh[2])
+        dw = abs(sv[2] - self.hand_pitch_rate())
+        slacks = (
+            1.0 - ang / rule.max_angle,
+            min(depth - lo_d, hi_d - depth) / (0.5 * (hi_d - lo_d)),
+            (half - abs(t)) / half,
+            1.0 - dv / rule.max_rel_speed,
+            1.0 - dw / rule.max_rel_spin,
+        )
+        return float(min(slacks)), float(t)
+
+    def _catch_point(self) -> float | None:
+        slack, t = self.capture_slack()
+        return t if slack >= 0.0 else None
+
+    def outcome(self) -> dict[str, object]:
+        """Ground-truth judgement of the trial so far."""
+        return {
+            "phase": self.phase,
+            "success": self.phase == "success",
+            "failure": self.failure,
+            "held": self.held,
+            "flip": self.flip(),
+            "max_flip": self.max_flip,
+            "t_release": self.t_release,
+            "t_catch": self.t_catch,
+            "catch_point": self.catch_point,
+        }
+
+    # ------------------------------------------------------------------ state copies
+    def get_state(self) -> tuple:
+        """A snapshot of the physics and of the grasp state (for searches on copies)."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        buf = np.empty(mujoco.mj_stateSize(self.model, spec))
+        mujoco.mj_getState(self.model, self.data, buf, spec)
+        fsm = (
+            self.phase,
+            self.t_release,
+            self.t_catch,
+            self.rel0,
+            self.failure,
+            self.catch_point,
+            self.max_flip,
+            self._q_hold.copy(),
+        )
+        return buf, self.model.eq_data[self.grip].copy(), fsm
+
+    def set_state(self, state: tuple) -> None:
+        """Restore a snapshot from :meth:`get_state` (of this or an identical instance)."""
+        buf, eq, fsm = state
+        mujoco.mj_setState(self.model, self.data, buf, mujoco.mjtState.mjSTATE_INTEGRATION)
+        self.model.eq_data[self.grip] = eq
+        (
+            self.phase,
+            self.t_release,
+            self.t_catch,
+            self.rel0,
+            self.failure,
+            self.catch_point,
+            self.max_flip,
+            q_hold,
+        ) = fsm
+        self._q_hold = q_hold.copy()
+        self._bad0 = int(self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number)
+        mujoco.mj_forward(self.model, self.data)
