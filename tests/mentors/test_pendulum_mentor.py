@@ -129,12 +129,13 @@ def test_draw_params_stay_in_the_style_ranges():
                 assert lo <= getattr(p, name) <= hi, name
 
 
-def test_lqr_gain_stabilises_the_linearised_upright():
-    env = PendulumSwingUpEnv(obs_noise=0.0)
-    k = lqr_gain(env.model, np.array([10.0, 50.0, 1.0, 1.0]), 0.05)
+@pytest.mark.parametrize("frame_skip", [1, 10])
+def test_lqr_gain_stabilises_the_upright_at_the_control_period(frame_skip):
+    env = PendulumSwingUpEnv(obs_noise=0.0, frame_skip=frame_skip)
+    k = lqr_gain(env.model, np.array([10.0, 50.0, 1.0, 1.0]), 0.05, frame_skip)
     assert k.shape == (4,)
     env.reset(options={"state": [0.0, 0.1, 0.0, 0.0]})
-    for _ in range(2000):
+    for _ in range(2000 // frame_skip):
         p = env.physics
         s = np.array(
             [p.cart_position(), p.pole_angle(), p.cart_velocity(), p.pole_angular_velocity()]

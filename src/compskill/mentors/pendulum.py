@@ -179,17 +179,19 @@ def draw_params(style: str, rng: np.random.Generator) -> MentorParams:
     return MentorParams(style=style, **values)
 
 
-def lqr_gain(model: mujoco.MjModel, q: np.ndarray, r: float) -> np.ndarray:
+def lqr_gain(model: mujoco.MjModel, q: np.ndarray, r: float, frame_skip: int = 1) -> np.ndarray:
     """Discrete LQR gain for the cart-pole linearised upright at rest.
 
     Parameters
     ----------
     model : mujoco.MjModel
-        The cart-pole model (its timestep is the control period).
+        The cart-pole model.
     q : ndarray of shape (4,)
         Diagonal state weights on ``(x, theta, x_dot, theta_dot)``.
     r : float
         Weight on the force.
+    frame_skip : int, default 1
+        Physics steps per control period (the force is held over them).
 
     Returns
     -------
@@ -205,6 +207,9 @@ def lqr_gain(model: mujoco.MjModel, q: np.ndarray, r: float) -> np.ndarray:
     a = np.zeros((2 * m.nv, 2 * m.nv))
     b = np.zeros((2 * m.nv, m.nu))
     mujoco.mjd_transitionFD(m, d, 1e-6, True, a, b, None, None)
+    a_step, b_hold = a, b
+    for _ in range(check_int(frame_skip, "frame_skip", low=1) - 1):
+        a, b = a_step @ a, a_step @ b + b_hold
     qm = np.diag(np.asarray(q, dtype=float))
     rm = np.array([[float(r)]])
     p = scipy.linalg.solve_discrete_are(a, b, qm, rm)
@@ -231,7 +236,8 @@ class PendulumMentor:
         self.params = params
         self.rng = rng
         self.f_plan = params.force_scale * env.force_limit
-        self.gain = lqr_gain(env.model, np.array([10.0, params.q_angle, 1.0, 1.0]), params.r_force)
+        q = np.array([10.0, params.q_angle, 1.0, 1.0])
+        self.gain = lqr_gain(env.model, q, params.r_force, env.frame_skip)
         self.delay = max(0, round(params.delay_ms * 1e-3 / env.dt))
         self._alpha = min(1.0, env.dt / 0.05)
         self._tremor_scale = params.tremor * math.sqrt((2.0 - self._alpha) / self._alpha)
