@@ -1,0 +1,330 @@
+"""Running a skill: the adaptive Petri net and the active policy against an environment.
+
+Execution semantics (DESIGN.md, "Execution semantics of the net"):
+
+* At a **decision epoch** the executor asks the net which transition to start
+  (:meth:`~compskill.petri.AdaptivePetriNet.decide_indices`: Eq. (2) and the conflict rule).
+  Epochs are the moment an action completes and, while the skill waits in a place, every
+  ``decision_period`` seconds, never every control tick.
+* Starting a transition takes the tokens of its input places (``M - Pre mu``) and hands the
+  robot to the transition's policy (:mod:`compskill.runtime.policy`); the action runs until its
+  ``termination`` condition holds or its ``duration`` has passed, then the tokens enter its
+  output places (``+ Post mu``): together Eq. (1). An action with neither completes at once.
+* The robot runs **one action at a time**: if the conflict rule accepts several transitions at
+  one epoch, the first is started and the others stay enabled for the next epoch. While no
+  action runs, the robot receives ``idle_control`` (default zeros: hold still).
+* Every control tick (``env.dt``, 1 ms in compskill's environments), the control passes the
+  :class:`~compskill.runtime.safety.SafetyLayer`; a sensed state outside its bounds stops the
+  trial (``stop_reason = "unsafe: ..."``), as does the environment's own termination.
+* A token reaching a terminal place (role ``success`` or ``failure``) ends the trial with the
+  net's ``outcome``. The net's outcome is what the *robot* believes; the ground truth comes from
+  an :class:`OutcomeJudge` reading the environment's ``info`` and is used for metrics only.
+
+The trial's record (sensed states, controls, active transition per tick) has the attributes of
+a :class:`~compskill.data.Demonstration`, so the critic grades trials and demonstrations alike.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from compskill._validation import as_generator, check_real
+from compskill.petri.trace import FiringTrace
+from compskill.runtime.policy import HoldPolicy, TransitionPolicy
+from compskill.runtime.safety import SafetyLayer
+
+__all__ = ["OutcomeJudge", "SkillExecutor", "TrialResult"]
+
+_MAX_INSTANT_CHAIN = 32  # instantaneous transitions started at one tick, at most
+
+
+class OutcomeJudge(Protocol):
+    """Ground truth of a trial, from the environment's ``info`` (never shown to the robot)."""
+
+    def reset(self) -> None:
+        """Start a new trial."""
+
+    def update(self, info: Mapping[str, Any], t: float) -> None:
+        """Read the ``info`` of the tick that ended at time ``t``."""
+
+    def result(self) -> dict[str, Any]:
+        """At least ``{"success": bool, "failure": str | None}``."""
+
+
+@dataclass
+class TrialResult:
+    """What one trial produced.
+
+    Attributes
+    ----------
+    times : ndarray of shape (T,)
+    states : ndarray of shape (T, d)
+        The sensed state (the net's state variables) at each tick, before the control.
+    controls : ndarray of shape (T, k)
+        The control sent at each tick (after the safety layer).
+    transition : ndarray of int16, shape (T,)
+        The running transition at each tick (-1 while none runs).
+    trace : FiringTrace
+        Start and complete events with marking and state.
+    outcome : {"success", "failure"} or None
+        The terminal place the net reached, if any.
+    stop_reason : str or None
+        Why the trial stopped other than by reaching a terminal place ("unsafe: ...",
+        "env terminated: ...", "time limit").
+    truth : dict
+        The judge's ground truth (``success``, ``failure``, ...).
+    seed : int
+    overhead_s : ndarray of shape (T,) or None
+        Executor time per tick excluding the environment step (when profiled).
+    frames : list of ndarray
+        Rendered frames (when asked for).
+    """
+
+    times: np.ndarray
+    states: np.ndarray
+    controls: np.ndarray
+    transition: np.ndarray
+    trace: FiringTrace
+    outcome: str | None
+    stop_reason: str | None
+    truth: dict[str, Any]
+    seed: int
+    overhead_s: np.ndarray | None = None
+    frames: list[np.ndarray] = field(default_factory=list)
+
+    @property
+    def success(self) -> bool:
+        """Ground-truth success (for metrics; the learner grades with its critic)."""
+        return bool(self.truth.get("success", False))
+
+    @property
+    def duration(self) -> float:
+        """Length of the trial in seconds."""
+        return float(self.times[-1]) if len(self.times) else 0.0
+
+
+class SkillExecutor:
+    """Steps an adaptive Petri net and its transition policies against a Gymnasium env.
+
+    Parameters
+    ----------
+    net : AdaptivePetriNet
+        The skill's net; its ``state_names`` must be among ``observation_names``.
+    policies : mapping of str to TransitionPolicy
+        One policy per policy name used by the net's transitions (``transition_info(t).policy``);
+        a transition whose policy is missing holds ``idle_control`` while it runs.
+    env : gymnasium.Env
+        The environment, stepped with the control.
+    observation_names : sequence of str
+        Names of the environment observation's components.
+    safety : SafetyLayer, optional
+        Clips controls and watches states; none by default.
+    judge : OutcomeJudge, optional
+        Ground truth; without one, ``truth`` holds only the env's final ``failure``.
+    decision_period : float, default 0.01
+        Seconds between decision epochs while the skill waits in a place.
+    max_seconds : float, default 30.0
+        The trial stops after this long (``stop_reason = "time limit"``).
+    idle_control : array-like of shape (k,), optional
+        The control while no action runs (default zeros).
+
+    Raises
+    ------
+    ValueError
+        If a state variable of the net is not an observation component, or a policy's number
+        of controls differs from the environment's action size.
+    """
+
+    def __init__(
+        self,
+        net: Any,
+        policies: Mapping[str, TransitionPolicy],
+        env: Any,
+        observation_names: Sequence[str],
+        *,
+        safety: SafetyLayer | None = None,
+        judge: OutcomeJudge | None = None,
+        decision_period: float = 0.01,
+        max_seconds: float = 30.0,
+        idle_control: Sequence[float] | None = None,
+    ) -> None:
+        obs_names = list(observation_names)
+        missing = [s for s in net.state_names if s not in obs_names]
+        if missing:
+            raise ValueError(
+                f"observation_names: the net's state variables {missing} are not observed; "
+                f"the environment observes {obs_names}"
+            )
+        self.net = net
+        self.env = env
+        self.safety = safety
+        self.judge = judge
+        self.decision_period = check_real(
+            decision_period, "decision_period", low=0.0, low_open=True
+        )
+        self.max_seconds = check_real(max_seconds, "max_seconds", low=0.0, low_open=True)
+        self._state_idx = np.array([obs_names.index(s) for s in net.state_names], dtype=np.intp)
+        k = int(np.prod(env.action_space.shape))
+        self.n_controls = k
+        idle = np.zeros(k) if idle_control is None else np.asarray(idle_control, dtype=float)
+        if idle.shape != (k,):
+            raise ValueError(f"idle_control: expected shape ({k},), got {idle.shape}")
+        self._idle = HoldPolicy(idle)
+        self.policies = dict(policies)
+        for name, pol in self.policies.items():
+            if getattr(pol, "n_controls", k) != k:
+                raise ValueError(
+                    f"policies.{name}: produces {pol.n_controls} controls, the environment "
+                    f"takes {k}"
+                )
+        self.dt = float(getattr(env.unwrapped, "dt", 1e-3))
+
+    def _policy_of(self, j: int) -> TransitionPolicy:
+        return self.policies.get(self.net.transition_info(j).policy, self._idle)
+
+    def run(
+        self,
+        seed: int,
+        *,
+        rng: np.random.Generator | int | None = None,
+        profile: bool = False,
+        render_every: int = 0,
+        reset_options: Mapping[str, Any] | None = None,
+    ) -> TrialResult:
+        """Run one trial.
+
+        Parameters
+        ----------
+        seed : int
+            Seeds the environment's reset; the net's Bernoulli draws use ``rng`` if given,
+            else a generator seeded with ``seed`` (same seed, same trial).
+        rng : numpy.random.Generator or int, optional
+        profile : bool, default False
+            Record the executor's own time per tick (physics excluded).
+        render_every : int, default 0
+            Keep ``env.render()`` every this many ticks (0: no frames).
+        reset_options : mapping, optional
+            Passed to ``env.reset(options=...)``.
+        """
+        net, env, dt = self.net, self.env, self.dt
+        gen = as_generator(seed if rng is None else rng)
+        obs, info = env.reset(seed=int(seed), options=dict(reset_options or {}) or None)
+        if self.judge is not None:
+            self.judge.reset()
+        if self.safety is not None:
+            self.safety.reset()
+        n_max = int(round(self.max_seconds / dt))
+        d = len(self._state_idx)
+        states = np.empty((n_max, d))
+        controls = np.empty((n_max, self.n_controls))
+        active_tr = np.full(n_max, -1, dtype=np.int16)
+        overhead = np.empty(n_max) if profile else None
+        frames: list[np.ndarray] = []
+        trace = FiringTrace.for_net(net)
+        marking = np.array(net.initial_marking, dtype=np.int64)
+        entered = np.zeros(net.n_places)
+        outputs = [np.flatnonzero(net.post[:, j]) for j in range(net.n_transitions)]
+        infos = [net.transition_info(j) for j in range(net.n_transitions)]
+        terms = [net.compiled_termination(j) for j in range(net.n_transitions)]
+        names = net.transitions
+        active, policy, t_start = -1, self._idle, 0.0
+        next_decision = 0.0
+        outcome = net.outcome(marking)
+        stop_reason: str | None = None
+        perf = time.perf_counter
+        n = 0
+        for n in range(n_max):  # noqa: B007 - n is the trial length after the loop
+            t0 = perf() if profile else 0.0
+            t = n * dt
+            x = obs[self._state_idx]
+            if active >= 0:
+                tau = t - t_start
+                info_j = infos[active]
+                done = (info_j.duration is not None and tau >= info_j.duration) or (
+                    terms[active] is not None and terms[active](x, tau, t)
+                )
+                if done:
+                    marking = net.complete(marking, [active])
+                    entered[outputs[active]] = t
+                    trace.record(t, "complete", names[active], marking, x)
+                    active, policy = -1, self._idle
+                    next_decision = t
+                    outcome = net.outcome(marking)
+            chain = 0
+            while active < 0 and outcome is None and t >= next_decision:
+                chosen = net.decide_indices(marking, x, t - entered, t, gen)
+                next_decision = t + self.decision_period
+                if not chosen:
+                    break
+                j = chosen[0]
+                marking = net.start(marking, [j])
+                trace.record(t, "start", names[j], marking, x)
+                if infos[j].instantaneous:
+                    marking = net.complete(marking, [j])
+                    entered[outputs[j]] = t
+                    trace.record(t, "complete", names[j], marking, x)
+                    outcome = net.outcome(marking)
+                    next_decision = t
+                    chain += 1
+                    if chain >= _MAX_INSTANT_CHAIN:
+                        raise RuntimeError(
+                            f"net: {chain} instantaneous transitions fired at t={t:g} s without "
+                            "an action; give a self-loop transition a duration or termination"
+                        )
+                    continue
+                active, t_start = j, t
+                policy = self._policy_of(j)
+                policy.start(x, t)
+            if outcome is not None:
+                break
+            if self.safety is not None:
+                unsafe = self.safety.check(x)
+                if unsafe is not None:
+                    stop_reason = f"unsafe: {unsafe}"
+                    break
+            u = policy(x, t - t_start)
+            if self.safety is not None:
+                u = self.safety.filter(u)
+            states[n] = x
+            controls[n] = u
+            active_tr[n] = active
+            if profile:
+                overhead[n] = perf() - t0
+            obs, _, terminated, truncated, info = env.step(u)
+            if self.judge is not None:
+                self.judge.update(info, t + dt)
+            if render_every and n % render_every == 0:
+                frames.append(env.render())
+            if terminated or truncated:
+                n += 1
+                why = info.get("failure") or ("truncated" if truncated else "terminated")
+                stop_reason = f"env {'terminated' if terminated else 'truncated'}: {why}"
+                break
+        else:
+            n = n_max
+            stop_reason = "time limit"
+        if self.judge is not None:
+            truth = self.judge.result()
+        else:
+            truth = {
+                "success": outcome == "success" and stop_reason is None,
+                "failure": info.get("failure"),
+            }
+        return TrialResult(
+            times=np.arange(n) * dt,
+            states=states[:n].copy(),
+            controls=controls[:n].copy(),
+            transition=active_tr[:n].copy(),
+            trace=trace,
+            outcome=outcome,
+            stop_reason=stop_reason,
+            truth=truth,
+            seed=int(seed),
+            overhead_s=None if overhead is None else overhead[:n].copy(),
+            frames=frames,
+        )
