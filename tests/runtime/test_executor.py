@@ -107,7 +107,7 @@ def test_time_limit_and_validation():
     skill = loads_skill(SKILL)
     with pytest.raises(ValueError, match=r"state variables \['vel'\] are not observed"):
         SkillExecutor(skill.net, {}, Toy(), ["pos", "x", "y"])
-    with pytest.raises(ValueError, match="policies.drive: produces 2 controls"):
+    with pytest.raises(ValueError, match=r"policies\.drive: produces 2 controls"):
         SkillExecutor(
             skill.net,
             {"drive": FunctionPolicy(lambda x, t: [0, 0], 2)},

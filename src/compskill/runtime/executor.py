@@ -218,7 +218,7 @@ class SkillExecutor:
             self.judge.reset()
         if self.safety is not None:
             self.safety.reset()
-        n_max = int(round(self.max_seconds / dt))
+        n_max = round(self.max_seconds / dt)
         d = len(self._state_idx)
         states = np.empty((n_max, d))
         controls = np.empty((n_max, self.n_controls))
@@ -238,7 +238,7 @@ class SkillExecutor:
         stop_reason: str | None = None
         perf = time.perf_counter
         n = 0
-        for n in range(n_max):  # noqa: B007 - n is the trial length after the loop
+        for n in range(n_max):
             t0 = perf() if profile else 0.0
             t = n * dt
             x = obs[self._state_idx]
