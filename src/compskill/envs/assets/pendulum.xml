@@ -38,7 +38,7 @@
   <worldbody>
     <light name="key" pos="0 -2 3" dir="0 1 -1.2" directional="true"/>
     <geom name="floor" type="plane" size="3 1 .05" pos="0 0 -0.8" material="grid"/>
-    <camera name="side" pos="0 -3.2 0.25" xyaxes="1 0 0 0 0 1" fovy="45"/>
+    <camera name="side" pos="0 -2.8 0.15" xyaxes="1 0 0 0 0 1" fovy="45"/>
     <geom name="rail" type="capsule" fromto="-1 0 0 1 0 0" size="0.008" material="rail"/>
     <geom name="stop_left" type="box" pos="-1.03 0 0" size="0.02 0.04 0.04" material="stop"/>
     <geom name="stop_right" type="box" pos="1.03 0 0" size="0.02 0.04 0.04" material="stop"/>
