@@ -54,7 +54,7 @@ import math
 import numpy as np
 
 from compskill._validation import as_float_array, check_int, check_real
-from compskill.filtering.taylor import TaylorModel
+from compskill.filtering.taylor import TaylorModel, transition_matrix
 
 __all__ = ["DualRateKalmanFilter", "predict", "update"]
 
@@ -236,7 +236,7 @@ class DualRateKalmanFilter:
         if R_arr.ndim == 1 and R_arr.shape != (self.n_channels,):
             raise ValueError(f"R: expected shape ({self.n_channels},), got shape {R_arr.shape}")
         if np.any(R_arr <= 0):
-            raise ValueError(f"R: expected variances > 0, got min {R_arr.min()!r}")
+            raise ValueError(f"R: expected variances > 0, got min {float(R_arr.min())!r}")
         self.R = np.broadcast_to(R_arr, (self.n_channels,)).copy()
         self.window = check_int(window, "window", low=1)
         self.gain = check_real(gain, "gain", low=0.0, high=1.0, low_open=True)
@@ -262,7 +262,7 @@ class DualRateKalmanFilter:
             if q0.ndim == 1 and q0.shape != (self.n_channels,):
                 raise ValueError(f"q: expected shape ({self.n_channels},), got shape {q0.shape}")
             if np.any(q0 < 0):
-                raise ValueError(f"q: expected values >= 0, got min {q0.min()!r}")
+                raise ValueError(f"q: expected values >= 0, got min {float(q0.min())!r}")
         self._q0 = np.broadcast_to(q0, (self.n_channels,)).astype(float)
         self.reset()
 
@@ -285,7 +285,7 @@ class DualRateKalmanFilter:
         self.q = self._q0.copy()
         self.steps = 0
         self.n_measurements = 0
-        self._init_steps: list[int] = []
+        self._init_times: list[float] = []
         self._init_z: list[np.ndarray] = []
         self._e2 = np.zeros((self.window, c))
         self._S = np.zeros((self.window, c))
@@ -295,7 +295,7 @@ class DualRateKalmanFilter:
         """Whether ``r + 1`` measurements have been fused (``P`` is defined)."""
         return self.n_measurements > self.model.order
 
-    def step(self, z: object = None) -> np.ndarray:
+    def step(self, z: object = None, offset: float = 0.0) -> np.ndarray:
         """Advance one algorithm period and fuse the measurement that arrived in it.
 
         Parameters
@@ -303,6 +303,11 @@ class DualRateKalmanFilter:
         z : array-like of shape (n_channels,), optional
             The positions measured ``L`` steps ago, one per channel, or ``None`` when no
             measurement arrived in this period.
+        offset : float, default 0.0
+            How long (seconds, ``>= 0``) before the time ``L`` steps ago ``z`` was measured,
+            for arrival times and delays that are not whole steps. The measurement is then
+            ``y = H F(-offset) x(i - L) + v``, the Taylor model run backwards by ``offset``
+            (exact for polynomials of degree ``<= r``).
 
         Returns
         -------
@@ -312,10 +317,13 @@ class DualRateKalmanFilter:
         Raises
         ------
         ValueError
-            If ``z`` has the wrong shape or non-finite values.
+            If ``z`` has the wrong shape or non-finite values, or ``offset`` is negative.
         """
         if z is not None:
             z = as_float_array(z, "z", shape=(self.n_channels,))
+            offset = check_real(offset, "offset", low=0.0)
+            if not math.isfinite(offset):
+                raise ValueError(f"offset: expected a finite number, got {offset!r}")
         self.steps += 1
         if self.initialized:
             Q = self.q[:, None, None] * self._GGt
@@ -324,38 +332,42 @@ class DualRateKalmanFilter:
             self.x = self.x @ self._F.T
         self.x_prior, self.P_prior = self.x, self.P
         if z is not None:
-            self._fuse(z)
+            self._fuse(z, offset)
         return self.x_present
 
-    def _fuse(self, z: np.ndarray) -> None:
+    def _fuse(self, z: np.ndarray, offset: float) -> None:
         self.n_measurements += 1
         if self.n_measurements <= self.model.order + 1:
-            self._interpolate(z)
+            self._interpolate(z, offset)
         else:
-            x, P, e, S = _update(self.x, self.P, z[:, None], self._H, self.R[:, None, None])
+            H = self._H if offset == 0.0 else self._output_row(-offset)[None, :]
+            x, P, e, S = _update(self.x, self.P, z[:, None], H, self.R[:, None, None])
             if self.adaptive:
                 self._adapt(e[:, 0], S[:, 0, 0])
             self.x, self.P = x, P
 
-    def _interpolate(self, z: np.ndarray) -> None:
+    def _output_row(self, dt: float) -> np.ndarray:
+        """``H F(dt)``: the position ``dt`` seconds from the filtered time, as a row."""
+        return transition_matrix(self.model.order, dt)[0]
+
+    def _interpolate(self, z: np.ndarray, offset: float) -> None:
         """Polynomial through the first measurements (the diffuse initialisation)."""
-        self._init_steps.append(self.steps)
+        self._init_times.append(self.steps * self.model.period - offset)
         self._init_z.append(z)
-        k = len(self._init_steps)
-        # Row w of A: H F^(-d_w), the position at d_w steps before now, as a function of x.
-        A = np.stack(
-            [self.model.transition(s - self.steps)[0, :k] for s in self._init_steps]
-        )  # (k, k)
+        k = len(self._init_times)
+        now = self.steps * self.model.period
+        # Row w of A: the position at measurement time w as a function of x (now).
+        A = np.stack([self._output_row(tau - now)[:k] for tau in self._init_times])  # (k, k)
         Z = np.stack(self._init_z, axis=1)  # (n_channels, k)
         self.x = np.zeros_like(self.x)
         self.x[:, :k] = np.linalg.solve(A, Z.T).T
         if k == self.model.order + 1:
             AtA_inv = np.linalg.inv(A.T @ A)
-            span = self.steps - self._init_steps[0]
+            span = round((now - self._init_times[0]) / self.model.period)
             W = self.model.noise_gramian(span)
             P = self.R[:, None, None] * AtA_inv + self.q[:, None, None] * W
             self.P = 0.5 * (P + np.swapaxes(P, -1, -2))
-            self._init_steps, self._init_z = [], []
+            self._init_times, self._init_z = [], []
 
     def _adapt(self, e: np.ndarray, S: np.ndarray) -> None:
         slot = (self.n_measurements - self.model.order - 2) % self.window
@@ -372,4 +384,5 @@ class DualRateKalmanFilter:
     @property
     def P_present(self) -> np.ndarray:
         """Its covariance ``F^L P F^LT + q W_L``, shape (n_channels, r + 1, r + 1)."""
-        return self._FL @ self.P @ self._FL.T + self.q[:, None, None] * self._WL
+        P = self._FL @ self.P @ self._FL.T + self.q[:, None, None] * self._WL
+        return 0.5 * (P + np.swapaxes(P, -1, -2))

@@ -8,16 +8,18 @@ from the samples arrived by then (or, with ``smooth=True``, from all samples).
 Timing conventions
 ------------------
 * The algorithm period of the filter is the output period ``T = 1 / rate_out``; the output
-  rows are at ``t[0] + k T``, from the first sample's arrival to the last one's.
-* A sample arriving at ``t`` measures the motion at ``t - delay``. The delay must be a whole
-  number ``L`` of output periods (to within 1e-6 of a period): Eq. (13) delays the output by
-  whole algorithm steps, and rounding a delay would shift every estimate by a constant time.
-  With ``rate_out = 1000`` any delay given in whole milliseconds works.
-* Arrival times need not be regular (jitter, dropped frames are fine): each sample is fused at
-  the output step nearest to its arrival (at most ``T / 2`` off). ``rate_out`` must be at least
-  ``rate_in``, and two samples may not fall into the same output step.
+  rows are at ``t[0] + k T``, from the first sample's arrival until the last one has arrived.
+* A sample arriving at ``t`` measures the motion at ``t - delay``. It is fused at the first
+  output step at or after its arrival (so an output row only ever uses samples that had
+  arrived by its time), with ``L = floor(delay / T)`` whole steps of delay (Eq. (13)) and the
+  remainder, plus the time between the arrival and that step, as the measurement's ``offset``
+  (:meth:`~compskill.filtering.DualRateKalmanFilter.step`): the output matrix becomes
+  ``H F(-offset)``. Any delay ``>= 0`` is therefore representable exactly, and arrival times
+  need not be regular (jitter, dropped frames) nor lie on the output grid.
+* ``rate_out`` must be at least ``rate_in``, and two samples may not arrive within the same
+  output period (fuse at most one sample per step).
 * ``rate_in`` is the nominal sampling rate; it sets the nominal measurement interval
-  ``N = rate_out / rate_in`` (used to scale the default process noise) and is checked against
+  ``N = rate_out / rate_in`` (which scales the default process noise) and is checked against
   the median interval of the arrival times (to within 20 %), which catches a rate given in the
   wrong unit.
 """
@@ -36,7 +38,7 @@ from compskill.filtering.taylor import TaylorModel
 
 __all__ = ["FilterOutput", "filter_samples"]
 
-_DELAY_TOL = 1e-6
+_STEP_TOL = 1e-9
 _RATE_TOL = 0.2
 
 
@@ -59,32 +61,18 @@ class FilterOutput:
     q: np.ndarray
 
 
-def delay_steps(delay: float, rate_out: float) -> int:
-    """The delay as a whole number of output periods.
-
-    Raises
-    ------
-    ValueError
-        If ``delay * rate_out`` is not within 1e-6 of an integer.
-    """
-    periods = delay * rate_out
-    L = round(periods)
-    if abs(periods - L) > _DELAY_TOL:
-        lo, hi = math.floor(periods), math.ceil(periods)
-        raise ValueError(
-            f"delay: must be a whole number of output periods (1/rate_out = {1 / rate_out:g} s), "
-            f"got {delay:g} s = {periods:g} periods; use {lo / rate_out:g} or {hi / rate_out:g}"
-        )
-    return L
-
-
 def arrival_steps(t: np.ndarray, rate_in: float, rate_out: float) -> np.ndarray:
-    """The output step at which each sample is fused, ``round((t - t[0]) * rate_out)``.
+    """The output step at which each sample is fused: the first at or after its arrival.
 
     Parameters
     ----------
     t : numpy.ndarray of shape (n_samples,)
         Arrival times, strictly increasing.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (n_samples,)
+        ``ceil((t - t[0]) * rate_out)`` (to within 1e-9 of a step).
 
     Raises
     ------
@@ -99,7 +87,7 @@ def arrival_steps(t: np.ndarray, rate_in: float, rate_out: float) -> np.ndarray:
                 f"rate_in: the samples arrive every {median:g} s (median), i.e. at "
                 f"{1 / median:g} Hz, not at rate_in = {rate_in:g} Hz"
             )
-    steps = np.rint((t - t[0]) * rate_out).astype(np.int64)
+    steps = np.ceil((t - t[0]) * rate_out - _STEP_TOL).astype(np.int64)
     same = np.flatnonzero(np.diff(steps) == 0)
     if same.size:
         i = int(same[0])
@@ -138,7 +126,7 @@ def filter_samples(
     rate_in : float
         Nominal sampling rate of the samples (Hz), ``> 0``.
     delay : float
-        Measurement delay (seconds), ``>= 0``, a whole number of output periods.
+        Measurement delay (seconds), ``>= 0``.
     rate_out : float
         Output (and algorithm) rate (Hz), ``>= rate_in``.
     order : int, default 3
@@ -155,13 +143,13 @@ def filter_samples(
     -------
     FilterOutput
         Output times and state estimates; the causal estimate at ``t_out[k]`` uses only the
-        samples arrived by ``t_out[k]`` (to within half an output period).
+        samples arrived by ``t_out[k]``.
 
     Raises
     ------
     TypeError, ValueError
         If an array has the wrong shape or non-finite values, the times do not increase, or a
-        rate or the delay is out of range or not representable (see the module docstring).
+        rate or the delay is out of range, or two samples arrive within one output period.
     """
     t = as_float_array(t, "t", ndim=1)
     if t.size == 0:
@@ -186,12 +174,14 @@ def filter_samples(
     delay = check_real(delay, "delay", low=0.0)
     if not math.isfinite(delay):
         raise ValueError(f"delay: expected a finite number, got {delay!r}")
-    L = delay_steps(delay, rate_out)
+    L = math.floor(delay * rate_out + _STEP_TOL)
     steps = arrival_steps(t, rate_in, rate_out)
+    # How long before the lagged time t_out[step] - L T each sample was measured (>= 0).
+    offsets = np.maximum(steps / rate_out - (t - t[0]) + (delay - L / rate_out), 0.0)
     n_channels = Y.shape[1]
     std = as_float_array(meas_std, "meas_std", ndim=(0, 1))
     if np.any(std <= 0):
-        raise ValueError(f"meas_std: expected values > 0, got min {std.min()!r}")
+        raise ValueError(f"meas_std: expected values > 0, got min {float(std.min())!r}")
     model = TaylorModel(order, 1.0 / rate_out, L, max(1, round(rate_out / rate_in)))
     kf = DualRateKalmanFilter(
         model,
@@ -212,13 +202,17 @@ def filter_samples(
         x = np.empty((n_out, n_channels, model.n_states))
         for k in range(n_out):
             i = sample_at[k]
-            x[k] = kf.step(Y[i] if i >= 0 else None)
+            x[k] = kf.step(Y[i], offsets[i]) if i >= 0 else kf.step()
         return FilterOutput(t_out, x, kf.q.copy())
-    return FilterOutput(t_out, _smoothed(kf, Y, sample_at, n_out), kf.q.copy())
+    return FilterOutput(t_out, _smoothed(kf, Y, offsets, sample_at, n_out), kf.q.copy())
 
 
 def _smoothed(
-    kf: DualRateKalmanFilter, Y: np.ndarray, sample_at: np.ndarray, n_out: int
+    kf: DualRateKalmanFilter,
+    Y: np.ndarray,
+    offsets: np.ndarray,
+    sample_at: np.ndarray,
+    n_out: int,
 ) -> np.ndarray:
     """Forward pass on the measured-time axis (``L`` steps past the end), RTS backward pass.
 
@@ -232,7 +226,10 @@ def _smoothed(
     lagged = np.empty((n_steps, kf.n_channels, model.n_states))
     for j in range(n_steps):
         i = sample_at[j]
-        kf.step(Y[i] if i >= 0 else None)
+        if i >= 0:
+            kf.step(Y[i], offsets[i])
+        else:
+            kf.step()
         lagged[j] = kf.x
         if kf.initialized:
             if start is None:

@@ -205,7 +205,7 @@ class TaylorModel:
         """
         q_arr = as_float_array(q, "q", ndim=(0, 1))
         if np.any(q_arr < 0):
-            raise ValueError(f"q: expected values >= 0, got min {q_arr.min()!r}")
+            raise ValueError(f"q: expected values >= 0, got min {float(q_arr.min())!r}")
         GGt = np.outer(self.G, self.G)
         return q_arr[..., None, None] * GGt
 
