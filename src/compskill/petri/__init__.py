@@ -51,6 +51,8 @@ from compskill.petri.definition import (
     save_skill,
     skill_from_dict,
 )
+from compskill.petri.draw import draw_net, write_png
+from compskill.petri.export import from_pnml, read_pnml, to_dot, to_pnml, write_dot, write_pnml
 from compskill.petri.net import FORMS, ROLES, PetriNet, PlaceInfo, TransitionInfo
 from compskill.petri.simulate import simulate
 from compskill.petri.trace import EVENTS, FiringTrace, TraceEvent
@@ -91,15 +93,23 @@ __all__ = [
     "check_skill_file",
     "condition_from_dict",
     "decay_fire_prob",
+    "draw_net",
     "drop_place",
     "drop_transition",
     "dump_skill",
+    "from_pnml",
     "load_skill",
     "loads_skill",
+    "read_pnml",
     "save_skill",
     "set_condition",
     "set_fire_prob",
     "simulate",
     "skill_from_dict",
+    "to_dot",
+    "to_pnml",
     "update_condition",
+    "write_dot",
+    "write_png",
+    "write_pnml",
 ]
