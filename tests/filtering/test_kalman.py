@@ -177,7 +177,7 @@ def test_q_adapts_to_the_motion():
             z = np.sin(2 * np.pi * f * (i - 10) * 1e-3) + 1e-3 * rng.normal(size=2)
         kf.step(z)
     assert kf.q[0] > 100 * kf.q_unit[0]
-    assert kf.q[1] == kf.q_min[1] == 1e-6 * kf.q_unit[1]
+    assert kf.q_min[1] <= kf.q[1] < 1e-4 * kf.q_unit[1]
     fixed = DualRateKalmanFilter(m, R=1e-6, adaptive=False, q=5.0)
     for _ in range(50):
         fixed.step([1.0])

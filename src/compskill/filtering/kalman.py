@@ -41,10 +41,12 @@ applied after each update: too large innovations raise ``q`` (the model is trust
 filter follows the measurements more closely), too small ones lower it (more smoothing). It is
 scale free and needs no knowledge of the motion. The direct moment solution (solving
 ``mean(e^2) = mean(S)`` for ``q`` at once) was tried first and oscillated between ``q_min`` and
-large values on sinusoids, because the posterior part of ``S`` lags the change of ``q``;
-``gain = 0.3`` with an 8-measurement window reached, on sinusoids sampled 10-40 times per
-period, velocity errors within a few per cent of the best fixed ``q`` (measured with
-``benchmarks/study_capture_rate.py``). With ``adaptive=False``, ``q`` stays at its initial value.
+large values on sinusoids, because the posterior part of ``S`` lags the change of ``q``; the
+relaxation oscillates too when ``gain * window`` is much above 2 (measured: 0.3 x 16, 0.3 x 32).
+The defaults ``gain = 0.1``, ``window = 16`` gave, in ``benchmarks/study_capture_rate.py``
+(30 Hz camera, one frame of delay, sampling 10-40 times the bandwidth), velocity errors within
+3 % of the best fixed ``q`` chosen afresh for each bandwidth, and much better than one fixed
+``q`` for all bandwidths. With ``adaptive=False``, ``q`` stays at its initial value.
 """
 
 from __future__ import annotations
@@ -189,9 +191,9 @@ class DualRateKalmanFilter:
         Bounds for the adapted ``q``; default ``1e-6 q_unit`` and ``1e12 q_unit``.
     adaptive : bool, default True
         Adapt ``q`` on line by innovation matching (see the module docstring).
-    window : int, default 8
+    window : int, default 16
         Number of recent measurements in the innovation-matching window.
-    gain : float, default 0.3
+    gain : float, default 0.1
         Exponent of the log-domain relaxation of ``q``, in (0, 1].
 
     Attributes
@@ -225,8 +227,8 @@ class DualRateKalmanFilter:
         q_min: float | None = None,
         q_max: float | None = None,
         adaptive: bool = True,
-        window: int = 8,
-        gain: float = 0.3,
+        window: int = 16,
+        gain: float = 0.1,
     ) -> None:
         if not isinstance(model, TaylorModel):
             raise TypeError(f"model: expected a TaylorModel, got {type(model).__name__}")

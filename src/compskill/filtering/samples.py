@@ -111,8 +111,8 @@ def filter_samples(
     q_min: float | None = None,
     q_max: float | None = None,
     adaptive: bool = True,
-    window: int = 8,
-    gain: float = 0.3,
+    window: int = 16,
+    gain: float = 0.1,
     smooth: bool = False,
 ) -> FilterOutput:
     """Estimate a motion and its derivatives at ``rate_out`` from slow, delayed samples.
