@@ -141,3 +141,25 @@ def test_prototype_accepts_the_weighted_mean_and_lies_within_the_data(data):
 def test_prototype_from_states_rejects_bad_input(states, weights, message):
     with pytest.raises(ValueError, match=message):
         PrototypeCondition.from_states(states, weights, ["a"])
+
+
+@pytest.mark.parametrize(
+    ("build", "exc", "message"),
+    [
+        (lambda: Above("", 1.0), ValueError, "above.var: expected a state variable name"),
+        (lambda: Below("a", float("nan")), ValueError, "below.value: expected a finite number"),
+        (lambda: Above("a", "1"), ValueError, "above.value: expected a finite number"),
+        (lambda: Between("a", 2.0, 1.0), ValueError, "expected low <= high"),
+        (lambda: PlaceElapsed(-1.0), ValueError, r"place_elapsed.seconds: must be >= 0"),
+        (
+            lambda: AllOf((Above("a", 1.0), "b > 1")),
+            TypeError,
+            r"all.of\[1\]: expected a Condition",
+        ),
+        (lambda: Not(True), TypeError, r"not.of\[0\]: expected a Condition"),
+        (lambda: PrototypeCondition(("a",), (1.0,), (-1.0,)), ValueError, "tolerance: expected"),
+    ],
+)
+def test_constructors_validate(build, exc, message):
+    with pytest.raises(exc, match=message):
+        build()

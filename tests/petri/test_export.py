@@ -161,6 +161,10 @@ def test_plain_pnml_imports_with_reported_defaults():
             r"places.start.initialMarking: expected an integer, got 'two'",
         ),
         (lambda s: s[:100], "not well-formed XML"),
+        (
+            lambda s: s.replace('<place id="middle"/>', '<place id="middle"/><place id="go"/>'),
+            r"transitions.go: duplicate id",
+        ),
         (lambda s: s.replace("<pnml", "<other").replace("</pnml>", "</other>"), "expected <pnml>"),
     ],
 )

@@ -304,6 +304,8 @@ class AdaptivePetriNet(PetriNet):
         if self._compiled is None:
             self.compiled_conditions()
         conds = self._compiled
+        if len(x) != len(self._state_names):
+            raise ValueError(f"x: expected shape ({len(self._state_names)},), got {len(x)} entries")
         m = marking.tolist() if isinstance(marking, np.ndarray) else list(marking)
         if len(m) != self.n_places:
             raise ValueError(f"marking: expected shape ({self.n_places},), got {len(m)} entries")

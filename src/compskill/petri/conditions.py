@@ -30,8 +30,10 @@ variable. :meth:`PrototypeCondition.from_states` builds it from recorded firing 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from numbers import Real
 from typing import Any, ClassVar
 
 import numpy as np
@@ -54,6 +56,27 @@ __all__ = [
     "SkillElapsed",
     "condition_from_dict",
 ]
+
+
+def _check_var(var: object, kind: str) -> None:
+    if not isinstance(var, str) or not var:
+        raise ValueError(f"{kind}.var: expected a state variable name, got {var!r}")
+
+
+def _check_number(value: object, name: str, *, low: float | None = None) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+        raise ValueError(f"{name}: expected a finite number, got {value!r}")
+    if low is not None and value < low:
+        raise ValueError(f"{name}: must be >= {low:g}, got {value!r}")
+    return float(value)
+
+
+def _check_conditions(items: object, kind: str) -> tuple[Condition, ...]:
+    out = tuple(items) if not isinstance(items, Condition) else (items,)
+    for i, c in enumerate(out):
+        if not isinstance(c, Condition):
+            raise TypeError(f"{kind}.of[{i}]: expected a Condition, got {c!r}")
+    return out
 
 
 @dataclass(frozen=True)
@@ -85,6 +108,10 @@ class Above(Condition):
     value: float
     kind: ClassVar[str] = "above"
 
+    def __post_init__(self) -> None:
+        _check_var(self.var, self.kind)
+        object.__setattr__(self, "value", _check_number(self.value, f"{self.kind}.value"))
+
     def evaluate(
         self, state: Mapping[str, float], place_elapsed: float = 0.0, skill_elapsed: float = 0.0
     ) -> bool:
@@ -111,6 +138,10 @@ class Below(Condition):
     var: str
     value: float
     kind: ClassVar[str] = "below"
+
+    def __post_init__(self) -> None:
+        _check_var(self.var, self.kind)
+        object.__setattr__(self, "value", _check_number(self.value, f"{self.kind}.value"))
 
     def evaluate(
         self, state: Mapping[str, float], place_elapsed: float = 0.0, skill_elapsed: float = 0.0
@@ -141,6 +172,9 @@ class Between(Condition):
     kind: ClassVar[str] = "between"
 
     def __post_init__(self) -> None:
+        _check_var(self.var, self.kind)
+        object.__setattr__(self, "low", _check_number(self.low, "between.low"))
+        object.__setattr__(self, "high", _check_number(self.high, "between.high"))
         if not self.low <= self.high:
             raise ValueError(f"between: expected low <= high, got low={self.low}, high={self.high}")
 
@@ -170,6 +204,11 @@ class PlaceElapsed(Condition):
     seconds: float
     kind: ClassVar[str] = "place_elapsed"
 
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "seconds", _check_number(self.seconds, f"{self.kind}.seconds", low=0.0)
+        )
+
     def evaluate(
         self, state: Mapping[str, float], place_elapsed: float = 0.0, skill_elapsed: float = 0.0
     ) -> bool:
@@ -192,6 +231,11 @@ class SkillElapsed(Condition):
 
     seconds: float
     kind: ClassVar[str] = "skill_elapsed"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "seconds", _check_number(self.seconds, f"{self.kind}.seconds", low=0.0)
+        )
 
     def evaluate(
         self, state: Mapping[str, float], place_elapsed: float = 0.0, skill_elapsed: float = 0.0
@@ -217,7 +261,7 @@ class AllOf(Condition):
     kind: ClassVar[str] = "all"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "conditions", tuple(self.conditions))
+        object.__setattr__(self, "conditions", _check_conditions(self.conditions, self.kind))
 
     def evaluate(
         self, state: Mapping[str, float], place_elapsed: float = 0.0, skill_elapsed: float = 0.0
@@ -255,7 +299,7 @@ class AnyOf(Condition):
     kind: ClassVar[str] = "any"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "conditions", tuple(self.conditions))
+        object.__setattr__(self, "conditions", _check_conditions(self.conditions, self.kind))
 
     def evaluate(
         self, state: Mapping[str, float], place_elapsed: float = 0.0, skill_elapsed: float = 0.0
@@ -291,6 +335,9 @@ class Not(Condition):
 
     condition: Condition
     kind: ClassVar[str] = "not"
+
+    def __post_init__(self) -> None:
+        _check_conditions((self.condition,), "not")
 
     def evaluate(
         self, state: Mapping[str, float], place_elapsed: float = 0.0, skill_elapsed: float = 0.0

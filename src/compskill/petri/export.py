@@ -265,11 +265,12 @@ def from_pnml(text: str, source: str = "pnml") -> tuple[SkillDefinition, list[st
         tag = _local(el.tag)
         if tag in ("referencePlace", "referenceTransition"):
             errors.append(f"{tag} {el.get('id')!r}: reference nodes are not supported")
-        elif tag == "place":
-            pid = el.get("id") or ""
-            places[pid] = {"_el": el}
-        elif tag == "transition":
-            trans[el.get("id") or ""] = {"_el": el}
+        elif tag in ("place", "transition"):
+            nid = el.get("id") or ""
+            if nid in places or nid in trans:
+                errors.append(f"{tag}s.{nid}: duplicate id")
+                continue
+            (places if tag == "place" else trans)[nid] = {"_el": el}
         elif tag == "arc":
             arcs.append(el)
     for pid, pd in places.items():

@@ -313,12 +313,14 @@ class PetriNet:
         ValueError, KeyError
             If a vector has the wrong shape or a name is unknown.
         """
-        if isinstance(transitions, np.ndarray) and transitions.dtype == bool:
-            if transitions.shape != (len(self._transitions),):
-                raise ValueError(
-                    f"mu: expected shape ({len(self._transitions)},), got {transitions.shape}"
-                )
-            return transitions.copy()
+        if isinstance(transitions, (list, tuple, np.ndarray)) and len(transitions):
+            arr = np.asarray(transitions)
+            if arr.dtype == bool:
+                if arr.shape != (len(self._transitions),):
+                    raise ValueError(
+                        f"mu: expected shape ({len(self._transitions)},), got {arr.shape}"
+                    )
+                return arr.copy()
         if isinstance(transitions, (str, int, np.integer)):
             transitions = [transitions]
         mu = np.zeros(len(self._transitions), dtype=bool)
