@@ -297,3 +297,17 @@ def test_query_errors():
         pol.predict(np.array([[np.nan, 0.0]]))
     with pytest.raises(ValueError, match="return_std, return_cov"):
         pol.predict(np.zeros((1, 2)), return_std=True, return_cov=True)
+
+
+def test_noise_bounds_limit_the_search():
+    rng = np.random.default_rng(12)
+    X = rng.uniform(-2, 2, size=(60, 2))
+    U = np.sin(X[:, 0])  # noise-free: the likelihood drives the noise to its floor
+    low = GPPolicy(noise_bounds=(1e-3, 1.0), n_restarts=0, random_state=0).fit(X, U)
+    assert low.noise_ == pytest.approx(1e-3, rel=1e-6)
+    with pytest.raises(
+        ValueError, match=r"noise_bounds: expected 0 < low < high, got \(1.0, 0.1\)"
+    ):
+        GPPolicy(noise_bounds=(1.0, 0.1)).fit(X, U)
+    with pytest.raises(ValueError, match=r"noise_bounds: expected shape \(2\)"):
+        GPPolicy(noise_bounds=(1.0,)).fit(X, U)

@@ -5,7 +5,12 @@ import pytest
 from sklearn.gaussian_process import GaussianProcessRegressor
 
 from compskill.gp import sklearn_equivalent_kernel
-from compskill.gp._likelihood import BOUNDS, fit_hyperparameters, log_marginal_likelihood
+from compskill.gp._likelihood import (
+    BOUNDS,
+    NOISE_BOUNDS,
+    fit_hyperparameters,
+    log_marginal_likelihood,
+)
 
 
 def _data(n=40, d=3, k=2, seed=0):
@@ -62,8 +67,8 @@ def test_search_improves_the_likelihood_is_seeded_and_stays_in_bounds():
     assert v1 > start + 10
     np.testing.assert_array_equal(t1, t2)
     assert v1 == v2
-    lo = np.log([BOUNDS["sigma"][0], BOUNDS["length_scale"][0], BOUNDS["noise"][0]])
-    hi = np.log([BOUNDS["sigma"][1], BOUNDS["length_scale"][1], BOUNDS["noise"][1]])
+    lo = np.log([BOUNDS["sigma"][0], BOUNDS["length_scale"][0], NOISE_BOUNDS[0]])
+    hi = np.log([BOUNDS["sigma"][1], BOUNDS["length_scale"][1], NOISE_BOUNDS[1]])
     assert np.all(t1 >= lo) and np.all(t1 <= hi)
     # The noise found is near the 0.05 used to make the data (in units of Y).
     assert 0.01 < np.exp(t1[-1]) < 0.2

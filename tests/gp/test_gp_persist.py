@@ -34,6 +34,7 @@ def test_round_trip_gives_identical_predictions(tmp_path, fitted):
     np.testing.assert_array_equal(back.subset_indices_, pol.subset_indices_)
     assert back.subset_.n_swaps == pol.subset_.n_swaps
     assert back.subset_.residual == pol.subset_.residual
+    assert back.selection_length_scale_ == pol.selection_length_scale_
     np.testing.assert_array_equal(back.compile()(Xq[0]), pol.compile()(Xq[0]))
 
 

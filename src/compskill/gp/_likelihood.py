@@ -27,10 +27,12 @@ from threadpoolctl import threadpool_limits
 
 from compskill.gp.kernels import _scaled_sqdist
 
-__all__ = ["BOUNDS", "fit_hyperparameters", "log_marginal_likelihood"]
+__all__ = ["BOUNDS", "NOISE_BOUNDS", "fit_hyperparameters", "log_marginal_likelihood"]
 
-#: Search bounds (standardised units): sigma, length scale, noise sigma_n.
-BOUNDS = {"sigma": (1e-2, 1e2), "length_scale": (1e-2, 1e3), "noise": (1e-6, 1e1)}
+#: Search bounds (standardised units) for sigma and the length scale; the noise bounds are a
+#: parameter of the search (``GPPolicy(noise_bounds=...)``), by default :data:`NOISE_BOUNDS`.
+BOUNDS = {"sigma": (1e-2, 1e2), "length_scale": (1e-2, 1e3)}
+NOISE_BOUNDS = (1e-4, 1e1)
 
 
 def _split(theta: np.ndarray) -> tuple[float, np.ndarray, float]:
@@ -125,10 +127,10 @@ def log_marginal_likelihood(
     return _lml(theta, _Data(Z, Y, inv_w, theta.shape[0] - 2), eval_gradient)
 
 
-def _log_bounds(n_ls: int) -> list[tuple[float, float]]:
+def _log_bounds(n_ls: int, noise_bounds: tuple[float, float]) -> list[tuple[float, float]]:
     b = [np.log(BOUNDS["sigma"])]
     b += [np.log(BOUNDS["length_scale"])] * n_ls
-    b += [np.log(BOUNDS["noise"])]
+    b += [np.log(noise_bounds)]
     return [(float(lo), float(hi)) for lo, hi in b]
 
 
@@ -139,6 +141,7 @@ def fit_hyperparameters(
     inv_w: np.ndarray,
     n_restarts: int,
     rng: np.random.Generator,
+    noise_bounds: tuple[float, float] = NOISE_BOUNDS,
 ) -> tuple[np.ndarray, float]:
     """Maximise :func:`log_marginal_likelihood` with L-BFGS-B from ``theta0`` and restarts.
 
@@ -148,11 +151,11 @@ def fit_hyperparameters(
     Returns
     -------
     theta : ndarray
-        The best optimum found (clipped to :data:`BOUNDS`).
+        The best optimum found (within :data:`BOUNDS` and ``noise_bounds``).
     lml : float
         Its log marginal likelihood.
     """
-    bounds = _log_bounds(theta0.shape[0] - 2)
+    bounds = _log_bounds(theta0.shape[0] - 2, noise_bounds)
     lo = np.array([b[0] for b in bounds])
     hi = np.array([b[1] for b in bounds])
     starts = [np.clip(theta0, lo, hi)]

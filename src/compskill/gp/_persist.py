@@ -40,6 +40,8 @@ _ARRAYS = (
 
 
 def _jsonable(value: Any) -> Any:
+    if isinstance(value, tuple):
+        return [_jsonable(v) for v in value]
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
@@ -70,6 +72,7 @@ def save_policy(policy: Any, path: str | os.PathLike[str]) -> None:
         "sigma": float(policy.sigma_),
         "noise": float(policy.noise_),
         "log_marginal_likelihood": float(policy.log_marginal_likelihood_value_),
+        "selection_length_scale": _jsonable(policy.selection_length_scale_),
         "subset": None
         if sub is None
         else {
@@ -138,6 +141,8 @@ def load_policy(path: str | os.PathLike[str]) -> Any:
     params = dict(meta["params"])
     if isinstance(params.get("length_scale"), list):
         params["length_scale"] = np.asarray(params["length_scale"])
+    if isinstance(params.get("noise_bounds"), list):
+        params["noise_bounds"] = tuple(params["noise_bounds"])
     pol = GPPolicy(**params)
     pol.n_features_in_ = meta["n_features_in"]
     pol.n_outputs_ = meta["n_outputs"]
@@ -151,6 +156,8 @@ def load_policy(path: str | os.PathLike[str]) -> Any:
     pol.length_scale_ = ls if params.get("ard") else float(ls[0])
     pol.L_, pol.alpha_ = arr["L"], arr["alpha"]
     pol.log_marginal_likelihood_value_ = meta["log_marginal_likelihood"]
+    sel = meta.get("selection_length_scale")
+    pol.selection_length_scale_ = np.asarray(sel) if isinstance(sel, list) else sel
     sub = meta["subset"]
     pol.subset_ = (
         None

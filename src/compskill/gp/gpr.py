@@ -99,6 +99,11 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         Fit ``sigma``, ``length_scale`` and ``noise`` by maximising the log marginal likelihood.
     n_restarts : int, default 2
         Random restarts of the optimiser beyond the start at the given values.
+    noise_bounds : (float, float), default (1e-4, 10.0)
+        Search range of ``noise`` (scaled output units). The lower end is a floor against
+        numerically singular covariances on densely sampled (1 kHz) data; lower it for data
+        that are truly noise-free. ``sigma`` is searched in [1e-2, 1e2] and ``length_scale`` in
+        [1e-2, 1e3].
     ard : bool, default False
         One length scale per input (beyond the paper's isotropic Eq. (5)).
     n_subset : int, optional
@@ -131,6 +136,8 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         Rows of the training ``X`` the policy is conditioned on.
     subset_ : SubsetResult or None
         The selection's report (``None`` when all points are used).
+    selection_length_scale_ : float, ndarray of shape (n_features,) or None
+        The length scale the selection used (step 2 above; ``None`` without selection).
     X_train_ : ndarray of shape (m, n_features)
         The selected states, standardised.
     y_train_ : ndarray of shape (m, n_outputs)
@@ -155,6 +162,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         noise: float = 0.1,
         optimize: bool = True,
         n_restarts: int = 2,
+        noise_bounds: tuple[float, float] = (1e-4, 10.0),
         ard: bool = False,
         n_subset: int | None = None,
         subset_tol: float | None = None,
@@ -170,6 +178,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         self.noise = noise
         self.optimize = optimize
         self.n_restarts = n_restarts
+        self.noise_bounds = noise_bounds
         self.ard = ard
         self.n_subset = n_subset
         self.subset_tol = subset_tol
@@ -195,6 +204,12 @@ class GPPolicy(RegressorMixin, BaseEstimator):
             raise TypeError(f"optimize: expected a bool, got {self.optimize!r}")
         p["optimize"] = bool(self.optimize)
         p["n_restarts"] = check_int(self.n_restarts, "n_restarts", low=0)
+        nb = as_float_array(self.noise_bounds, "noise_bounds", shape=(2,))
+        if not 0 < nb[0] < nb[1]:
+            raise ValueError(
+                f"noise_bounds: expected 0 < low < high, got {tuple(float(v) for v in nb)}"
+            )
+        p["noise_bounds"] = (float(nb[0]), float(nb[1]))
         p["max_fit_points"] = check_int(self.max_fit_points, "max_fit_points", low=2)
         p["conditioning"] = check_choice(self.conditioning, "conditioning", CONDITIONING)
         p["rrqr_f"] = check_real(self.rrqr_f, "rrqr_f", low=1.0, low_open=True)
@@ -276,20 +291,27 @@ class GPPolicy(RegressorMixin, BaseEstimator):
             if n > p["max_fit_points"]:
                 fit_idx = np.sort(rng.choice(n, size=p["max_fit_points"], replace=False))
             theta, _ = fit_hyperparameters(
-                theta, Z[fit_idx], Y[fit_idx], inv_w[fit_idx], p["n_restarts"], rng
+                theta,
+                Z[fit_idx],
+                Y[fit_idx],
+                inv_w[fit_idx],
+                p["n_restarts"],
+                rng,
+                p["noise_bounds"],
             )
 
         subset: SubsetResult | None = None
         S = np.arange(n)
+        selection_ls = None
         if p["conditioning"] != "none" and (
             p["n_subset"] is not None or p["subset_tol"] is not None
         ):
-            ls_now = np.exp(theta[1:-1]) if self.ard else float(np.exp(theta[1]))
+            selection_ls = np.exp(theta[1:-1]) if self.ard else float(np.exp(theta[1]))
             subset = select_subset(
                 Z,
                 p["n_subset"],
                 tol=p["subset_tol"],
-                length_scale=ls_now,
+                length_scale=selection_ls,
                 sample_weight=w,
                 method=p["conditioning"],
                 f=p["rrqr_f"],
@@ -301,7 +323,9 @@ class GPPolicy(RegressorMixin, BaseEstimator):
                 and S.shape[0] <= p["max_fit_points"]
                 and not np.array_equal(np.sort(S), fit_idx)
             ):
-                theta, _ = fit_hyperparameters(theta, Z[S], Y[S], inv_w[S], 0, rng)
+                theta, _ = fit_hyperparameters(
+                    theta, Z[S], Y[S], inv_w[S], 0, rng, p["noise_bounds"]
+                )
 
         sigma = float(np.exp(theta[0]))
         length_scale = np.exp(theta[1:-1]) if self.ard else float(np.exp(theta[1]))
@@ -319,6 +343,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         self.y_mean_, self.y_scale_ = y_mean, y_scale
         self.subset_indices_ = np.asarray(S, dtype=np.intp)
         self.subset_ = subset
+        self.selection_length_scale_ = selection_ls
         self.X_train_, self.y_train_, self.weights_ = Zs, Ys, ws
         self.sigma_, self.length_scale_, self.noise_ = sigma, length_scale, noise
         self.L_, self.alpha_ = L, alpha
