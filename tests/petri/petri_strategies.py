@@ -16,7 +16,9 @@ from compskill.petri import (
     Between,
     Not,
     PlaceElapsed,
+    PlaceInfo,
     PrototypeCondition,
+    SkillDefinition,
     SkillElapsed,
     TransitionInfo,
 )
@@ -90,3 +92,32 @@ def nets(draw, max_places: int = 5, max_transitions: int = 5) -> AdaptivePetriNe
 
 
 states = arrays(np.float64, (len(STATE),), elements=st.floats(-6, 6, width=32))
+
+
+@st.composite
+def skills(draw) -> SkillDefinition:
+    """A valid skill: a random net with an initial token, plus a success place without arcs."""
+    net = draw(nets().filter(lambda n: n.initial_marking.any()))
+    zeros = np.zeros((1, net.n_transitions), dtype=int)
+    infos = {t: net.transition_info(t) for t in net.transitions}
+    if draw(st.booleans()):  # some timed actions with a termination condition
+        infos = {
+            t: TransitionInfo(i.policy, "contextual", 0.5, draw(conditions()), i.priority, "d")
+            for t, i in infos.items()
+        }
+    return SkillDefinition(
+        "random",
+        AdaptivePetriNet(
+            [*net.places, "PF"],
+            net.transitions,
+            np.vstack([net.pre, zeros]),
+            np.vstack([net.post, zeros]),
+            [*net.initial_marking, 0],
+            fire_probs=net.fire_probs,
+            conditions=net.conditions,
+            state_names=net.state_names,
+            place_info={"PF": PlaceInfo("success")},
+            transition_info=infos,
+        ),
+        ("u",),
+    )

@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from hypothesis import given, settings
+from petri_strategies import skills
 
 from compskill.petri import (
     AdaptivePetriNet,
@@ -20,6 +22,7 @@ from compskill.petri import (
     builtin_skill,
     builtin_skills,
     check_skill_file,
+    dump_skill,
     load_skill,
     loads_skill,
     save_skill,
@@ -185,6 +188,12 @@ def test_round_trip(tmp_path, name):
     assert again == skill
     save_skill(again, tmp_path / "b.yaml")
     assert (tmp_path / "a.yaml").read_text() == (tmp_path / "b.yaml").read_text()
+
+
+@settings(max_examples=25)  # each example parses a whole file
+@given(skills())
+def test_yaml_round_trip_of_random_skills(skill):
+    assert loads_skill(dump_skill(skill)) == skill
 
 
 def test_round_trip_after_adaptation_keeps_prototypes_and_audit(tmp_path):

@@ -6,13 +6,10 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
-from petri_strategies import nets
+from hypothesis import given, settings
+from petri_strategies import nets, skills
 
 from compskill.petri import (
-    AdaptivePetriNet,
-    PlaceInfo,
-    SkillDefinition,
     SkillFileError,
     adapt_transition,
     builtin_skill,
@@ -84,26 +81,9 @@ def test_pnml_round_trip_after_adaptation(tmp_path):
     assert back == skill and len(back.net.audit) == 3
 
 
-@given(nets())
-def test_pnml_round_trip_of_random_nets(net):
-    assume(net.initial_marking.any())  # a skill needs an initial token
-    zeros = np.zeros((1, net.n_transitions), dtype=int)
-    skill = SkillDefinition(
-        "random",
-        AdaptivePetriNet(
-            [*net.places, "PF"],  # and a success place
-            net.transitions,
-            np.vstack([net.pre, zeros]),
-            np.vstack([net.post, zeros]),
-            [*net.initial_marking, 0],
-            fire_probs=net.fire_probs,
-            conditions=net.conditions,
-            state_names=net.state_names,
-            place_info={"PF": PlaceInfo("success")},
-            transition_info={t: net.transition_info(t) for t in net.transitions},
-        ),
-        ("u",),
-    )
+@settings(max_examples=25)  # each example parses a whole file
+@given(skills())
+def test_pnml_round_trip_of_random_skills(skill):
     back, defaults = from_pnml(to_pnml(skill))
     assert back == skill and defaults == []
 

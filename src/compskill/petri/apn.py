@@ -8,7 +8,8 @@ executor need: the names of the state variables the conditions read, each place'
 
 Decision epochs (DESIGN.md, "Execution semantics of the net") use :meth:`AdaptivePetriNet.decide`:
 for each enabled transition, ``d_i`` is its condition on the current state, ``p_i`` a
-Bernoulli(lambda_i) draw and ``mu_i = d_i p_i``, Eq. (2).
+Bernoulli(lambda_i) draw and ``mu_i = d_i p_i``, Eq. (2). mu is boolean, so a transition starts
+at most once per decision epoch even when its input places hold tokens for several firings.
 
 **Random stream.** Each decision draws exactly one uniform number per transition
 (``rng.random(n_t)``), ``p_i = u_i < lambda_i``, whatever is enabled, so the stream consumed does
@@ -287,7 +288,7 @@ class AdaptivePetriNet(PetriNet):
 
     # -- decisions, Eq. (2) ---------------------------------------------------------------
     def _place_elapsed(self, pe: Any, j: int, skill_elapsed: float) -> float:
-        if isinstance(pe, (float, int)):
+        if not isinstance(pe, np.ndarray):
             return float(pe)
         idx = self._input_idx[j]
         return float(np.min(pe[idx])) if len(idx) else float(skill_elapsed)
@@ -309,14 +310,14 @@ class AdaptivePetriNet(PetriNet):
         m = marking.tolist() if isinstance(marking, np.ndarray) else list(marking)
         if len(m) != self.n_places:
             raise ValueError(f"marking: expected shape ({self.n_places},), got {len(m)} entries")
-        if not isinstance(place_elapsed, (float, int)):
+        if isinstance(place_elapsed, (np.ndarray, list, tuple)):
             place_elapsed = np.asarray(place_elapsed, dtype=float)
             if place_elapsed.shape != (self.n_places,):
                 raise ValueError(
                     f"place_elapsed: expected a float or shape ({self.n_places},), "
                     f"got shape {place_elapsed.shape}"
                 )
-        scalar_pe = isinstance(place_elapsed, (float, int))
+        scalar_pe = not isinstance(place_elapsed, (np.ndarray, list, tuple))
         pel = float(place_elapsed) if scalar_pe else place_elapsed.tolist()
         p = (rng.random(self.n_transitions) < self._lam).tolist()
         chosen: list[int] = []
@@ -396,7 +397,7 @@ class AdaptivePetriNet(PetriNet):
         state = dict(zip(self._state_names, x.tolist(), strict=True))
         p = rng.random(self.n_transitions) < self._lam
         enabled = np.all(m[:, None] >= self.pre, axis=0)
-        if not isinstance(place_elapsed, (float, int)):
+        if isinstance(place_elapsed, (list, tuple)):
             place_elapsed = np.asarray(place_elapsed, dtype=float)
         d = np.array(
             [
