@@ -206,6 +206,8 @@ class DualRateKalmanFilter:
         The same before this step's measurement update (for smoothing).
     q : numpy.ndarray of shape (n_channels,)
         Current input intensity.
+    q_unit, q_min, q_max : numpy.ndarray of shape (n_channels,)
+        The natural scale of ``q`` (see ``q`` above) and the bounds of the adaptation.
     steps : int
         Number of steps taken.
     n_measurements : int

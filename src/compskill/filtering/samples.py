@@ -107,7 +107,7 @@ def filter_samples(
     rate_out: float,
     order: int = 3,
     meas_std: float | np.ndarray = 1e-3,
-    q: float | None = None,
+    q: float | np.ndarray | None = None,
     q_min: float | None = None,
     q_max: float | None = None,
     adaptive: bool = True,
