@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from compskill._io import atomic_path, atomic_write_json
-from compskill.filtering import filter_samples
+from compskill.filtering import DualRateKalmanFilter, TaylorModel, filter_samples
 from compskill.parallel import map_jobs
 
 CAMERA_HZ = 30.0
@@ -159,8 +159,7 @@ def run_ratio(job: tuple[Setting, float]) -> dict:
 
 
 def _q_unit(setting: Setting, std: np.ndarray, delay: float) -> np.ndarray:
-    from compskill.filtering import DualRateKalmanFilter, TaylorModel
-
+    """The filter's natural scale of q for this setting (see DualRateKalmanFilter)."""
     N = round(ALGO_HZ / CAMERA_HZ)
     model = TaylorModel(setting.order, 1 / ALGO_HZ, math.floor(delay * ALGO_HZ + 1e-9), N)
     return DualRateKalmanFilter(model, std**2, n_channels=std.size).q_unit

@@ -255,8 +255,8 @@ class DualRateKalmanFilter:
         self._WL = model.noise_gramian(model.delay_steps)
         h_N = model.noise_gramian(model.measurement_interval)[0, 0]
         self.q_unit = self.R / h_N
-        self.q_min = self._bound(q_min, "q_min", 1e-6)
-        self.q_max = self._bound(q_max, "q_max", 1e12)
+        self.q_min = self._bound(q_min, "q_min", 1e-6, finite=True)
+        self.q_max = self._bound(q_max, "q_max", 1e12, finite=False)
         if np.any(self.q_min > self.q_max):
             raise ValueError(f"q_min: must be <= q_max, got q_min={q_min!r}, q_max={q_max!r}")
         if q is None:
@@ -270,11 +270,13 @@ class DualRateKalmanFilter:
         self._q0 = np.broadcast_to(q0, (self.n_channels,)).astype(float)
         self.reset()
 
-    def _bound(self, value: float | None, name: str, default_factor: float) -> np.ndarray:
+    def _bound(
+        self, value: float | None, name: str, default_factor: float, *, finite: bool
+    ) -> np.ndarray:
         if value is None:
             return default_factor * self.q_unit
         v = check_real(value, name, low=0.0)
-        if not math.isfinite(v) and name == "q_min":
+        if finite and not math.isfinite(v):
             raise ValueError(f"{name}: expected a finite number, got {value!r}")
         return np.full(self.n_channels, v)
 
