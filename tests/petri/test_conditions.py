@@ -163,3 +163,17 @@ def test_prototype_from_states_rejects_bad_input(states, weights, message):
 def test_constructors_validate(build, exc, message):
     with pytest.raises(exc, match=message):
         build()
+
+
+@pytest.mark.parametrize("m", [1, 3, 8, 9, 20])
+def test_prototype_fast_paths_agree_with_reference_for_any_size(m):
+    rng = np.random.default_rng(m)
+    names = [f"v{i}" for i in range(25)]
+    cond = PrototypeCondition(tuple(names[:m]), tuple(rng.normal(size=m)), (0.8,) * m)
+    f = cond.compile(names[::-1])  # a different order of the state vector
+    for _ in range(200):
+        x = rng.normal(scale=0.5, size=25)
+        if rng.random() < 0.1:
+            x[rng.integers(25)] = np.nan
+        state = dict(zip(names[::-1], x.tolist(), strict=True))
+        assert f(x, 0.0, 0.0) == cond.evaluate(state)

@@ -14,6 +14,8 @@ from compskill.petri._cbase import CompiledCondition, Condition, fmt_value, look
 
 __all__ = ["PrototypeCondition"]
 
+_LOOP_MAX = 8
+
 
 @dataclass(frozen=True)
 class PrototypeCondition(Condition):
@@ -147,6 +149,16 @@ class PrototypeCondition(Condition):
         if len(idx) == 1:
             i0, c0, t0 = int(idx[0]), float(c[0]), float(t[0])
             return lambda x, pe, se: bool(abs(x[i0] - c0) <= t0)
+        if len(idx) <= _LOOP_MAX:  # a Python loop beats numpy's call overhead on a few values
+            triples = tuple(zip(idx.tolist(), self.center, self.tolerance, strict=True))
+
+            def few(x: np.ndarray, pe: float, se: float) -> bool:
+                for i, ci, ti in triples:
+                    if not abs(x[i] - ci) <= ti:
+                        return False
+                return True
+
+            return few
         return lambda x, pe, se: bool(np.all(np.abs(x[idx] - c) <= t))
 
     def variables(self) -> frozenset[str]:
