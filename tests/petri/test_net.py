@@ -178,6 +178,8 @@ def test_decide_checks_the_state_length_and_fire_accepts_a_bool_list():
     net = AdaptivePetriNet(["A", "B"], ["t"], [[1], [0]], [[0], [1]], [1, 0], state_names=STATE)
     with pytest.raises(ValueError, match=r"x: expected shape \(3,\), got 2 entries"):
         net.decide([1, 0], np.zeros(2), 0.0, 0.0, np.random.default_rng(0))
+    with pytest.raises(TypeError, match=r"rng: expected a numpy\.random\.Generator"):
+        net.decide([1, 0], np.zeros(3), 0.0, 0.0, 7)
     assert net.fire([1, 0], [True]).tolist() == [0, 1]
     with pytest.raises(ValueError, match=r"mu: expected shape \(1,\)"):
         net.fire([1, 0], [True, False])

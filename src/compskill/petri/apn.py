@@ -305,6 +305,11 @@ class AdaptivePetriNet(PetriNet):
         if self._compiled is None:
             self.compiled_conditions()
         conds = self._compiled
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError(
+                f"rng: expected a numpy.random.Generator (one stream for the whole episode), "
+                f"got {rng!r}"
+            )
         if len(x) != len(self._state_names):
             raise ValueError(f"x: expected shape ({len(self._state_names)},), got {len(x)} entries")
         m = marking.tolist() if isinstance(marking, np.ndarray) else list(marking)
