@@ -5,7 +5,7 @@ image processing takes a frame) with the dual-rate Kalman filter of
 :mod:`compskill.filtering`: each output row holds the estimate of the motion at that row's time
 from the samples arrived by then, plus a ``<name>_d1`` velocity column per channel. The work is
 done by :func:`compskill.filtering.filter_csv`; see :mod:`compskill.filtering.samples` for the
-timing rules (the delay is a whole number of output periods; arrivals may jitter).
+timing rules (any delay >= 0; arrivals may be irregular and off the output grid).
 
 Exit status 0 on success, 1 for a bad input file or unusable rates (the message names the
 line and column), 2 for bad command-line usage. Nothing is written on error.
@@ -40,7 +40,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         type=float,
         required=True,
         metavar="SECONDS",
-        help="measurement delay; a whole number of output periods",
+        help="measurement delay: each sample measures the motion this long before it arrived",
     )
     p.add_argument(
         "--rate-out", type=float, default=1000.0, metavar="HZ", help="output rate (default 1000)"
