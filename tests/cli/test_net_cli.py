@@ -116,3 +116,14 @@ def test_import_of_an_unusable_net_writes_nothing(tmp_path, capsys):
     assert main(["net", "import", str(cyclic), "-o", str(out)]) == 2
     assert "no terminal place with role 'success'" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_validate_prints_structural_warnings_but_succeeds(tmp_path, capsys):
+    d = yaml.safe_load(builtin_skill("pendulum_swingup").read_text())
+    d["places"]["P9"] = {}
+    path = tmp_path / "warn.yaml"
+    path.write_text(yaml.safe_dump(d, sort_keys=False))
+    assert main(["net", "validate", str(path)]) == 0
+    captured = capsys.readouterr()
+    assert captured.out.rstrip().endswith("2 warnings")
+    assert "warning: places.P9: not reachable" in captured.err

@@ -27,6 +27,7 @@ from compskill.petri import (
     loads_skill,
     save_skill,
     skill_from_dict,
+    skill_warnings,
 )
 
 REPO = Path(__file__).resolve().parents[2]
@@ -236,3 +237,23 @@ def test_dict_copy_is_not_mutated_by_loading():
     before = copy.deepcopy(d)
     skill_from_dict(d)
     assert d == before
+
+
+def test_shipped_skills_have_no_structural_warnings():
+    for name in builtin_skills():
+        assert skill_warnings(load_skill(builtin_skill(name))) == []
+
+
+def test_structural_warnings_name_dead_ends_and_unreachable_nodes():
+    d = _base()
+    d["places"]["P9"] = {}  # unreachable and a dead end
+    d["transitions"]["t9"] = {"inputs": ["P9"], "outputs": ["PF_fail"]}
+    d["transitions"]["t5"]["outputs"] = ["P3"]  # a new dead end
+    d["places"]["P3"] = {}
+    warnings = skill_warnings(skill_from_dict(d))
+    assert warnings == [
+        "places.P9: not reachable from the initially marked places",
+        "places.P3: no transition leaves this normal place, so a token there ends the skill as "
+        "neither success nor failure (give it role success or failure?)",
+        "transitions.t9: can never be enabled (its input places are not reachable)",
+    ]

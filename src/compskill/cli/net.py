@@ -3,7 +3,8 @@
 SKILL is a skill file (YAML) or the name of a built-in skill (``nunchaku_flip``,
 ``pendulum_swingup``).
 
-* ``net validate SKILL``: exit 0 with one line when valid; exit 2 listing every problem.
+* ``net validate SKILL``: exit 0 with one line when valid (structural doubts, such as a dead-end
+  place, are printed as warnings on stderr); exit 2 listing every problem.
 * ``net show SKILL``: tables of the places and transitions (lambda, condition, policy).
 * ``net export SKILL --format pnml|dot|png -o OUT``: write the net; nothing is written when the
   skill is invalid (exit 2).
@@ -112,12 +113,17 @@ def run_validate(args: argparse.Namespace) -> int:
     skill = _load(args.skill)
     if skill is None:
         return 2
+    from compskill.petri import skill_warnings
+
     net = skill.net
+    warnings = skill_warnings(skill)
     print(
         f"OK: {skill.name}: {net.n_places} places, {net.n_transitions} transitions, "
         f"{len(skill.state_names)} state and {len(skill.control_names)} control variables "
-        f"({skill.source})"
+        f"({skill.source})" + (f", {len(warnings)} warnings" if warnings else "")
     )
+    for w in warnings:
+        print(f"warning: {w}", file=sys.stderr)
     return 0
 
 

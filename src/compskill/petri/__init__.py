@@ -50,6 +50,7 @@ from compskill.petri.definition import (
     loads_skill,
     save_skill,
     skill_from_dict,
+    skill_warnings,
 )
 from compskill.petri.draw import draw_net, write_png
 from compskill.petri.export import from_pnml, read_pnml, to_dot, to_pnml, write_dot, write_pnml
@@ -106,6 +107,7 @@ __all__ = [
     "set_fire_prob",
     "simulate",
     "skill_from_dict",
+    "skill_warnings",
     "to_dot",
     "to_pnml",
     "update_condition",

@@ -64,6 +64,7 @@ __all__ = [
     "loads_skill",
     "save_skill",
     "skill_from_dict",
+    "skill_warnings",
 ]
 
 
@@ -239,6 +240,48 @@ def check_skill_file(path: str | os.PathLike[str]) -> list[str]:
     except SkillFileError as exc:
         return exc.problems
     return []
+
+
+def skill_warnings(skill: SkillDefinition) -> list[str]:
+    """Structural doubts about a valid skill: legal, but probably not what the mentor meant.
+
+    * a ``normal`` place that no transition leaves (a token there ends the skill as neither
+      success nor failure);
+    * a place that no chain of arcs reaches from the initially marked places;
+    * a transition that can never be enabled for the same reason.
+
+    Returns
+    -------
+    list of str
+        One message per doubt, prefixed with the path of the place or transition.
+    """
+    net = skill.net
+    reached = {p for p, m in zip(net.places, net.initial_marking, strict=True) if m > 0}
+    fired: set[str] = set()
+    grew = True
+    while grew:  # structural reachability: a transition may fire once all its inputs are reached
+        grew = False
+        for t in net.transitions:
+            if t not in fired and set(net.inputs(t)) <= reached:
+                fired.add(t)
+                new = set(net.outputs(t)) - reached
+                reached |= new
+                grew = True
+    out = []
+    for i, p in enumerate(net.places):
+        if net.place_info(p).role == "normal" and not net.pre[i].any():
+            out.append(
+                f"places.{p}: no transition leaves this normal place, so a token there ends the "
+                "skill as neither success nor failure (give it role success or failure?)"
+            )
+        if p not in reached:
+            out.append(f"places.{p}: not reachable from the initially marked places")
+    out += [
+        f"transitions.{t}: can never be enabled (its input places are not reachable)"
+        for t in net.transitions
+        if t not in fired
+    ]
+    return out
 
 
 class _Dumper(yaml.SafeDumper):
