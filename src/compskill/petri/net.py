@@ -401,9 +401,9 @@ class PetriNet:
 
     # -- structural edits (used by compskill.petri.adapt, which logs them) -----------------
     def _insert_place(self, name: str, tokens: int) -> None:
-        self._places = _names((*self._places, name), "places")
         if name in self._tindex:
             raise ValueError(f"place: name {name!r} already used by a transition")
+        self._places = _names((*self._places, name), "places")
         zeros = np.zeros((1, len(self._transitions)), dtype=np.int64)
         self._pre = _int_matrix(np.vstack([self._pre, zeros]), "pre", self._shape())
         self._post = _int_matrix(np.vstack([self._post, zeros]), "post", self._shape())
