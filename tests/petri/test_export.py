@@ -14,6 +14,7 @@ from compskill.petri import (
     adapt_transition,
     builtin_skill,
     load_skill,
+    skill_from_dict,
 )
 from compskill.petri._layout import layers, positions
 from compskill.petri.draw import draw_net, write_png
@@ -62,6 +63,16 @@ def test_pnml_round_trip_of_the_shipped_skills(name):
     skill = load_skill(builtin_skill(name))
     back, defaults = from_pnml(to_pnml(skill))
     assert back == skill and defaults == []
+
+
+def test_pnml_keeps_descriptions_verbatim():
+    skill = load_skill(builtin_skill("pendulum_swingup"))
+    d = skill.to_dict()
+    d["description"] = "  two\nlines <&> "
+    d["places"]["P1"]["description"] = " swinging\t"
+    d["transitions"]["t1"]["description"] = '"quoted" & spaced  '
+    skill = skill_from_dict(d)
+    assert from_pnml(to_pnml(skill))[0] == skill
 
 
 def test_pnml_round_trip_after_adaptation(tmp_path):

@@ -192,7 +192,10 @@ def _tool_value(tool: ET.Element, field: str, path: str, errors: list[str]) -> A
     el = _child(tool, field)
     if el is None:
         return None
-    text = (el.text or "").strip()
+    text = el.text or ""
+    if field in ("description", "policy", "form"):
+        return text  # kept verbatim: compskill writes leaf text without indentation
+    text = text.strip()
     if field in _JSON_FIELDS or field == "audit":
         try:
             return json.loads(text)
@@ -253,7 +256,7 @@ def from_pnml(text: str, source: str = "pnml") -> tuple[SkillDefinition, list[st
         d["state"], d["control"], d["audit"] = [], [], []
     else:
         if _child(tool, "description") is not None:
-            d["description"] = (_child(tool, "description").text or "").strip()
+            d["description"] = _child(tool, "description").text or ""
         for tag in ("state", "control"):
             group = _child(tool, tag)
             d[tag] = [] if group is None else [v.get("name") for v in _children(group, "variable")]
@@ -282,7 +285,8 @@ def from_pnml(text: str, source: str = "pnml") -> tuple[SkillDefinition, list[st
         if t is not None:
             for f in ("role", "description"):
                 if _child(t, f) is not None:
-                    pd[f] = (_child(t, f).text or "").strip()
+                    text = _child(t, f).text or ""
+                    pd[f] = text if f == "description" else text.strip()
     for tid, td in trans.items():
         el = td.pop("_el")
         td["inputs"], td["outputs"] = {}, {}
