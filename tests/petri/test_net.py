@@ -76,13 +76,14 @@ def test_one_uniform_per_transition_per_decision_whatever_the_state():
         assert rng.random() == ref.random()
 
 
-def test_bernoulli_firing_frequency_matches_lambda():
-    lam, n = 0.3, 20_000
+@pytest.mark.parametrize("lam", [0.05, 0.3, 0.9])
+def test_bernoulli_firing_frequency_matches_lambda(lam):
+    n = 20_000
     net = AdaptivePetriNet(["P"], ["t"], [[1]], [[1]], [1], fire_probs=[lam])
     rng = np.random.default_rng(12345)
     fired = sum(bool(net.decide_indices([1], np.zeros(0), 0.0, 0.0, rng)) for _ in range(n))
     sd = np.sqrt(n * lam * (1 - lam))
-    assert abs(fired - n * lam) < 4 * sd
+    assert abs(fired - n * lam) < 4 * sd  # binomial tolerance, fixed seed
 
 
 def _conflict_net(priorities, tokens=1):

@@ -49,7 +49,7 @@ from compskill.petri.net import PetriNet, PlaceInfo, TransitionInfo
 __all__ = ["AdaptivePetriNet", "Decision"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Decision:
     """The full record of one decision epoch (see `AdaptivePetriNet.explain_decision`).
 
