@@ -105,6 +105,9 @@ class NunchakuParams:
         Sliding friction of nunchaku-hand contacts.
     grasp_offset : float, default 0.08
         Distance from stick 1's chain end to the point held at the fist centre (m).
+    stick_contact : bool, default True
+        Whether the two sticks collide (in the plane). Without it, stick 2 can come to rest
+        inside stick 1 on the fingers.
     """
 
     stick_length: float = 0.30
@@ -116,6 +119,7 @@ class NunchakuParams:
     link_radius: float = 0.004
     friction: float = 0.6
     grasp_offset: float = 0.08
+    stick_contact: bool = True
 
     def __post_init__(self) -> None:
         check_real(self.stick_length, "stick_length", low=0.1, high=1.0)
@@ -182,7 +186,8 @@ def _finger_xml(name: str, z: float, side: float, hand: HandGeometry, stick_radi
     axis = f"0 0 {-side:g}"
     sy = side
     return f"""
-        <body name="{name}_prox" gravcomp="1" pos="{hand.half_depth:g} {sy * hand.half_width:g} {z:g}">
+        <body name="{name}_prox" gravcomp="1"
+              pos="{hand.half_depth:g} {sy * hand.half_width:g} {z:g}">
           <joint name="{name}_j1" class="finger" axis="{axis}"/>
           <geom name="{name}_g1" class="finger" fromto="0 0 0 0 {sy * lp:g} 0" size="{r:g}"/>
           <site name="{name}_s1" class="touch" type="capsule" fromto="0 0 0 0 {sy * lp:g} 0"
@@ -244,7 +249,7 @@ def build_mjcf(
             <body name="stick2" pos="0 0 {link_len:g}">
               <joint name="stick2_hinge" class="chain"/>
               <geom name="stick2" class="stick" fromto="0 0 0 0 0 {L:g}" mass="{p.stick_mass:g}"
-                    rgba="0.55 0.3 0.1 1"/>
+                    conaffinity="{13 if p.stick_contact else 5}" rgba="0.55 0.3 0.1 1"/>
               <site name="stick2_end" pos="0 0 {L:g}" size="0.005"/>
             </body>"""
 
@@ -270,53 +275,65 @@ def build_mjcf(
     hx, hf, hw = h.half_depth, h.half_flat, h.half_width
     return f"""<mujoco model="nunchaku_flip">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.001" integrator="implicit" cone="pyramidal"/>
-  <visual><quality offsamples="0" shadowsize="0"/><global offwidth="640" offheight="480"/></visual>
+  <option timestep="0.001" integrator="implicit" cone="pyramidal" iterations="30"
+          ls_iterations="10" tolerance="1e-6"/>
+  <visual><quality offsamples="0" shadowsize="0"/><global offwidth="640" offheight="480"/>
+    <rgba haze="0.9 0.92 0.95 1"/></visual>
+  <asset><texture name="sky" type="skybox" builtin="flat" rgb1="0.92 0.94 0.97"
+    rgb2="0.92 0.94 0.97" width="8" height="8"/></asset>
   <default>
     <geom contype="0" conaffinity="0" condim="3"/>
     <default class="arm"><geom type="capsule" rgba="0.75 0.75 0.78 1"/></default>
     <default class="fist"><geom contype="1" conaffinity="2" friction="{p.friction:g} 0.005 0.0001"
       rgba="0.9 0.75 0.6 1" mass="0"/></default>
     <default class="finger">
-      <joint type="hinge" range="0 1.5708" solreflimit="0.004 1" stiffness="0.005" springref="0" damping="0.02"
-             armature="0.0002"/>
+      <joint type="hinge" range="0 1.5708" solreflimit="0.004 1" stiffness="0.005" springref="0"
+             damping="0.02" armature="0.0002"/>
       <geom type="capsule" contype="4" conaffinity="0" friction="{p.friction:g} 0.005 0.0001"
             mass="0.008" rgba="0.85 0.7 0.55 1"/>
     </default>
     <default class="touch"><site rgba="0 0 0 0" group="4"/></default>
-    <default class="chain"><joint type="hinge" axis="0 1 0" armature="1e-5" damping="1e-5"/></default>
+    <default class="chain">
+      <joint type="hinge" axis="0 1 0" armature="1e-5" damping="1e-5"/>
+    </default>
     <default class="link"><geom type="capsule" size="{p.link_radius:g}" contype="2" conaffinity="1"
       priority="1" friction="{p.friction:g} 0.005 0.0001" rgba="0.35 0.35 0.4 1"/></default>
     <default class="stick"><geom type="capsule" size="{rs:g}" contype="2" conaffinity="5"
       priority="1" friction="{p.friction:g} 0.005 0.0001"/></default>
   </default>
   <worldbody>
-    <light pos="0.4 -1.5 2.0" dir="0 0.6 -0.8" directional="true"/>
+    <light pos="0.4 1.5 2.0" dir="0 -0.6 -0.8" directional="true"/>
     <geom name="floor" type="plane" size="2 2 0.1" rgba="0.85 0.87 0.9 1"/>
-    <camera name="side" pos="0.5 -1.35 0.55" xyaxes="1 0 0 0 0.2 1" fovy="50"/>
+    <camera name="side" pos="0.42 1.45 0.62" xyaxes="-1 0 0 0 -0.05 1" fovy="42"/>
     <body name="base">
       <geom class="arm" type="cylinder" size="0.07 0.03" pos="0 0 0.03" mass="0.83"/>
       <body name="shoulder" gravcomp="1" pos="0 0 {D1:g}">
-        <joint name="q1" actuatorgravcomp="true" axis="0 0 1" armature="{_ARMATURE[0]:g}" damping="0.5" range="-3.05 3.05"/>
+        <joint name="q1" actuatorgravcomp="true" axis="0 0 1"
+                 armature="{_ARMATURE[0]:g}" damping="0.5" range="-3.05 3.05"/>
         <geom class="arm" fromto="0 0 -0.06 0 0 0" size="0.06" mass="{_LINK_MASS[0]:g}"/>
         <body name="upper_arm" gravcomp="1" pos="0 {D2:g} 0">
-          <joint name="q2" actuatorgravcomp="true" axis="0 1 0" armature="{_ARMATURE[1]:g}" damping="0.5"
+          <joint name="q2" actuatorgravcomp="true" axis="0 1 0"
+                 armature="{_ARMATURE[1]:g}" damping="0.5"
                  range="-3.05 3.05"/>
           <geom class="arm" fromto="0 0 0 0 0 {A2:g}" size="0.05" mass="{_LINK_MASS[1]:g}"/>
           <body name="forearm" gravcomp="1" pos="0 0 {A2:g}">
-            <joint name="q3" actuatorgravcomp="true" axis="0 1 0" armature="{_ARMATURE[2]:g}" damping="0.5"
+            <joint name="q3" actuatorgravcomp="true" axis="0 1 0"
+                 armature="{_ARMATURE[2]:g}" damping="0.5"
                    range="-3.05 3.05"/>
             <geom class="arm" fromto="0 0 0 0 0 {A3:g}" size="0.04" mass="{_LINK_MASS[2]:g}"/>
             <body name="wrist1" gravcomp="1" pos="0 0 {A3:g}">
-              <joint name="q4" actuatorgravcomp="true" axis="0 1 0" armature="{_ARMATURE[3]:g}" damping="0.1"
+              <joint name="q4" actuatorgravcomp="true" axis="0 1 0"
+                 armature="{_ARMATURE[3]:g}" damping="0.1"
                      range="-3.05 3.05"/>
               <geom class="arm" fromto="0 0 0 0 0 {D5:g}" size="0.035" mass="{_LINK_MASS[3]:g}"/>
               <body name="wrist2" gravcomp="1" pos="0 0 {D5:g}">
-                <joint name="q5" actuatorgravcomp="true" axis="0 0 1" armature="{_ARMATURE[4]:g}" damping="0.1"
+                <joint name="q5" actuatorgravcomp="true" axis="0 0 1"
+                 armature="{_ARMATURE[4]:g}" damping="0.1"
                        range="-3.05 3.05"/>
                 <geom class="arm" fromto="0 0 0 0 {D6:g} 0" size="0.035" mass="{_LINK_MASS[4]:g}"/>
                 <body name="wrist3" gravcomp="1" pos="0 {D6:g} 0">
-                  <joint name="q6" actuatorgravcomp="true" axis="0 1 0" armature="{_ARMATURE[5]:g}" damping="0.1"
+                  <joint name="q6" actuatorgravcomp="true" axis="0 1 0"
+                 armature="{_ARMATURE[5]:g}" damping="0.1"
                          range="-3.05 3.05"/>
                   <geom class="arm" type="cylinder" fromto="0 0 0 0 0.02 0" size="0.032"
                         mass="{_LINK_MASS[5]:g}"/>
@@ -326,9 +343,9 @@ def build_mjcf(
                           0.02" pos="0 {-HAND_OFFSET / 2 + 0.01:g} 0" mass="0.08"/>
                     <geom name="palm" class="fist" type="box" size="{hx:g} {hw:g} {hf:g}"
                           mass="0.25"/>
-                    <geom name="fist_top" class="fist" type="cylinder" size="{hx:g} {hw:g}"
+                    <geom name="fist_top" class="fist" type="capsule" size="{hx:g} {hw:g}"
                           pos="0 0 {hf:g}" zaxis="0 1 0" mass="0.05"/>
-                    <geom name="fist_bottom" class="fist" type="cylinder" size="{hx:g} {hw:g}"
+                    <geom name="fist_bottom" class="fist" type="capsule" size="{hx:g} {hw:g}"
                           pos="0 0 {-hf:g}" zaxis="0 1 0" mass="0.05"/>
                     <site name="grasp" pos="{x_grasp:g} 0 0" size="0.004" rgba="1 0 0 1"/>
                     <site name="palm_touch" class="touch" type="box"
@@ -351,7 +368,8 @@ def build_mjcf(
       <joint name="stick1_z" type="slide" axis="0 0 1"/>
       <joint name="stick1_hinge" type="hinge" axis="0 1 0"/>
       <geom name="stick1" class="stick" fromto="0 0 {-L / 2:g} 0 0 {L / 2:g}"
-            mass="{p.stick_mass:g}" rgba="0.6 0.35 0.12 1"/>
+            contype="{10 if p.stick_contact else 2}" mass="{p.stick_mass:g}"
+            rgba="0.6 0.35 0.12 1"/>
       {chain}{stick2}{close}
     </body>
   </worldbody>

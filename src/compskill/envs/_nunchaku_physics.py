@@ -31,13 +31,23 @@ Outcome (ground truth)
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from compskill._validation import check_real
-from compskill.envs._nunchaku_model import BodyLimits, HandGeometry, NunchakuParams, build_mjcf
+from compskill.envs._nunchaku_model import (
+    A2,
+    A3,
+    D1,
+    D5,
+    BodyLimits,
+    HandGeometry,
+    NunchakuParams,
+    build_mjcf,
+)
 
 __all__ = ["PHASES", "CatchRule", "NunchakuPhysics"]
 
@@ -54,10 +64,10 @@ class CatchRule:
     command_threshold: float = 0.5
     catch_closure: float = 0.35
     release_closure: float = 0.6
-    capture_depth: float = 0.03
+    capture_depth: float = 0.035
     end_margin: float = 0.02
-    max_angle: float = np.deg2rad(35.0)
-    max_rel_speed: float = 2.0
+    max_angle: float = np.deg2rad(40.0)
+    max_rel_speed: float = 2.5
     max_rel_spin: float = 30.0
     min_flip: float = np.deg2rad(300.0)
     hold_time: float = 0.3
@@ -66,7 +76,7 @@ class CatchRule:
 
     def __post_init__(self) -> None:
         for name in self.__dataclass_fields__:
-            check_real(getattr(self, name), name, low=0.0)
+            object.__setattr__(self, name, check_real(getattr(self, name), name, low=0.0))
 
 
 class NunchakuPhysics:
@@ -113,6 +123,7 @@ class NunchakuPhysics:
         self.grip = m.equality("grip").id
         self._fingers = [f"f{i}" for i in range(len(self.hand_geometry.finger_z))] + ["th"]
         self._tendons = np.array([m.tendon(f"{n}_tendon").id for n in self._fingers])
+        self._n_fingers = len(self._fingers)
         self._sens = {}
         for k in range(m.nsensor):
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SENSOR, k)
@@ -130,7 +141,6 @@ class NunchakuPhysics:
         self.x_palm = hg.half_depth
         self.x_grasp = hg.half_depth + self.params.stick_radius + 0.001
         self._ctrl = np.zeros(m.nu)
-        self._jac = np.zeros((3, m.nv))
         self._fingers_qpos = np.array(
             [m.jnt_qposadr[m.joint(f"{n}_j{k}").id] for n in self._fingers for k in (1, 2)]
         )
@@ -248,15 +258,32 @@ class NunchakuPhysics:
     def arm_tau(self) -> np.ndarray:
         return self.data.qfrc_actuator[self._arm_dof].copy()
 
+    def _hand_state(self) -> tuple[float, float, float, float, float, float]:
+        """``(x, z, pitch, vx, vz, pitch_rate)`` of the fist centre from the joint state."""
+        _, q2, q3, q4, _, q6 = self.data.qpos[self._arm_qpos].tolist()
+        _, w2, w3, w4, _, w6 = self.data.qvel[self._arm_dof].tolist()
+        a, b = q2 + q3, q2 + q3 + q4
+        wa, wb = w2 + w3, w2 + w3 + w4
+        s2, c2, sa, ca, sb, cb = (
+            math.sin(q2),
+            math.cos(q2),
+            math.sin(a),
+            math.cos(a),
+            math.sin(b),
+            math.cos(b),
+        )
+        x = A2 * s2 + A3 * sa + D5 * sb
+        z = D1 + A2 * c2 + A3 * ca + D5 * cb
+        vx = A2 * c2 * w2 + A3 * ca * wa + D5 * cb * wb
+        vz = -A2 * s2 * w2 - A3 * sa * wa - D5 * sb * wb
+        return x, z, b + q6, vx, vz, wb + w6
+
     def hand_pose(self) -> np.ndarray:
-        """``(x, z, pitch)`` of the fist centre in the swing plane."""
-        q = self.data.qpos[self._arm_qpos]
-        p = self.data.xpos[self.hand_body]
-        return np.array([p[0], p[2], q[1] + q[2] + q[3] + q[5]])
+        """``(x, z, pitch)`` of the fist centre in the swing plane (from the joint angles)."""
+        return np.array(self._hand_state()[:3])
 
     def hand_pitch_rate(self) -> float:
-        v = self.data.qvel[self._arm_dof]
-        return float(v[1] + v[2] + v[3] + v[5])
+        return self._hand_state()[5]
 
     def stick1_pose(self) -> np.ndarray:
         """``(x, z, angle)`` of stick 1's centre and axis (chain end direction)."""
@@ -279,11 +306,13 @@ class NunchakuPhysics:
 
     def closure(self) -> float:
         """Measured hand closure in [0, 1] (mean finger tendon length over the closed length)."""
-        return float(np.clip(self.data.ten_length[self._tendons].mean() / _CLOSURE_FULL, 0, 1))
+        c = float(self.data.ten_length[self._tendons].sum()) / (_CLOSURE_FULL * self._n_fingers)
+        return min(max(c, 0.0), 1.0)
 
     def relative_angle(self) -> float:
         """Stick 1's in-plane angle relative to the fist (continuous, radians)."""
-        return float(self.data.qpos[self._s1 + 2] - self.hand_pose()[2])
+        q = self.data.qpos[self._arm_qpos].tolist()
+        return float(self.data.qpos[self._s1 + 2]) - (q[1] + q[2] + q[3] + q[5])
 
     def flip(self) -> float:
         """Rotation of stick 1 relative to the fist since the release (radians, signed)."""
@@ -322,6 +351,8 @@ class NunchakuPhysics:
         out["chain_hand"] = (1, 4) in pairs
         out["stick2_hand"] = (1, 5) in pairs
         out["stick1_fingers"] = (2, 3) in pairs
+        out["stick2_fingers"] = (2, 5) in pairs
+        out["sticks"] = (3, 5) in pairs
         return out
 
     # ------------------------------------------------------------------ stepping
@@ -390,52 +421,49 @@ class NunchakuPhysics:
         self.failure = why
 
     def _too_far(self) -> bool:
-        hx, hz, _ = self.hand_pose()
-        s = self.data.qpos[self._s1 : self._s1 + 2]
-        return bool(np.hypot(s[0] - hx, s[1] - hz) > self.rule.drop_distance)
+        hx, hz = self._hand_state()[:2]
+        sx, sz = self.data.qpos[self._s1 : self._s1 + 2].tolist()
+        return math.hypot(sx - hx, sz - hz) > self.rule.drop_distance
 
-    def capture_slack(self) -> tuple[float, float | None]:
+    def capture_slack(self) -> tuple[float, float]:
         """How well stick 1 sits for a catch now.
 
         Returns
         -------
         slack : float
             The smallest normalised slack over the catch conditions (geometry and relative
-            speed): positive when the closing fingers would catch the stick, 1 at the best.
-        t : float or None
-            The stick's axis coordinate (from its centre) at the fist centre level.
+            speed): non-negative when the closing fingers would catch the stick, 1 at best.
+        t : float
+            The stick's axis coordinate (from its centre) level with the fist centre.
         """
         rule, d = self.rule, self.data
-        hx, hz, pitch = self.hand_pose()
-        sx, sz, th = d.qpos[self._s1 : self._s1 + 3]
-        u = np.array([np.sin(pitch), np.cos(pitch)])
-        n = np.array([np.cos(pitch), -np.sin(pitch)])
-        v = np.array([np.sin(th), np.cos(th)])
-        rel = np.array([sx - hx, sz - hz])
-        ang = np.arccos(np.clip(u @ v, -1.0, 1.0))
-        # the stick's axis point level with the fist centre (along the fist's tall axis)
-        cos_a = max(u @ v, 1e-3)
-        t = -(rel @ u) / cos_a
-        depth = rel @ n + t * (v @ n)  # palm-normal coordinate of that point
+        hx, hz, pitch, hvx, hvz, hw = self._hand_state()
+        sx, sz, th = d.qpos[self._s1 : self._s1 + 3].tolist()
+        svx, svz, sw = d.qvel[self._s1v : self._s1v + 3].tolist()
+        ux, uz = math.sin(pitch), math.cos(pitch)  # the fist's tall axis
+        nx, nz = uz, -ux  # the palm normal
+        vx, vz = math.sin(th), math.cos(th)  # the stick's axis
+        rx, rz = sx - hx, sz - hz
+        cos_a = ux * vx + uz * vz
+        ang = math.acos(max(-1.0, min(1.0, cos_a)))
+        t = -(rx * ux + rz * uz) / max(cos_a, 1e-3)
+        px, pz = rx + t * vx, rz + t * vz  # that point, relative to the fist centre
+        depth = px * nx + pz * nz
         L, r = self.params.stick_length, self.params.stick_radius
         lo_d, hi_d = self.x_palm + r - 0.006, self.x_palm + r + rule.capture_depth
         half = L / 2 - rule.end_margin
-        point = np.array([sx, sz]) + t * v
-        m = self.model
-        mujoco.mj_jac(m, d, self._jac, None, np.array([point[0], 0.0, point[1]]), self.hand_body)
-        vh = self._jac @ d.qvel
-        sv = d.qvel[self._s1v : self._s1v + 3]
-        vs = sv[:2] + t * sv[2] * np.array([np.cos(th), -np.sin(th)])
-        dv = np.hypot(vs[0] - vh[0], vs[1] - vh[2])
-        dw = abs(sv[2] - self.hand_pitch_rate())
-        slacks = (
+        # velocities of that point on the stick and on the hand
+        pvx, pvz = svx + t * sw * vz, svz - t * sw * vx
+        qvx, qvz = hvx + hw * pz, hvz - hw * px
+        dv = math.hypot(pvx - qvx, pvz - qvz)
+        slack = min(
             1.0 - ang / rule.max_angle,
             min(depth - lo_d, hi_d - depth) / (0.5 * (hi_d - lo_d)),
             (half - abs(t)) / half,
             1.0 - dv / rule.max_rel_speed,
-            1.0 - dw / rule.max_rel_spin,
+            1.0 - abs(sw - hw) / rule.max_rel_spin,
         )
-        return float(min(slacks)), float(t)
+        return float(slack), float(t)
 
     def _catch_point(self) -> float | None:
         slack, t = self.capture_slack()

@@ -33,7 +33,7 @@ Episode end
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -125,7 +125,7 @@ class NunchakuFlipEnv(gym.Env):
         Rendered frame size.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 50}
     dt = 0.001
 
     def __init__(
