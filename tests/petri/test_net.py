@@ -134,6 +134,8 @@ def test_entered_places_excludes_self_loops():
     net = PetriNet(["A", "B"], ["loop", "go"], [[1, 1], [0, 0]], [[1, 0], [0, 1]], [1, 0])
     assert net.entered_places("loop") == ()
     assert net.entered_places("go") == ("B",)
+    assert net.entered_place_indices("go").tolist() == [1]
+    assert net.entered_place_indices("loop").tolist() == []
 
 
 @pytest.mark.parametrize(

@@ -182,6 +182,10 @@ class PetriNet:
             for j in range(len(self._transitions))
         ]
         self._input_idx = [np.array([i for i, _ in ins], dtype=np.intp) for ins in self._inputs]
+        self._entered_idx = [
+            np.flatnonzero((self._post[:, j] > 0) & (self._pre[:, j] == 0))
+            for j in range(len(self._transitions))
+        ]
 
     # -- structure ------------------------------------------------------------------------
     @property
@@ -277,9 +281,11 @@ class PetriNet:
         spent in that place (``place_elapsed``) keeps counting.
         """
         j = self.transition_index(transition)
-        return tuple(
-            self._places[i] for i in np.flatnonzero(self._post[:, j]) if self._pre[i, j] == 0
-        )
+        return tuple(self._places[i] for i in self._entered_idx[j])
+
+    def entered_place_indices(self, transition: str | int) -> np.ndarray:
+        """Row indices of `entered_places` (an int array, for the executor's fast path)."""
+        return self._entered_idx[self.transition_index(transition)].copy()
 
     # -- markings and firing --------------------------------------------------------------
     def check_marking(self, marking: Any, name: str = "marking") -> np.ndarray:

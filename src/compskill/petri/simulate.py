@@ -87,6 +87,7 @@ def simulate(
     running: list[tuple[int, float]] = []
     info = [net.transition_info(j) for j in range(net.n_transitions)]
     term = [net.compiled_termination(j) for j in range(net.n_transitions)]
+    entered = [net.entered_place_indices(j) for j in range(net.n_transitions)]
     names = net.transitions
     next_decision = 0.0
     n_steps = round(max_time / dt)
@@ -107,8 +108,7 @@ def simulate(
             for j, ts in done:
                 running.remove((j, ts))
                 m = net.complete(m, j)
-                for p in net.entered_places(j):
-                    entry[net.place_index(p)] = t
+                entry[entered[j]] = t
                 trace.record(t, "complete", names[j], m, x)
             if not (done or epoch):
                 break
