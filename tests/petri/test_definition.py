@@ -228,8 +228,7 @@ def test_invalid_skill_is_never_written(tmp_path):
     target = tmp_path / "out" / "skill.yaml"
     with pytest.raises(SkillFileError, match="no terminal place with role 'success'"):
         save_skill(bad, target)
-    assert not target.exists()
-    assert not any(target.parent.iterdir()) if target.parent.exists() else True
+    assert not target.parent.exists()  # not even the folder is created
 
 
 def test_dict_copy_is_not_mutated_by_loading():
