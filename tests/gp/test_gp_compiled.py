@@ -92,3 +92,15 @@ def test_compile_needs_a_fitted_policy():
 
     with pytest.raises(NotFittedError):
         CompiledGPPolicy(GPPolicy())
+
+
+def test_pickled_compiled_policy_still_agrees():
+    import pickle
+
+    pol, Xq = _fit(4, ard=True)
+    fast = pickle.loads(pickle.dumps(pol.compile()))
+    mean, std = pol.predict(Xq, return_std=True)
+    for i, x in enumerate(Xq):
+        u, s = fast.mean_std(x)
+        np.testing.assert_allclose(u, mean[i], atol=1e-9)
+        np.testing.assert_allclose(s, std[i], atol=1e-9)

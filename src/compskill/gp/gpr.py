@@ -107,7 +107,9 @@ class GPPolicy(RegressorMixin, BaseEstimator):
     ard : bool, default False
         One length scale per input (beyond the paper's isotropic Eq. (5)).
     n_subset : int, optional
-        Target number ``m`` of conditioned points (``1 <= m <= n_samples``).
+        Target number ``m`` of conditioned points (``1 <= m <= n_samples``). The subset is
+        smaller when the data hold fewer numerically distinct points at the fitted length scale
+        (``subset_.exhausted``; common for smooth policies on 1 kHz data).
     subset_tol : float, optional
         Stop the selection when the relative Nyström residual drops to this value (see
         :func:`~compskill.gp.select_subset`). With neither ``n_subset`` nor ``subset_tol`` the
@@ -124,7 +126,8 @@ class GPPolicy(RegressorMixin, BaseEstimator):
     normalize_y : bool, default True
         Centre and scale each output.
     random_state : numpy.random.Generator or int, optional
-        Randomness of the subsample, the restarts and ``conditioning="random"``.
+        Randomness of the subsample, the restarts and ``conditioning="random"``. An int makes
+        every fit reproducible; a generator is consumed (successive fits differ).
 
     Attributes
     ----------

@@ -92,7 +92,8 @@ def se_kernel(
     np.exp(K, out=K)
     K *= s * s
     if X2 is None:
-        K = 0.5 * (K + K.T)
+        K += K.T  # exact symmetry (one temporary, not two)
+        K *= 0.5
         np.fill_diagonal(K, s * s)
     return K
 

@@ -40,6 +40,7 @@ class CompiledGPPolicy:
 
     No input validation is done per call: ``x`` must be a float64 ndarray of shape
     ``(n_features,)``. Not thread-safe (the buffers are shared); compile once per thread.
+    Picklable (for process pools): the buffers are rebuilt on unpickling.
 
     Parameters
     ----------
@@ -107,6 +108,17 @@ class CompiledGPPolicy:
         self._std = np.empty(k)
         self.n_features_in_ = d
         self.n_outputs_ = k
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The buffers ``_qv`` and ``_ek`` are views: pickle the arrays they view, rebuild them.
+        skip = {"_qv", "_ek"}
+        return {k: getattr(self, k) for k in self.__slots__ if k not in skip}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for k, v in state.items():
+            setattr(self, k, v)
+        self._qv = self._q[: self.n_features_in_]
+        self._ek = self._e[: self._e.shape[0] - 1]
 
     def __call__(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Posterior mean control of Eq. (8) for one state.
