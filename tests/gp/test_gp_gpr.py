@@ -276,6 +276,7 @@ def test_cholesky_failure_says_what_to_change():
         (np.eye(5, 2), np.zeros(5), None, {"subset_tol": 1.5}, ValueError, "subset_tol: must be"),
         (np.eye(5, 2), np.zeros(5), None, {"n_restarts": -1}, ValueError, "n_restarts: must be"),
         (np.eye(5, 2), np.zeros(5), None, {"optimize": "yes"}, TypeError, "optimize: expected"),
+        (np.eye(5, 2), np.zeros(5), None, {"normalize_X": 1}, TypeError, "normalize_X: expected"),
         (np.eye(5, 2), np.zeros(5), None, {"random_state": "x"}, TypeError, "random_state:"),
     ],
 )

@@ -198,13 +198,15 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         p["sigma"] = check_real(self.sigma, "sigma", low=0.0, low_open=True)
         p["noise"] = check_real(self.noise, "noise", low=0.0, low_open=True)
         ls = _check_length_scale(self.length_scale, d)
-        if np.ndim(ls) == 1 and not self.ard:
+        if np.ndim(ls) == 1 and self.ard is False:
             raise ValueError(
                 "length_scale: a vector of length scales needs ard=True, got ard=False"
             )
         p["length_scale"] = np.full(d, ls) if self.ard and np.ndim(ls) == 0 else ls
-        if not isinstance(self.optimize, bool | np.bool_):
-            raise TypeError(f"optimize: expected a bool, got {self.optimize!r}")
+        for flag in ("optimize", "ard", "normalize_X", "normalize_y"):
+            value = getattr(self, flag)
+            if not isinstance(value, bool | np.bool_):
+                raise TypeError(f"{flag}: expected a bool, got {value!r}")
         p["optimize"] = bool(self.optimize)
         p["n_restarts"] = check_int(self.n_restarts, "n_restarts", low=0)
         nb = as_float_array(self.noise_bounds, "noise_bounds", shape=(2,))
