@@ -1,0 +1,198 @@
+"""The mentor's post-trigger motion: its parameters, its reference trajectory and its rollouts.
+
+From the trigger (stick 2 rising past horizontal) the mentor follows a *plan* of
+``4 + 3 * n_knots`` numbers (:data:`PLAN_NAMES`)::
+
+    release_delay   s after the trigger at which the hand opens
+    close_flip      rad of stick 1's flip (relative to the fist) at which the hand cups (READY)
+    dx_k, dz_k, dp_k  fist pose offsets from the trigger pose at knot k (t_k = k * horizon / n)
+
+The fist pose reference is a cubic spline through the trigger pose (matching the fist's
+velocity there) and the knots, clipped to a workspace box, and tracked through the analytic
+inverse kinematics like the swing-up. The plan is the "transition parameters" of the release,
+chain-rolling and regrasp transitions that a contextual policy learns from the state at the
+trigger.
+
+:func:`rollout` runs a plan from a snapshot of the physics on the mentor's private copy of the
+model, optionally with the release shifted and noise on the joint commands, and returns a
+:class:`RolloutResult`; :func:`score` turns it into a number in [0, 2] (at least 1 only for a
+successful catch), which the search in :mod:`compskill.mentors._nunchaku_search` maximises.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from compskill.envs._nunchaku_kinematics import hand_fk, hand_ik
+from compskill.envs._nunchaku_physics import NunchakuPhysics
+from compskill.mentors._nunchaku_swing import DT, track
+
+__all__ = [
+    "HORIZON",
+    "N_KNOTS",
+    "PLAN_NAMES",
+    "Plan",
+    "RolloutResult",
+    "plan_bounds",
+    "rollout",
+    "score",
+]
+
+N_KNOTS = 4
+HORIZON = 0.8
+#: Hand command of the "ready" cupped hand: the fingers half closed (clear of the swing plane),
+#: so that the stick is caught wherever it enters the palm; full grip once caught.
+READY = 0.55
+GRIP_DELAY = 100  # steps from the catch to the full grip command
+#: The workspace box of the fist (x, z in m): it keeps the search from "catching" the falling
+#: stick far from the body.
+WORKSPACE = np.array([[0.15, 0.8], [0.2, 0.9]])
+PLAN_NAMES: tuple[str, ...] = (
+    "release_delay",
+    "close_flip",
+    *(f"{c}{k}" for k in range(1, N_KNOTS + 1) for c in ("dx", "dz", "dp")),
+)
+
+
+def plan_bounds() -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds of the plan parameters, each of shape (len(PLAN_NAMES),)."""
+    lo = [0.0, np.deg2rad(300.0)] + [-0.3, -0.3, -4.0] * N_KNOTS
+    hi = [0.35, np.deg2rad(350.0)] + [0.3, 0.3, 4.0] * N_KNOTS
+    return np.array(lo), np.array(hi)
+
+
+class Plan:
+    """A plan's reference trajectory from a trigger state.
+
+    Parameters
+    ----------
+    theta : ndarray of shape (len(PLAN_NAMES),)
+        Plan parameters (clipped to :func:`plan_bounds`).
+    q0, dq0 : ndarray of shape (6,)
+        Joint angles and speeds at the trigger.
+    """
+
+    def __init__(self, theta: np.ndarray, q0: np.ndarray, dq0: np.ndarray) -> None:
+        lo, hi = plan_bounds()
+        self.theta = np.clip(np.asarray(theta, dtype=float), lo, hi)
+        self.release_delay = float(self.theta[0])
+        self.close_flip = float(self.theta[1])
+        pose0 = hand_fk(q0)
+        vel0 = (hand_fk(q0 + dq0 * 1e-3) - pose0) / 1e-3
+        knots = self.theta[2:].reshape(N_KNOTS, 3)
+        t_k = np.linspace(0.0, HORIZON, N_KNOTS + 1)
+        poses = np.vstack([pose0, pose0 + knots])
+        spline = CubicSpline(t_k, poses, axis=0, bc_type=((1, vel0), (1, np.zeros(3))))
+        n = round(HORIZON / DT) + 2
+        ref = spline(np.arange(n) * DT)
+        ref[:, 0] = np.clip(ref[:, 0], *WORKSPACE[0])
+        ref[:, 1] = np.clip(ref[:, 1], *WORKSPACE[1])
+        self.poses = ref
+        self.q_ref, _ = hand_ik(ref)
+        self.q_ref[:, 0] = q0[0]
+        self.q_ref[:, 4] = q0[4]
+
+    def command(self, ph: NunchakuPhysics, k: int, caps: np.ndarray) -> np.ndarray:
+        """Joint velocity commands at step ``k`` after the trigger."""
+        i = min(k, len(self.q_ref) - 2)
+        if k >= len(self.q_ref) - 2:
+            return track(ph, self.q_ref[-1], self.q_ref[-1], caps)
+        return track(ph, self.q_ref[i], self.q_ref[i + 1], caps)
+
+
+@dataclass
+class RolloutResult:
+    """What happened in one rollout of a plan (ground truth)."""
+
+    success: bool
+    failure: str | None
+    max_flip: float
+    best_slack: float
+    release_step: int
+    close_step: int | None
+    steps: int
+
+
+def rollout(
+    ph: NunchakuPhysics,
+    state: tuple,
+    plan: Plan,
+    caps: np.ndarray,
+    *,
+    release_shift: int = 0,
+    close_step: int | None = None,
+    noise: float = 0.0,
+    rng: np.random.Generator | None = None,
+    max_steps: int = 1500,
+) -> RolloutResult:
+    """Run ``plan`` from the snapshot ``state`` until the catch (or a failure).
+
+    Parameters
+    ----------
+    ph : NunchakuPhysics
+        The mentor's copy of the physics (its state is overwritten).
+    state : tuple
+        A snapshot from :meth:`NunchakuPhysics.get_state` taken at the trigger.
+    plan : Plan
+    caps : ndarray of shape (6,)
+        Joint command limits.
+    release_shift : int, default 0
+        Steps (ms) by which the release is delayed (negative: earlier).
+    close_step : int, optional
+        Close the hand at this step after the trigger instead of by the flip rule (as an
+        open-loop replay of the nominal rollout does).
+    noise : float, default 0.0
+        Standard deviation (rad/s) of white noise on the joint commands.
+    rng : numpy.random.Generator, optional
+        Source of the noise.
+    max_steps : int, default 1500
+    """
+    ph.set_state(state)
+    release_step = max(0, round(plan.release_delay / DT) + release_shift)
+    closed_at: int | None = None
+    best_slack = -1.0
+    rule = ph.rule
+    hand = 1.0
+    for k in range(max_steps):
+        if k == release_step:
+            hand = 0.0
+        if closed_at is None and k > release_step:
+            if close_step is not None:
+                if k >= close_step:
+                    closed_at = k
+            elif ph.phase == "flight" and abs(ph.flip()) >= plan.close_flip:
+                closed_at = k
+            if closed_at is not None:
+                hand = READY
+        cmd = plan.command(ph, k, caps)
+        if noise > 0 and rng is not None:
+            cmd = np.clip(cmd + noise * rng.standard_normal(6), -caps, caps)
+        ph.step(cmd, hand)
+        if ph.phase == "flight" and abs(ph.flip()) >= 0.75 * rule.min_flip:
+            best_slack = max(best_slack, ph.capture_slack()[0])
+        if ph.phase in ("caught", "success", "failed"):
+            break
+    success = ph.phase in ("caught", "success")
+    if success:
+        best_slack = max(best_slack, 0.0)
+    return RolloutResult(
+        success=success,
+        failure=ph.failure if ph.phase == "failed" else (None if success else "timed_out"),
+        max_flip=ph.max_flip,
+        best_slack=best_slack,
+        release_step=release_step,
+        close_step=closed_at,
+        steps=k + 1,
+    )
+
+
+def score(res: RolloutResult, min_flip: float) -> float:
+    """A rollout's score in [0, 2]: >= 1 for a catch, else the progress towards one."""
+    if res.success:
+        return 1.0 + min(1.0, max(0.0, res.best_slack))
+    flip = min(res.max_flip / min_flip, 1.0)
+    reach = float(np.clip(1.0 + res.best_slack, 0.0, 1.0))
+    return 0.999 * (0.6 * flip + 0.4 * reach)

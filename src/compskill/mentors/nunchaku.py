@@ -1,0 +1,514 @@
+"""A simulated mentor for the nunchaku flipping challenge, and replays of its demonstrations.
+
+The mentor demonstrates on its own body: the same simulated arm, hand and nunchaku as the
+robot (:class:`compskill.envs.nunchaku.NunchakuFlipEnv`) with joint speed limits
+:data:`MENTOR_SPEED_SCALE` = 3 times the robot's (a human wrist is about three times faster
+than the robot's joints). It has two styles (paper Section IV):
+
+``"fast"``
+    energy pumping at mentor speeds ended by a "jerk-up" of the fist, then a post-release
+    motion at mentor speeds (well beyond the robot's limits): stick 2 goes over the top fast
+    and the chain rolls stick 1 around the back of the fist.
+``"back_and_forth"``
+    energy pumping within the robot's limits (commands at most 0.8x, the post-release motion
+    at most 0.95x the robot's joint speed limits).
+
+Each demonstration swings up under closed-loop control on ground truth (with per-demonstration
+random variation of the pumping gain, the trigger angle and the jerk), and at the trigger
+(stick 2 rising past horizontal) searches, on a private copy of the model started from the
+current state, for the release time and post-release fist motion that flip and catch stick 1
+*with margin* (:mod:`compskill.mentors._nunchaku_search`): a candidate must also catch with the
+release 5 ms earlier or later and with noise on its joint commands. The decision therefore
+depends on the state, as it must: one fixed motion does not transfer between swing-ups.
+
+What is recorded is what the robot could learn from: the observations (robot-sensed), the
+commands, the Fig. 5 transition active at each step (``t0`` start, ``t1`` swing, ``t2`` hand
+release, ``t3`` back-palm contact control, ``t4`` regrasp, ``t5`` stop on success, ``t6``/``t7``/
+``t8`` stops into failure), the mentor's labels (success, score, a score per subprocedure, style)
+and, for a contextual policy, the chosen motion's parameters (``extras["plan_params"]``, from
+the trigger on; names in ``metadata["plan_param_names"]``) with the trigger step in the
+metadata.
+
+Labels
+------
+``score``: successful demonstrations 0.6 + 0.4 x (fraction of the three perturbed rollouts of
+the chosen motion that also caught); failed ones at most 0.5 (0.5 x the mean of the swing,
+release and rolling scores). ``transition_scores``: ``t1`` the swing's energy at the trigger
+relative to what reaches the top (capped at 1); ``t2`` the flip reached after the release over
+90 deg (capped at 1); ``t3`` the flip reached over 300 deg (capped at 1); ``t4`` 0.7 + 0.1 per
+perturbed catch for a success, else at most 0.5 from how close the stick came to the palm.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from compskill._validation import check_choice, check_int, check_real
+from compskill.data import Demonstration, DemoSet
+from compskill.envs._nunchaku_physics import NunchakuPhysics
+from compskill.envs.nunchaku import ACTION_NAMES, OBSERVATION_NAMES, NunchakuFlipEnv
+from compskill.mentors._common import check_env_kwargs, demo_seeds, run_jobs
+from compskill.mentors._nunchaku_library import PLAN_LIBRARY
+from compskill.mentors._nunchaku_plan import GRIP_DELAY, PLAN_NAMES, READY, Plan
+from compskill.mentors._nunchaku_search import COMMAND_NOISE, SHIFT_MS, search_plan
+from compskill.mentors._nunchaku_swing import SwingParams, SwingUp, natural_frequency2
+
+__all__ = [
+    "MENTOR_SPEED_SCALE",
+    "STYLES",
+    "TRANSITION_NAMES",
+    "check_margin",
+    "demonstrate",
+    "mentor_env_kwargs",
+    "record_demos",
+    "replay",
+    "replay_on_robot",
+]
+
+MENTOR_SPEED_SCALE = 3.0
+STYLES: tuple[str, ...] = ("fast", "back_and_forth")
+TRANSITION_NAMES: tuple[str, ...] = tuple(f"t{i}" for i in range(9))
+T0, T1, T2, T3, T4, T5, T6, T7, T8 = range(9)
+
+
+_SPREAD = np.r_[0.05, np.deg2rad(10.0), [0.06, 0.06, 0.8] * 4]
+
+
+@dataclass(frozen=True)
+class _Style:
+    swing: SwingParams
+    robot_limited: bool  # commands kept within the robot's limits
+
+
+def _style(style: str, rng: np.random.Generator) -> _Style:
+    """The style's controller with this demonstration's random variation."""
+    common = {
+        "gain": float(rng.uniform(3.5, 4.5)),
+        "centring": float(rng.uniform(0.8, 1.2)),
+    }
+    if style == "fast":
+        swing = SwingParams(
+            jerk=True,
+            jerk_angle=float(np.deg2rad(rng.uniform(55.0, 65.0))),
+            jerk_speed=float(rng.uniform(1.8, 2.2)),
+            jerk_time=0.08,
+            **common,
+        )
+        return _Style(swing, robot_limited=False)
+    swing = SwingParams(trigger_angle=float(np.deg2rad(rng.uniform(95.0, 110.0))), **common)
+    return _Style(swing, robot_limited=True)
+
+
+def mentor_env_kwargs(env_kwargs: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The mentor body's environment arguments: the robot's with 3x the joint speed limits."""
+    kw = check_env_kwargs(env_kwargs)
+    kw["speed_scale"] = float(kw.get("speed_scale", 1.0)) * MENTOR_SPEED_SCALE
+    kw.pop("render_mode", None)
+    return kw
+
+
+def _robot_caps(env: NunchakuFlipEnv) -> np.ndarray:
+    return env.physics.limits.velocity_caps / MENTOR_SPEED_SCALE
+
+
+def demonstrate(
+    seed: int,
+    style: str,
+    *,
+    env_kwargs: Mapping[str, Any] | None = None,
+    budget: int = 48,
+    margin_check: bool = True,
+) -> Demonstration:
+    """Record one demonstration on the mentor body.
+
+    Parameters
+    ----------
+    seed : int
+        Seeds the environment's reset, the style's variation and the search.
+    style : {"fast", "back_and_forth"}
+    env_kwargs : dict, optional
+        The robot's environment arguments (the mentor body triples the speed limits).
+    budget : int, default 48
+        Candidates of the post-trigger search.
+    margin_check : bool, default True
+        Replay a success with the release shifted by +-5 ms and with command noise, and store
+        the outcomes in ``metadata["margin"]``.
+
+    Returns
+    -------
+    Demonstration
+    """
+    seed = check_int(seed, "seed", low=0)
+    check_choice(style, "style", STYLES)
+    budget = check_int(budget, "budget", low=1)
+    t_start = time.perf_counter()
+    rng = np.random.default_rng(np.random.SeedSequence([seed, STYLES.index(style)]))
+    st = _style(style, rng)
+    kw = mentor_env_kwargs(env_kwargs)
+    env = NunchakuFlipEnv(**kw)
+    obs, info = env.reset(seed=seed)
+    ph = env.physics
+    mentor_caps = ph.limits.velocity_caps
+    robot_caps = _robot_caps(env)
+    swing = SwingUp(ph, st.swing, robot_caps if st.robot_limited else mentor_caps)
+    plan_caps = robot_caps * 0.95 if st.robot_limited else mentor_caps
+    states, controls, labels = [], [], []
+    plan: Plan | None = None
+    found = None
+    trigger_step = release_step = close_step = catch_step = None
+    energy_ratio = 0.0
+    hand = 1.0
+    k = 0
+    done = False
+    while not done:
+        step = len(controls)
+        if plan is None:
+            cmd = swing.act()
+            if cmd is None:
+                energy_ratio = min(
+                    1.0,
+                    0.5 * swing.rate**2 / (natural_frequency2(ph) * (np.cos(swing.psi) + 1.0)),
+                )
+                trigger_step = step
+                state = ph.get_state()
+                q0, dq0 = ph.arm_q(), ph.arm_dq()
+                sph = NunchakuPhysics(ph.params, ph.limits, ph.rule)
+                found = search_plan(
+                    sph,
+                    state,
+                    q0,
+                    dq0,
+                    plan_caps,
+                    np.array(PLAN_LIBRARY),
+                    _SPREAD,
+                    rng,
+                    budget=budget,
+                    target=2.0,
+                )
+                plan = Plan(found.theta, q0, dq0)
+                k = 0
+        if plan is not None:
+            if k == round(plan.release_delay / env.dt):
+                hand = 0.0
+            if close_step is None and ph.phase == "flight" and abs(ph.flip()) >= plan.close_flip:
+                close_step, hand = step, READY
+            if catch_step is not None and step - catch_step >= GRIP_DELAY:
+                hand = 1.0
+            cmd = plan.command(ph, k, plan_caps)
+            k += 1
+        label = _label(step, plan is not None, ph.phase, close_step is not None)
+        action = np.append(cmd, hand)
+        states.append(obs)
+        controls.append(action)
+        labels.append(label)
+        obs, _, terminated, truncated, info = env.step(action)
+        if release_step is None and info["t_release"] is not None:
+            release_step = step
+        if catch_step is None and info["t_catch"] is not None:
+            catch_step = step
+        done = terminated or truncated
+    failure = info["failure"]
+    if failure is not None:
+        labels[-1] = {"held": T6, "flight": T7}.get(_phase_of(labels[-1]), T8)
+    env.close()
+    success = bool(info["success"])
+    demo_meta: dict[str, Any] = {
+        "mentor_speed_scale": MENTOR_SPEED_SCALE,
+        "env_kwargs": _jsonable(kw),
+        "failure": failure,
+        "trigger_step": trigger_step,
+        "release_step": release_step,
+        "close_step": close_step,
+        "catch_step": catch_step,
+        "max_flip_deg": float(np.rad2deg(info["max_flip"])),
+        "swing": _jsonable(st.swing.__dict__),
+        "plan_param_names": ["release_delay", "close_delay", *PLAN_NAMES[2:]],
+    }
+    n = len(controls)
+    plan_params = np.full((n, len(PLAN_NAMES)), np.nan)
+    perturbed_ok = 0
+    if found is not None and trigger_step is not None:
+        theta = found.theta.copy()
+        # the close rule (a flip angle) is ground truth; the robot learns its timing instead
+        close_delay = (close_step - trigger_step) * env.dt if close_step is not None else np.nan
+        theta_recorded = theta.copy()
+        theta_recorded[1] = close_delay
+        plan_params[trigger_step:] = theta_recorded
+        perturbed_ok = found.perturbed_successes
+        demo_meta["plan"] = dict(zip(PLAN_NAMES, theta.tolist(), strict=True))
+        demo_meta["search"] = {
+            "candidates": found.n_candidates,
+            "rollouts": found.n_rollouts,
+            "robust_score": found.robust,
+            "perturbed_successes": found.perturbed_successes,
+        }
+    scores = _scores(success, energy_ratio, info["max_flip"], found, perturbed_ok, ph)
+    demo = Demonstration(
+        times=np.arange(n) * env.dt,
+        states=np.asarray(states),
+        controls=np.asarray(controls),
+        transition=np.asarray(labels, dtype=np.int16),
+        success=success,
+        score=scores.pop("score"),
+        style=style,
+        seed=seed,
+        transition_scores=scores,
+        extras={"plan_params": plan_params},
+        metadata=demo_meta,
+    )
+    if margin_check and success:
+        demo.metadata["margin"] = check_margin(demo, env_kwargs)
+    demo.metadata["record_seconds"] = time.perf_counter() - t_start
+    return demo
+
+
+_PHASE_OF_LABEL = {T0: "held", T1: "held", T2: "held", T3: "flight", T4: "flight", T5: "caught"}
+
+
+def _phase_of(label: int) -> str:
+    return _PHASE_OF_LABEL.get(label, "caught")
+
+
+def _label(step: int, triggered: bool, phase: str, cupped: bool) -> int:
+    if step == 0:
+        return T0
+    if phase == "held":
+        return T2 if triggered else T1
+    if phase == "flight":
+        return T4 if cupped else T3
+    return T5
+
+
+def _scores(
+    success: bool,
+    energy_ratio: float,
+    max_flip: float,
+    found: Any,
+    perturbed_ok: int,
+    ph: NunchakuPhysics,
+) -> dict[str, float]:
+    t1 = float(np.clip(energy_ratio, 0.0, 1.0))
+    t2 = float(min(1.0, max_flip / (np.pi / 2)))
+    t3 = float(min(1.0, max_flip / ph.rule.min_flip))
+    if success:
+        t4 = 0.7 + 0.1 * perturbed_ok
+        score = 0.6 + 0.4 * perturbed_ok / 3.0
+    else:
+        slack = found.nominal.best_slack if found is not None else -1.0
+        t4 = 0.5 * float(np.clip(1.0 + slack, 0.0, 1.0))
+        score = 0.5 * (t1 + t2 + t3) / 3.0
+    return {"score": float(score), "t1": t1, "t2": t2, "t3": t3, "t4": float(t4)}
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    if hasattr(obj, "__dataclass_fields__"):
+        return _jsonable(obj.__dict__)
+    return obj
+
+
+# ---------------------------------------------------------------------- replays
+def replay(
+    demo: Demonstration,
+    env_kwargs: Mapping[str, Any] | None = None,
+    *,
+    release_shift_ms: int = 0,
+    noise: float = 0.0,
+    noise_seed: int = 0,
+    noise_from: int = 0,
+) -> dict[str, Any]:
+    """Replay a demonstration's controls open loop and report the ground-truth outcome.
+
+    Parameters
+    ----------
+    demo : Demonstration
+        A nunchaku demonstration (its ``seed`` resets the environment).
+    env_kwargs : dict, optional
+        Arguments of the body that replays (``NunchakuFlipEnv`` keywords); the commands are
+        clipped to that body's speed limits.
+    release_shift_ms : int, default 0
+        Move the opening of the hand this many milliseconds later (negative: earlier).
+    noise : float, default 0.0
+        Standard deviation (rad/s) of white noise added to the joint commands from step
+        ``noise_from`` on.
+    noise_seed : int, default 0
+        Seed of that noise.
+    noise_from : int, default 0
+        First step with noise (:func:`check_margin` uses the trigger step: the swing-up is
+        closed loop in any execution; the open-loop flip-and-catch is what must have margin).
+
+    Returns
+    -------
+    dict
+        ``success``, ``failure``, ``max_flip_deg``, ``steps``, ``clipped_fraction`` (share of
+        steps whose joint commands exceeded the body's limits).
+
+    Raises
+    ------
+    ValueError
+        If the demonstration's controls do not have the environment's 7 components.
+    """
+    if not isinstance(demo, Demonstration):
+        raise TypeError(f"demo: expected a Demonstration, got {type(demo).__name__}")
+    if demo.controls.shape[1] != len(ACTION_NAMES):
+        raise ValueError(
+            f"demo.controls: expected {len(ACTION_NAMES)} columns, got {demo.controls.shape[1]}"
+        )
+    shift = check_int(release_shift_ms, "release_shift_ms", low=-1000, high=1000)
+    noise = check_real(noise, "noise", low=0.0)
+    controls = demo.controls.copy()
+    if shift:
+        controls[:, 6] = _shift_release(controls[:, 6], shift)
+    if noise > 0:
+        gen = np.random.default_rng(check_int(noise_seed, "noise_seed", low=0))
+        start = check_int(noise_from, "noise_from", low=0)
+        controls[start:, :6] += noise * gen.standard_normal((len(controls) - start, 6))
+    kw = check_env_kwargs(env_kwargs)
+    kw.pop("render_mode", None)
+    env = NunchakuFlipEnv(**kw)
+    env.reset(seed=demo.seed)
+    low, high = env.action_space.low, env.action_space.high
+    clipped = int(np.any((controls < low - 1e-9) | (controls > high + 1e-9), axis=1).sum())
+    info: dict[str, Any] = {"success": False, "failure": None, "max_flip": 0.0}
+    steps = 0
+    # after the recorded commands, the last one is held (the hand stays closed) until the trial
+    # ends, so that a catch a little later than the recorded one can still be held
+    n_max = max(len(controls), round(env.max_time / env.dt))
+    for i in range(n_max):
+        a = controls[min(i, len(controls) - 1)]
+        _, _, terminated, truncated, info = env.step(a)
+        steps += 1
+        if terminated or truncated:
+            break
+    env.close()
+    return {
+        "success": bool(info["success"]),
+        "failure": info["failure"],
+        "max_flip_deg": float(np.rad2deg(info["max_flip"])),
+        "steps": steps,
+        "clipped_fraction": clipped / max(1, len(controls)),
+    }
+
+
+def _shift_release(hand: np.ndarray, shift: int) -> np.ndarray:
+    """Move the first opening of the hand command (the release) by ``shift`` steps."""
+    opened = np.flatnonzero(hand < 0.5)
+    if len(opened) == 0:
+        return hand
+    start = int(opened[0])
+    end = start
+    while end < len(hand) and hand[end] < 0.5:
+        end += 1
+    out = hand.copy()
+    new_start = int(np.clip(start + shift, 1, end))
+    out[start:end] = 0.0
+    if new_start > start:
+        out[start:new_start] = hand[start - 1]
+    else:
+        out[new_start:start] = 0.0
+    return out
+
+
+def replay_on_robot(
+    demo: Demonstration, env_kwargs: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
+    """Replay a demonstration's controls open loop on the robot body (within its limits).
+
+    The "replay" baseline: the robot repeats what the mentor commanded, clipped to its own
+    joint speed limits, from the same start. See :func:`replay` for the returned dict.
+    """
+    return replay(demo, env_kwargs)
+
+
+def check_margin(
+    demo: Demonstration,
+    env_kwargs: Mapping[str, Any] | None = None,
+    *,
+    shift_ms: int = SHIFT_MS,
+    noise: float = COMMAND_NOISE,
+) -> dict[str, bool]:
+    """Whether a demonstration still succeeds on the mentor body when perturbed.
+
+    Three open-loop replays on the mentor body: the release ``shift_ms`` earlier, later, and
+    white noise of ``noise`` rad/s on the joint commands from the trigger on. ``"all"`` is True
+    if all three succeed.
+    """
+    kw = mentor_env_kwargs(env_kwargs)
+    start = int(demo.metadata.get("trigger_step") or 0)
+    out = {
+        f"release_-{shift_ms}ms": replay(demo, kw, release_shift_ms=-shift_ms)["success"],
+        f"release_+{shift_ms}ms": replay(demo, kw, release_shift_ms=shift_ms)["success"],
+        "noise": replay(demo, kw, noise=noise, noise_seed=demo.seed, noise_from=start)["success"],
+    }
+    out["all"] = all(out.values())
+    return out
+
+
+# ---------------------------------------------------------------------- recording
+def _record_job(job: tuple[int, int, str, dict[str, Any], int]) -> Demonstration:
+    _, seed, style, env_kwargs, budget = job
+    return demonstrate(seed, style, env_kwargs=env_kwargs, budget=budget)
+
+
+def record_demos(
+    n_demos: int,
+    seed: int,
+    *,
+    workers: int | None = None,
+    progress: bool = True,
+    env_kwargs: dict[str, Any] | None = None,
+    budget: int = 48,
+) -> DemoSet:
+    """Record ``n_demos`` labelled nunchaku demonstrations in parallel.
+
+    Styles alternate (``"fast"`` for even indices, ``"back_and_forth"`` for odd ones); each
+    demonstration's seed comes from ``numpy.random.SeedSequence(seed).spawn(n_demos)``, so the
+    set does not depend on ``workers``.
+
+    Parameters
+    ----------
+    n_demos : int
+        Number of demonstrations (>= 1).
+    seed : int
+        Seed of the whole set (>= 0).
+    workers : int, optional
+        Worker processes (default: all cores; 1 runs in-process).
+    progress : bool, default True
+        Show a progress bar.
+    env_kwargs : dict, optional
+        The robot's ``NunchakuFlipEnv`` arguments; the mentor body triples its speed limits.
+    budget : int, default 48
+        Candidates of each post-trigger search.
+
+    Returns
+    -------
+    DemoSet
+        Task ``"nunchaku"``, the environment's observation and action names, transitions
+        ``t0``..``t8``.
+    """
+    n_demos = check_int(n_demos, "n_demos", low=1)
+    kw = check_env_kwargs(env_kwargs)
+    kw.pop("render_mode", None)
+    budget = check_int(budget, "budget", low=1)
+    seeds = demo_seeds(seed, n_demos)
+    jobs = [(i, s, STYLES[i % 2], kw, budget) for i, s in enumerate(seeds)]
+    demos = run_jobs(_record_job, jobs, workers=workers, progress=progress, desc="nunchaku")
+    return DemoSet(
+        task="nunchaku",
+        state_names=list(OBSERVATION_NAMES),
+        control_names=list(ACTION_NAMES),
+        transition_names=list(TRANSITION_NAMES),
+        demos=demos,
+    )
