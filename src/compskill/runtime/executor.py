@@ -228,7 +228,8 @@ class SkillExecutor:
         trace = FiringTrace.for_net(net)
         marking = np.array(net.initial_marking, dtype=np.int64)
         entered = np.zeros(net.n_places)
-        outputs = [np.flatnonzero(net.post[:, j]) for j in range(net.n_transitions)]
+        # places whose clock restarts when a transition completes (a self-loop keeps its own)
+        entering = [net.entered_place_indices(j) for j in range(net.n_transitions)]
         infos = [net.transition_info(j) for j in range(net.n_transitions)]
         terms = [net.compiled_termination(j) for j in range(net.n_transitions)]
         names = net.transitions
@@ -250,7 +251,7 @@ class SkillExecutor:
                 )
                 if done:
                     marking = net.complete(marking, [active])
-                    entered[outputs[active]] = t
+                    entered[entering[active]] = t
                     trace.record(t, "complete", names[active], marking, x)
                     active, policy = -1, self._idle
                     next_decision = t
@@ -266,7 +267,7 @@ class SkillExecutor:
                 trace.record(t, "start", names[j], marking, x)
                 if infos[j].instantaneous:
                     marking = net.complete(marking, [j])
-                    entered[outputs[j]] = t
+                    entered[entering[j]] = t
                     trace.record(t, "complete", names[j], marking, x)
                     outcome = net.outcome(marking)
                     next_decision = t

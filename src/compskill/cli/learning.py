@@ -1,0 +1,190 @@
+"""``compskill learn``, ``compskill run`` and ``compskill report``: the composite learning loop.
+
+* ``compskill learn SKILL DEMOS --env ENV -o RUN``: steps 1-12 into a run folder;
+* ``compskill run RUN --trials N --seed S``: evaluate the learned skill and its LfD-only
+  baseline on seeds not used in learning, add the figures to ``RUN/summary.json``;
+* ``compskill report RUN``: write the plots and print the summary table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+__all__ = ["register", "summary_rows"]
+
+
+def register(subparsers: Any) -> None:
+    """Add ``learn``, ``run`` and ``report`` to ``subparsers``."""
+    p = subparsers.add_parser(
+        "learn",
+        help="learn a skill from definition, demonstrations and evaluation (the twelve steps)",
+    )
+    p.add_argument("skill", metavar="SKILL", help="skill file or built-in skill name")
+    p.add_argument("demos", metavar="DEMOS", type=Path, help="demonstration file (HDF5)")
+    p.add_argument("--env", required=True, help="task name or environment id")
+    p.add_argument("--output", "-o", type=Path, required=True, help="run folder")
+    p.add_argument("--max-trials", type=int, default=None, help="practice trial budget")
+    p.add_argument("--batch-size", type=int, default=None, help="trials per parallel batch")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: cores)")
+    p.add_argument("--seed", type=int, default=0, help="experiment seed")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run_learn)
+
+    r = subparsers.add_parser("run", help="evaluate a learned skill on fresh seeds")
+    r.add_argument("run", metavar="RUN", type=Path, help="run folder")
+    r.add_argument("--trials", type=int, default=100, help="evaluation trials")
+    r.add_argument("--seed", type=int, default=1, help="evaluation seed")
+    r.add_argument("--workers", type=int, default=None, help="worker processes")
+    r.add_argument("--no-baseline", action="store_true", help="skip the LfD-only baseline")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.set_defaults(func=run_run)
+
+    s = subparsers.add_parser("report", help="plot a run and print its summary")
+    s.add_argument("run", metavar="RUN", type=Path, help="run folder")
+    s.set_defaults(func=run_report)
+
+
+def _skill_path(name: str) -> Path:
+    from compskill.petri import builtin_skill, builtin_skills
+
+    path = Path(name)
+    if path.exists():
+        return path
+    if name in builtin_skills():
+        return builtin_skill(name)
+    raise FileNotFoundError(
+        f"SKILL: no such file or built-in skill {name!r} (built-in: {builtin_skills()})"
+    )
+
+
+def run_learn(args: argparse.Namespace) -> int:
+    """``compskill learn``."""
+    from tqdm import tqdm
+
+    from compskill.learning.learner import LearnerConfig
+    from compskill.learning.run import learn_run, resolve_task
+
+    try:
+        spec = resolve_task(args.env)
+        skill = _skill_path(args.skill)
+        if not args.demos.exists():
+            raise FileNotFoundError(f"DEMOS: no such file {args.demos}")
+        kw = {
+            k: v
+            for k, v in {
+                "max_trials": args.max_trials,
+                "batch_size": args.batch_size,
+                "workers": args.workers,
+                "seed": args.seed,
+            }.items()
+            if v is not None
+        }
+        config = LearnerConfig(**kw)
+    except (ValueError, TypeError, FileNotFoundError) as exc:
+        print(f"compskill learn: {exc}", file=sys.stderr)
+        return 2
+    bar = tqdm(
+        total=config.max_trials,
+        desc="practice",
+        unit="trial",
+        disable=args.no_progress,
+        file=sys.stderr,
+    )
+    ok = [0]
+
+    def progress(rec: Any) -> None:
+        ok[0] += rec.truth_success
+        bar.update(1)
+        bar.set_postfix(success=f"{ok[0]}/{rec.trial + 1}", graded=rec.graded_success)
+
+    try:
+        learner = learn_run(skill, args.demos, spec, args.output, config=config, progress=progress)
+    except (ValueError, TypeError) as exc:
+        bar.close()
+        print(f"compskill learn: {exc}", file=sys.stderr)
+        return 1
+    bar.close()
+    print(_table(args.output))
+    print(f"learned: {learner.learned()} after {len(learner.records)} trials -> {args.output}")
+    return 0
+
+
+def run_run(args: argparse.Namespace) -> int:
+    """``compskill run``."""
+    from tqdm import tqdm
+
+    from compskill.learning.run import evaluate_run
+
+    if not (args.run / "skill" / "learned.json").exists():
+        print(
+            f"compskill run: {args.run} is not a run folder (no skill/learned.json)",
+            file=sys.stderr,
+        )
+        return 2
+    if args.trials < 1:
+        print(f"compskill run: --trials must be >= 1, got {args.trials}", file=sys.stderr)
+        return 2
+    n = args.trials * (1 if args.no_baseline else 2)
+    bar = tqdm(total=n, desc="evaluation", unit="trial", disable=args.no_progress, file=sys.stderr)
+    evaluate_run(
+        args.run,
+        args.trials,
+        args.seed,
+        workers=args.workers,
+        baseline=not args.no_baseline,
+        progress=lambda i, r: bar.update(1),
+    )
+    bar.close()
+    print(_table(args.run))
+    return 0
+
+
+def run_report(args: argparse.Namespace) -> int:
+    """``compskill report``."""
+    from compskill.learning.report import write_plots
+
+    if not (args.run / "skill" / "learned.json").exists():
+        print(
+            f"compskill report: {args.run} is not a run folder (no skill/learned.json)",
+            file=sys.stderr,
+        )
+        return 2
+    paths = write_plots(args.run)
+    print(_table(args.run))
+    print("plots: " + ", ".join(str(p) for p in paths))
+    return 0
+
+
+def summary_rows(summary: dict[str, Any]) -> list[tuple[str, Any]]:
+    """The rows of the summary table, in a fixed order (keys that are present)."""
+    keys = [
+        "task",
+        "trials",
+        "learned",
+        "success_rate_final",
+        "graded_success_rate_final",
+        "eval_success_rate",
+        "eval_trials",
+        "lfd_only_success_rate",
+        "replay_success_rate",
+        "critic_accuracy",
+        "added_transitions",
+        "adaptations",
+        "demo_weight_by_style",
+        "eval_failures",
+        "lfd_only_failures",
+        "wall_s",
+    ]
+    return [(k, summary[k]) for k in keys if k in summary]
+
+
+def _table(run: Path) -> str:
+    import json
+
+    from compskill.learning.report import format_table
+
+    summary = json.loads((run / "summary.json").read_text())
+    return format_table(summary_rows(summary), title=f"summary of {run}")

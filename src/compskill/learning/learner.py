@@ -1,0 +1,709 @@
+"""The composite learner: the paper's twelve-step algorithm (Section II).
+
+1-2. The mentor's definition (a :class:`~compskill.petri.SkillDefinition`) and labelled
+     demonstrations (a :class:`~compskill.data.DemoSet`) are given.
+3.   :meth:`Learner.learn_from_demonstrations` fits, per policy, a GP on RRQR-conditioned data
+     from the successful demonstrations weighted by their scores (:mod:`compskill.gp`), and
+     learns the switching conditions from the states at which the mentor fired them (Eq. (4)).
+4.   It fits the critic on all labelled demonstrations (:class:`~compskill.evaluation.Critic`).
+5-6. :meth:`Learner.practise` runs trials in batches; the critic grades each one, and an
+     optional ``human`` callback may override the grade (step 6).
+7-9. On a graded failure, the weakest switching transition (lowest per-transition score among
+     those that moved the token between places) is adapted: Eq. (3), and Eq. (4) once its
+     lambda falls below the floor. When failures keep ending through the same stop-motion
+     transition out of a place that was entered from another one, a recovery transition back
+     to that earlier place is added, with its own policy (first trained on the data of the
+     earlier place's policy, then on its own successful executions).
+10-11. On a graded success, the trial's data joins the policies' data with the critic's score as
+     weight, and the policies are refitted after the batch (hyperparameters kept, subset
+     reselected, so the conditioned subset stays small).
+     Every trial is attributed to the demonstrations that shaped it, by the share of each
+     demonstration in the GP kernel weights along the trial's states; the demonstration
+     weights then move multiplicatively: down after failures, up after successes.
+12.  The skill is learned once the graded success rate over the last ``window`` trials reaches
+     ``target``, or the trial budget runs out.
+
+Adaptations are applied between batches in trial order, so results do not depend on the number
+of workers.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from compskill._validation import check_int, check_real
+from compskill.data import DemoSet
+from compskill.evaluation import Critic, Evaluation
+from compskill.gp import GPPolicy
+from compskill.learning.policy_data import PolicyData, contextual_rows, reactive_rows, segments
+from compskill.learning.skill import LearnedSkill, PolicyModel
+from compskill.learning.tasks import TaskSpec, get_task, input_index, policy_input_names
+from compskill.learning.trials import run_trials, trial_seeds
+from compskill.petri import SkillDefinition, adapt_transition, add_transition, update_condition
+from compskill.runtime.executor import TrialResult
+
+__all__ = ["Learner", "LearnerConfig", "TrialRecord", "demo_weight_by_style", "evaluate_skill"]
+
+
+@dataclass
+class LearnerConfig:
+    """Settings of the composite learner (defaults suit 1 kHz data).
+
+    Parameters
+    ----------
+    n_subset : int
+        Conditioned points per reactive policy (RRQR target size m).
+    max_fit_points : int
+        Hyperparameters are fitted on at most this many points.
+    ard : bool
+        One length scale per input (beyond the isotropic Eq. (5)).
+    stride : int
+        Keep every ``stride``-th recorded step as a candidate (before RRQR).
+    n_knots : int
+        Knots of a contextual policy's motion.
+    kappa, floor : float
+        Eq. (3) decay factor and the lambda level below which Eq. (4) rebuilds a condition.
+    condition_n_std : float
+        Tolerance of learned prototype conditions, in weighted standard deviations.
+    window, target : int, float
+        Stop when the graded success rate over the last ``window`` trials reaches ``target``.
+    max_trials, batch_size : int
+        Trial budget; trials run in parallel batches of this size.
+    demo_lr : float
+        Learning rate of the demonstration weights.
+    min_demo_weight, max_demo_weight : float
+        Bounds of a demonstration's weight (the mean weight is kept at 1).
+    recovery_after : int
+        Failures through the same dead end before a recovery transition is added.
+    learn_conditions : bool
+        Learn the switching conditions from the demonstrations (step 3).
+    decision_period : float
+        Seconds between decision epochs while waiting in a place.
+    workers : int or None
+        Worker processes (None: all cores).
+    seed : int
+        Experiment seed (split with ``SeedSequence.spawn``).
+    """
+
+    n_subset: int = 200
+    max_fit_points: int = 400
+    ard: bool = False
+    stride: int = 10
+    n_knots: int = 10
+    gp_noise: float = 0.1
+    kappa: float = 0.7
+    floor: float = 0.3
+    condition_n_std: float = 2.0
+    window: int = 20
+    target: float = 0.9
+    max_trials: int = 150
+    batch_size: int = 4
+    demo_lr: float = 0.3
+    min_demo_weight: float = 0.02
+    max_demo_weight: float = 5.0
+    recovery_after: int = 2
+    learn_conditions: bool = True
+    add_trial_data: bool = True
+    decision_period: float = 0.01
+    workers: int | None = None
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        check_int(self.n_subset, "n_subset", low=1)
+        check_int(self.max_fit_points, "max_fit_points", low=2)
+        check_int(self.stride, "stride", low=1)
+        check_int(self.n_knots, "n_knots", low=2)
+        check_real(self.gp_noise, "gp_noise", low=0.0, low_open=True)
+        check_real(self.kappa, "kappa", low=0.0, high=1.0, low_open=True, high_open=True)
+        check_real(self.floor, "floor", low=0.0, high=1.0)
+        check_real(self.condition_n_std, "condition_n_std", low=0.0, low_open=True)
+        check_int(self.window, "window", low=1)
+        check_real(self.target, "target", low=0.0, high=1.0)
+        check_int(self.max_trials, "max_trials", low=0)
+        check_int(self.batch_size, "batch_size", low=1)
+        check_real(self.demo_lr, "demo_lr", low=0.0)
+        check_real(self.min_demo_weight, "min_demo_weight", low=0.0, low_open=True)
+        check_real(self.max_demo_weight, "max_demo_weight", low=self.min_demo_weight)
+        check_int(self.recovery_after, "recovery_after", low=1)
+        check_real(self.decision_period, "decision_period", low=0.0, low_open=True)
+        if self.workers is not None:
+            check_int(self.workers, "workers", low=1)
+        check_int(self.seed, "seed", low=0)
+
+
+@dataclass
+class TrialRecord:
+    """One practice trial as the learner saw it (one line of ``trials.jsonl``)."""
+
+    trial: int
+    seed: int
+    truth_success: bool
+    truth_failure: str | None
+    graded_success: bool
+    success_prob: float
+    score: float
+    transition_scores: dict[str, float]
+    outcome: str | None
+    stop_reason: str | None
+    duration_s: float
+    fired: list[str]
+    adaptations: list[str]
+    fire_probs: dict[str, float]
+    conditions: dict[str, str]
+    demo_weight_by_style: dict[str, float]
+    graded_by: str = "critic"
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-serialisable dict."""
+        return asdict(self)
+
+
+HumanCallback = Callable[[int, TrialResult, Evaluation], "Evaluation | None"]
+
+
+class Learner:
+    """Composite learning of a skill from definition, demonstration and evaluation.
+
+    Parameters
+    ----------
+    skill : SkillDefinition
+        The mentor's definition (copied; the learner adapts its copy).
+    demos : DemoSet
+        Labelled demonstrations; their state names must equal the skill's.
+    task : TaskSpec or str
+        The environment to practise on.
+    config : LearnerConfig, optional
+
+    Raises
+    ------
+    ValueError
+        If the demonstrations' names do not match the skill's.
+    """
+
+    def __init__(
+        self,
+        skill: SkillDefinition,
+        demos: DemoSet,
+        task: TaskSpec | str,
+        config: LearnerConfig | None = None,
+    ) -> None:
+        self.spec = get_task(task) if isinstance(task, str) else task
+        self.config = config or LearnerConfig()
+        if list(demos.state_names) != list(skill.state_names):
+            raise ValueError(
+                f"demos.state_names: expected the skill's {list(skill.state_names)}, "
+                f"got {list(demos.state_names)}"
+            )
+        if list(demos.transition_names) != list(skill.net.transitions):
+            raise ValueError(
+                f"demos.transition_names: expected the skill's "
+                f"{list(skill.net.transitions)}, got {list(demos.transition_names)}"
+            )
+        if len(demos.successes) == 0:
+            raise ValueError(
+                "demos: at least one successful demonstration is needed to learn "
+                "the policies (step 3)"
+            )
+        self.definition = skill.copy()
+        self.demos = demos
+        self.demo_weights = np.ones(len(demos))
+        self._trial_data: list[tuple[TrialResult, float]] = []  # successful trials, weights
+        self._data_policies: dict[str, list[str]] = {}  # policy -> policies whose data it uses
+        self._dead_ends: dict[str, list[int]] = {}
+        self.records: list[TrialRecord] = []
+        self.skill: LearnedSkill | None = None
+        self.lfd_skill: LearnedSkill | None = None
+        self._hyper: dict[str, dict[str, Any]] = {}
+        self._baseline: float | None = None
+        ss = np.random.SeedSequence(self.config.seed)
+        self._seed_practice, self._seed_fit = ss.spawn(2)
+
+    # ================================================================ step 3-4
+    def _policy_transitions(self, net) -> dict[str, list[int]]:
+        """Transitions with an action (not instantaneous), grouped by policy name."""
+        out: dict[str, list[int]] = {}
+        for j in range(net.n_transitions):
+            info = net.transition_info(j)
+            if not info.instantaneous:
+                out.setdefault(info.policy, []).append(j)
+        return out
+
+    def _training_indices(self, policy: str, net) -> list[int]:
+        """The transitions whose executions train ``policy``."""
+        by_policy = self._policy_transitions(net)
+        return sorted(
+            {j for n in self._data_policies.get(policy, [policy]) for j in by_policy.get(n, [])}
+        )
+
+    def _records_for(self, policy: str, net) -> tuple[list, list[float], list[int], list[int]]:
+        """Records, weights and source ids training ``policy`` and its transitions' indices."""
+        indices = self._training_indices(policy, net)
+        recs, weights, sources = [], [], []
+        for i, demo in enumerate(self.demos):
+            if demo.success and self.demo_weights[i] * demo.score > 0:
+                recs.append(demo)
+                weights.append(float(self.demo_weights[i] * max(demo.score, 1e-3)))
+                sources.append(i)
+        for k, (trial, w) in enumerate(self._trial_data):
+            recs.append(trial)
+            weights.append(w)
+            sources.append(len(self.demos) + k)
+        return recs, weights, sources, indices
+
+    def _inputs(self, policy: str) -> str:
+        """The policy whose input variables ``policy`` uses (a recovery: its source's)."""
+        return self._data_policies.get(policy, [policy])[0]
+
+    def _fit_policy(self, name: str, net, form: str, knot_times: np.ndarray | None) -> PolicyModel:
+        recs, weights, sources, indices = self._records_for(name, net)
+        idx = input_index(self.spec, self._inputs(name), net.state_names)
+        if form == "contextual":
+            data = contextual_rows(recs, weights, indices, idx, knot_times, sources=sources)
+        else:
+            data = reactive_rows(
+                recs, weights, indices, idx, stride=self.config.stride, sources=sources
+            )
+        if len(data) < 2:
+            raise ValueError(
+                f"policy {name!r}: fewer than 2 training rows in the "
+                f"demonstrations (transitions {indices})"
+            )
+        gp = self._make_gp(name, data, form)
+        gp.fit(data.X, data.U, sample_weight=data.weight)
+        self._hyper.setdefault(
+            name,
+            {
+                "sigma": float(gp.sigma_),
+                "length_scale": gp.length_scale_,
+                "noise": float(gp.noise_),
+            },
+        )
+        k = recs[0].controls.shape[1]
+        return PolicyModel(
+            name,
+            form,
+            policy_input_names(self.spec, self._inputs(name)),
+            gp,
+            k,
+            None if knot_times is None else np.asarray(knot_times),
+            data.source[gp.subset_indices_],
+        )
+
+    def _make_gp(self, name: str, data: PolicyData, form: str) -> GPPolicy:
+        seed = int(self._seed_fit.generate_state(1)[0]) + len(self._hyper)
+        m = min(self.config.n_subset, len(data))
+        base = dict(
+            noise=self.config.gp_noise,
+            random_state=seed,
+            max_fit_points=self.config.max_fit_points,
+            ard=self.config.ard,
+        )
+        if form == "contextual" or m == len(data):
+            base.update(conditioning="none")
+        else:
+            base.update(n_subset=m, conditioning="rrqr")
+        if name in self._hyper:  # refits keep the first fit's hyperparameters
+            base.update(optimize=False, **self._hyper[name])
+        return GPPolicy(**base)
+
+    def _knot_times(self, net, indices: Sequence[int]) -> np.ndarray:
+        durations = []
+        for demo in self.demos.successes:
+            durations += [
+                (s.stop - s.start) * float(np.median(np.diff(demo.times)))
+                for s in segments(demo.transition, indices, 0)
+            ]
+        horizon = float(np.percentile(durations, 90)) if durations else 1.0
+        return np.linspace(0.0, horizon, self.config.n_knots)
+
+    def _fit_policies(self, net) -> dict[str, PolicyModel]:
+        policies: dict[str, PolicyModel] = {}
+        for name, indices in self._policy_transitions(net).items():
+            forms = {net.transition_info(j).form for j in indices}
+            form = "contextual" if "contextual" in forms else "reactive"
+            train = self._training_indices(name, net)
+            if not any(segments(d.transition, train, 0) for d in self.demos.successes):
+                continue
+            old = self.skill.policies.get(name) if self.skill is not None else None
+            knots = (
+                old.knot_times
+                if old is not None
+                else (self._knot_times(net, indices) if form == "contextual" else None)
+            )
+            policies[name] = self._fit_policy(name, net, form, knots)
+        return policies
+
+    def _switching(self, net) -> list[int]:
+        """Transitions that move the token between two different non-terminal places."""
+        out = []
+        for j in range(net.n_transitions):
+            ins, outs = set(net.inputs(j)), set(net.outputs(j))
+            if ins == outs or not outs:
+                continue
+            if any(net.place_info(p).role != "normal" for p in outs):
+                continue
+            out.append(j)
+        return out
+
+    def learn_from_demonstrations(self) -> LearnedSkill:
+        """Steps 3 and 4: policies, switching conditions and the critic from the demonstrations.
+
+        Returns
+        -------
+        LearnedSkill
+            The LfD-only skill (also kept as ``lfd_skill``); practice starts from a copy.
+        """
+        skill = self.definition.copy()
+        net = skill.net
+        if self.config.learn_conditions:
+            for j in self._switching(net):
+                if not net.condition(j).variables():
+                    continue
+                states, weights = [], []
+                for i, demo in enumerate(self.demos.successes):
+                    for seg in segments(demo.transition, [j], i):
+                        states.append(demo.states[seg.start])
+                        weights.append(demo.score)
+                if len(states) >= 3:
+                    update_condition(
+                        net,
+                        net.transitions[j],
+                        np.array(states),
+                        np.array(weights),
+                        n_std=self.config.condition_n_std,
+                        reason=f"learned from the firing states of {len(states)} successful "
+                        "demonstrations (Eq. (4))",
+                    )
+        critic = Critic(skill.state_names, skill.control_names, net.transitions).fit(
+            self.demos.demos
+        )
+        self.skill = None
+        policies = self._fit_policies(net)
+        self.skill = LearnedSkill(
+            skill,
+            self.spec.name,
+            policies,
+            critic,
+            self.demo_weights.copy(),
+            [d.style for d in self.demos],
+            {"config": asdict(self.config)},
+        )
+        self.lfd_skill = LearnedSkill(
+            skill.copy(),
+            self.spec.name,
+            dict(policies),
+            critic,
+            self.demo_weights.copy(),
+            self.skill.demo_styles,
+            {"config": asdict(self.config), "stage": "lfd_only"},
+        )
+        return self.skill
+
+    # ================================================================ step 5-12
+    def _attribute(self, trial: TrialResult, only: str | None = None) -> np.ndarray:
+        """Share of each demonstration in shaping ``trial`` (sums to 1 or is all zeros).
+
+        The share is that of each demonstration's conditioned points in the GP kernel weights
+        at (up to 50) states of each policy's executions; ``only`` restricts it to the policy
+        of one transition (the weakest one of a failed trial).
+        """
+        skill = self.skill
+        net = skill.net
+        n_demos = len(self.demos)
+        total = np.zeros(n_demos)
+        by_policy = self._policy_transitions(net)
+        names = [net.transition_info(only).policy] if only is not None else skill.policies
+        for name in names:
+            pm = skill.policies.get(name)
+            if pm is None:
+                continue
+            steps = np.flatnonzero(np.isin(trial.transition, by_policy.get(name, [])))
+            if len(steps) == 0:
+                continue
+            if pm.form == "contextual":
+                steps = np.array([s.start for s in segments(trial.transition, by_policy[name], 0)])
+            steps = steps[:: max(1, len(steps) // 50)]
+            idx = input_index(self.spec, self._inputs(name), net.state_names)
+            total += pm.shares(trial.states[steps][:, idx], n_demos) * len(steps)
+        s = total.sum()
+        return total / s if s > 0 else total
+
+    def _update_demo_weights(self, share: np.ndarray, grade: float) -> None:
+        """Credit assignment to the demonstrations: ``w_d <- w_d exp(lr (g - b) D share_d)``.
+
+        ``g`` is the trial's grade (1 for a graded success, else 0, plus the critic's score),
+        ``b`` a running mean of the grades (the baseline), ``D`` the number of demonstrations
+        that train policies (the successful ones) and ``share_d`` the trial's attribution to
+        demonstration ``d``. Against a baseline, a demonstration gains weight only when the
+        trials that lean on it do better than the trials do on average; without one, the
+        demonstrations with the most conditioned points would gain from every success. The
+        mean weight is kept at 1 and every weight within ``[min_demo_weight,
+        max_demo_weight]``.
+        """
+        b = self._baseline if self._baseline is not None else grade
+        self._baseline = b + 0.1 * (grade - b)
+        used = np.array([d.success for d in self.demos])
+        if not share[used].any():
+            return
+        rel = share[used] * used.sum()
+        w = self.demo_weights[used] * np.exp(self.config.demo_lr * (grade - b) * rel)
+        w /= w.mean()
+        self.demo_weights[used] = np.clip(
+            w, self.config.min_demo_weight, self.config.max_demo_weight
+        )
+
+    def _firing_states(self, transition: str) -> tuple[np.ndarray, np.ndarray]:
+        """States at which ``transition`` started in successful trials (weights: their scores)."""
+        states, weights = [], []
+        for trial, w in self._trial_data:
+            s = trial.trace.states_at(transition)
+            if len(s):
+                states.append(s)
+                weights += [w] * len(s)
+        if not states:
+            return np.zeros((0, len(self.definition.state_names))), np.zeros(0)
+        return np.concatenate(states), np.array(weights)
+
+    def _dead_end(self, index: int, trial: TrialResult) -> str | None:
+        """Add a recovery transition when failures keep leaving through one stop motion."""
+        net = self.skill.net
+        fired = trial.trace.fired()
+        if trial.outcome != "failure" or not fired:
+            return None
+        stop = fired[-1]
+        j = net.transition_index(stop)
+        if len(net.inputs(j)) != 1 or any(
+            net.place_info(p).role != "failure" for p in net.outputs(j)
+        ):
+            return None
+        place = next(iter(net.inputs(j)))
+        # the place the token came from before it entered ``place``
+        before = [
+            net.transitions[k]
+            for k in self._switching(net)
+            if place in net.outputs(k) and place not in net.inputs(k)
+        ]
+        if not before:
+            return None
+        self._dead_ends.setdefault(stop, []).append(index)
+        if len(self._dead_ends[stop]) != self.config.recovery_after:
+            return None
+        entry = before[0]
+        back_to = next(iter(net.inputs(entry)))
+        loop = [
+            k
+            for k in range(net.n_transitions)
+            if set(net.inputs(k)) == {back_to} == set(net.outputs(k))
+        ]
+        model = net.transition_info(loop[0] if loop else entry)
+        name = f"r_{place}_{back_to}"
+        policy = f"recover_{place}"
+        trials = ", ".join(str(t) for t in self._dead_ends[stop])
+        add_transition(
+            net,
+            name,
+            inputs=[place],
+            outputs=[back_to],
+            condition=net.condition(j),
+            fire_prob=1.0,
+            policy=policy,
+            form="reactive",
+            duration=model.duration,
+            termination=model.termination,
+            priority=net.transition_info(j).priority + 1,
+            description=f"recovery from {place} back to {back_to}",
+            reason=f"trials {trials} ended through {stop} ({place} -> failure): the net had "
+            f"no way out of {place}; added a way back to {back_to}",
+            trial=index,
+        )
+        self._data_policies[policy] = [model.policy, policy]
+        return f"added {name}: {place} -> {back_to} (policy {policy})"
+
+    def _weakest(self, trial: TrialResult, ev: Evaluation) -> str | None:
+        """The switching transition that ran in ``trial`` with the lowest graded score."""
+        net = self.skill.net
+        switching = {net.transitions[j] for j in self._switching(net)}
+        ran = set(trial.trace.fired())
+        scored = {t: s for t, s in ev.transition_scores.items() if t in switching and t in ran}
+        return min(scored, key=scored.__getitem__) if scored else None
+
+    def _adapt_on_failure(self, index: int, trial: TrialResult, ev: Evaluation) -> list[str]:
+        net = self.skill.net
+        done = []
+        weakest = self._weakest(trial, ev)
+        if weakest is not None:
+            scored = ev.transition_scores
+            states, weights = self._firing_states(weakest)
+            can_rebuild = len(states) >= 3
+            floor = self.config.floor if can_rebuild else 0.0
+            out = adapt_transition(
+                net,
+                weakest,
+                kappa=self.config.kappa,
+                floor=floor,
+                states=states,
+                weights=weights,
+                n_std=self.config.condition_n_std,
+                reason=f"trial {index} graded a failure (p={ev.success_prob:.2f}); {weakest} "
+                f"scored lowest ({scored[weakest]:.2f})",
+                trial=index,
+            )
+            lam = net.fire_prob(weakest)
+            if out.condition_updated:
+                done.append(f"{weakest}: condition rebuilt (Eq. 4), lambda reset to {lam:.2f}")
+            else:
+                done.append(f"{weakest}: lambda -> {lam:.3f} (Eq. 3)")
+        added = self._dead_end(index, trial)
+        if added:
+            done.append(added)
+        return done
+
+    def practise(
+        self,
+        *,
+        human: HumanCallback | None = None,
+        progress: Callable[[TrialRecord], Any] | None = None,
+    ) -> LearnedSkill:
+        """Steps 5-12: practise until the success window reaches the target or the budget ends.
+
+        Parameters
+        ----------
+        human : callable, optional
+            ``human(trial_index, trial, critic_evaluation)`` may return an ``Evaluation`` that
+            replaces the critic's grade (step 6), or ``None`` to keep it.
+        progress : callable, optional
+            Called with each :class:`TrialRecord` in order.
+
+        Returns
+        -------
+        LearnedSkill
+        """
+        if self.skill is None:
+            self.learn_from_demonstrations()
+        cfg = self.config
+        seeds = trial_seeds(self._seed_practice, cfg.max_trials)
+        while len(self.records) < cfg.max_trials:
+            start = len(self.records)
+            batch = seeds[start : start + cfg.batch_size]
+            results = run_trials(
+                self.skill.payload(),
+                self.spec.name,
+                batch,
+                workers=cfg.workers,
+                decision_period=cfg.decision_period,
+            )
+            changed = False
+            for k, (seed, trial) in enumerate(zip(batch, results, strict=True)):
+                changed |= self._learn_from_trial(start + k, seed, trial, human, progress)
+            if changed:
+                self.skill.policies = self._fit_policies(self.skill.net)
+            self.skill.demo_weights = self.demo_weights.copy()
+            if self.learned():
+                break
+        return self.skill
+
+    def _learn_from_trial(self, index, seed, trial, human, progress) -> bool:
+        t0 = time.perf_counter()
+        ev = self.skill.critic.evaluate(trial)
+        graded_by = "critic"
+        if human is not None:
+            override = human(index, trial, ev)
+            if override is not None:
+                ev, graded_by = override, "human"
+        self._update_demo_weights(self._attribute(trial), float(ev.success) + ev.score)
+        if ev.success:
+            actions = []
+            if self.config.add_trial_data:
+                self._trial_data.append((trial, max(ev.score, 1e-3)))
+                actions.append("added to the policy data")
+        else:
+            actions = self._adapt_on_failure(index, trial, ev)
+        net = self.skill.net
+        rec = TrialRecord(
+            trial=index,
+            seed=seed,
+            truth_success=trial.success,
+            truth_failure=trial.truth.get("failure"),
+            graded_success=bool(ev.success),
+            success_prob=ev.success_prob,
+            score=ev.score,
+            transition_scores=dict(ev.transition_scores),
+            outcome=trial.outcome,
+            stop_reason=trial.stop_reason,
+            duration_s=trial.duration,
+            fired=trial.trace.fired(),
+            adaptations=actions,
+            fire_probs={t: float(net.fire_prob(t)) for t in net.transitions},
+            conditions={t: net.condition(t).describe() for t in net.transitions},
+            demo_weight_by_style=demo_weight_by_style(self.demo_weights, self.demos),
+            graded_by=graded_by,
+            extra={"learn_s": time.perf_counter() - t0},
+        )
+        self.records.append(rec)
+        if progress is not None:
+            progress(rec)
+        return True
+
+    def learned(self) -> bool:
+        """Step 12: the graded success rate over the last ``window`` trials reached ``target``."""
+        w = self.config.window
+        if len(self.records) < w:
+            return False
+        return float(np.mean([r.graded_success for r in self.records[-w:]])) >= self.config.target
+
+
+def demo_weight_by_style(weights: np.ndarray, demos: DemoSet) -> dict[str, float]:
+    """Mean weight of the successful (policy-training) demonstrations of each style."""
+    out: dict[str, list[float]] = {}
+    for w, d in zip(weights, demos, strict=True):
+        if d.success:
+            out.setdefault(d.style, []).append(float(w))
+    return {s: float(np.mean(v)) for s, v in sorted(out.items())}
+
+
+def evaluate_skill(
+    skill: LearnedSkill,
+    seeds: Sequence[int],
+    *,
+    workers: int | None = None,
+    env_overrides: Mapping[str, Any] | None = None,
+    decision_period: float = 0.01,
+    progress: Callable[[int, TrialResult], Any] | None = None,
+) -> dict[str, Any]:
+    """Run the skill once per seed without learning; success rate and critic accuracy.
+
+    Returns
+    -------
+    dict
+        ``success_rate``, ``trials``, ``critic_accuracy`` (the critic's verdict against ground
+        truth), ``failures`` (count per named failure), ``results`` (the TrialResults).
+    """
+    results = run_trials(
+        skill.payload(),
+        skill.task,
+        seeds,
+        workers=workers,
+        env_overrides=env_overrides,
+        decision_period=decision_period,
+        progress=progress,
+    )
+    truth = np.array([r.success for r in results])
+    graded = np.array([skill.critic.evaluate(r).success for r in results])
+    failures: dict[str, int] = {}
+    for r in results:
+        if not r.success:
+            key = str(r.truth.get("failure"))
+            failures[key] = failures.get(key, 0) + 1
+    return {
+        "success_rate": float(truth.mean()) if len(truth) else 0.0,
+        "trials": len(results),
+        "critic_accuracy": float(np.mean(truth == graded)) if len(truth) else 0.0,
+        "failures": failures,
+        "results": results,
+    }

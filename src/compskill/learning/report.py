@@ -1,0 +1,156 @@
+"""Plots and tables of a run folder (``compskill report RUN``).
+
+Writes into ``RUN/plots/``:
+
+* ``success_rate.png``: ground-truth and graded success over a moving window against trial;
+* ``fire_probs.png``: lambda of each transition against trial (Eq. (3) decays, resets);
+* ``demo_weights.png``: the mean demonstration weight of each style against trial;
+* ``critic.png``: the critic's success probability against the ground truth;
+* ``transition_scores.png``: the graded score of each transition against trial;
+* ``net.png``: the final net drawn with its learned probabilities and conditions.
+
+matplotlib is imported here only, so the rest of compskill does not need it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from compskill._io import atomic_path
+
+__all__ = ["format_table", "write_plots"]
+
+
+def _moving(values: np.ndarray, window: int) -> np.ndarray:
+    out = np.empty(len(values))
+    for i in range(len(values)):
+        out[i] = values[max(0, i - window + 1) : i + 1].mean()
+    return out
+
+
+def _save(fig: Any, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
+    plt.close(fig)
+    return path
+
+
+def write_plots(run: str | os.PathLike[str]) -> list[Path]:
+    """Write the run's plots (see the module docstring) and return their paths."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from compskill.learning.run import load_records
+    from compskill.learning.skill import LearnedSkill
+    from compskill.petri import write_png
+
+    run = Path(run)
+    plots = run / "plots"
+    plots.mkdir(parents=True, exist_ok=True)
+    records = load_records(run)
+    cfg = json.loads((run / "config.json").read_text())
+    window = int(cfg["learner"]["window"])
+    written: list[Path] = []
+    if records:
+        trial = np.array([r["trial"] for r in records])
+        truth = np.array([r["truth_success"] for r in records], float)
+        graded = np.array([r["graded_success"] for r in records], float)
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        ax.plot(trial, _moving(truth, window), label="ground truth")
+        ax.plot(trial, _moving(graded, window), "--", label="graded by the critic")
+        ax.axhline(cfg["learner"]["target"], color="grey", lw=0.8, ls=":", label="target")
+        ax.set(
+            xlabel="practice trial",
+            ylabel=f"success rate (last {window})",
+            ylim=(-0.02, 1.02),
+            title="Learning from evaluation",
+        )
+        ax.legend(loc="lower right")
+        written.append(_save(fig, plots / "success_rate.png"))
+
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        names = sorted({t for r in records for t in r["fire_probs"]})
+        for t in names:
+            ax.plot(trial, [r["fire_probs"].get(t, np.nan) for r in records], label=t)
+        ax.set(
+            xlabel="practice trial",
+            ylabel="firing probability lambda",
+            ylim=(-0.02, 1.05),
+            title="Eq. (3) decay and Eq. (4) resets",
+        )
+        ax.legend(ncol=4, fontsize=8)
+        written.append(_save(fig, plots / "fire_probs.png"))
+
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        styles = sorted({s for r in records for s in r["demo_weight_by_style"]})
+        for s in styles:
+            ax.plot(trial, [r["demo_weight_by_style"].get(s, np.nan) for r in records], label=s)
+        ax.set(
+            xlabel="practice trial",
+            ylabel="mean demonstration weight",
+            title="Demonstration weight per style",
+        )
+        ax.legend()
+        written.append(_save(fig, plots / "demo_weights.png"))
+
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        tnames = sorted({t for r in records for t in r["transition_scores"]})
+        for t in tnames:
+            ax.plot(trial, [r["transition_scores"].get(t, np.nan) for r in records], ".", label=t)
+        ax.set(
+            xlabel="practice trial",
+            ylabel="graded score",
+            ylim=(-0.02, 1.02),
+            title="Per-transition scores",
+        )
+        ax.legend()
+        written.append(_save(fig, plots / "transition_scores.png"))
+
+        fig, ax = plt.subplots(figsize=(5, 3.5))
+        prob = np.array([r["success_prob"] for r in records])
+        jitter = np.random.default_rng(0).uniform(-0.08, 0.08, len(prob))
+        ax.scatter(truth + jitter, prob, s=10, alpha=0.7)
+        ax.axhline(0.5, color="grey", lw=0.8, ls=":")
+        ax.set(
+            xticks=[0, 1],
+            xticklabels=["failure", "success"],
+            xlabel="ground truth",
+            ylabel="critic's success probability",
+            title="Critic against ground truth",
+        )
+        written.append(_save(fig, plots / "critic.png"))
+    skill = LearnedSkill.load(run / "skill")
+    written.append(write_png(skill.skill, plots / "net.png"))
+    return written
+
+
+def format_table(rows: list[tuple[str, Any]], title: str = "") -> str:
+    """A two-column text table."""
+
+    def fmt(v: Any) -> str:
+        if isinstance(v, float):
+            return f"{v:.3f}"
+        if isinstance(v, dict):
+            return ", ".join(f"{k}={fmt(x)}" for k, x in v.items()) or "-"
+        if isinstance(v, (list, tuple)):
+            return ", ".join(str(x) for x in v) or "-"
+        return str(v)
+
+    cells = [(k, fmt(v)) for k, v in rows]
+    w = max((len(k) for k, _ in cells), default=0)
+    v = max((len(x) for _, x in cells), default=0)
+    line = "+" + "-" * (w + 2) + "+" + "-" * (v + 2) + "+"
+    out = [title] if title else []
+    out.append(line)
+    out += [f"| {k.ljust(w)} | {x.ljust(v)} |" for k, x in cells]
+    out.append(line)
+    return "\n".join(out)

@@ -1,0 +1,248 @@
+"""Run folders: learning, evaluating and summarising a skill on disk.
+
+A run folder holds everything a learner produced::
+
+    RUN/config.json        the learner's settings, task, inputs and seeds
+    RUN/skill/             the learned skill (LearnedSkill.save)
+    RUN/lfd_skill/         the skill learned from demonstrations only (the LfD-only baseline)
+    RUN/trials.jsonl       one line per practice trial (TrialRecord)
+    RUN/evaluation.jsonl   one line per evaluation trial (written by evaluate_run)
+    RUN/summary.json       the figures (see :func:`summarise`)
+    RUN/plots/*.png        written by compskill.learning.report
+
+Every file is written atomically. :func:`learn_run` and :func:`evaluate_run` are what
+``compskill learn`` and ``compskill run`` call.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from compskill._io import atomic_write_json, atomic_write_text
+from compskill._validation import check_int
+from compskill.data import DemoSet, load_demos
+from compskill.learning.learner import Learner, LearnerConfig, TrialRecord, evaluate_skill
+from compskill.learning.skill import LearnedSkill
+from compskill.learning.tasks import TaskSpec, get_task, task_names
+from compskill.learning.trials import trial_seeds
+from compskill.petri import SkillDefinition, load_skill
+
+__all__ = ["evaluate_run", "learn_run", "load_records", "resolve_task", "summarise"]
+
+
+def resolve_task(name: str) -> TaskSpec:
+    """A task by task name or by its environment's Gymnasium id.
+
+    Raises
+    ------
+    ValueError
+        If no registered task has that name or environment id.
+    """
+    for task in task_names():
+        spec = get_task(task)
+        if name in (spec.name, spec.env_id):
+            return spec
+    raise ValueError(
+        f"env: unknown task or environment {name!r}; known: "
+        f"{[(t, get_task(t).env_id) for t in task_names()]}"
+    )
+
+
+def _jsonl(rows: list[dict[str, Any]]) -> str:
+    return "".join(json.dumps(r, sort_keys=True) + "\n" for r in rows)
+
+
+def learn_run(
+    skill: SkillDefinition | str | os.PathLike[str],
+    demos: DemoSet | str | os.PathLike[str],
+    task: TaskSpec | str,
+    out: str | os.PathLike[str],
+    *,
+    config: LearnerConfig | None = None,
+    progress: Callable[[TrialRecord], Any] | None = None,
+    human: Any = None,
+) -> Learner:
+    """Steps 1-12 into a run folder: learn from demonstrations, practise, save.
+
+    Parameters
+    ----------
+    skill : SkillDefinition or path
+        The mentor's definition (a skill file).
+    demos : DemoSet or path
+        The labelled demonstrations (an HDF5 file).
+    task : TaskSpec or str
+        Task name or environment id.
+    out : path
+        The run folder (created).
+    config : LearnerConfig, optional
+    progress : callable, optional
+        Called with each practice :class:`TrialRecord`.
+    human : callable, optional
+        Step 6's human evaluation, see :meth:`Learner.practise`.
+
+    Returns
+    -------
+    Learner
+        The learner, with ``skill``, ``lfd_skill`` and ``records``.
+    """
+    t0 = time.perf_counter()
+    spec = resolve_task(task) if isinstance(task, str) else task
+    definition = skill if isinstance(skill, SkillDefinition) else load_skill(skill)
+    demo_set = demos if isinstance(demos, DemoSet) else load_demos(demos)
+    config = config or LearnerConfig()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    learner = Learner(definition, demo_set, spec, config)
+    learner.learn_from_demonstrations()
+    learner.lfd_skill.save(out / "lfd_skill")
+    learner.practise(progress=progress, human=human)
+    learner.skill.meta.update({"trials": len(learner.records), "learned": learner.learned()})
+    learner.skill.save(out / "skill")
+    atomic_write_text(out / "trials.jsonl", _jsonl([r.to_dict() for r in learner.records]))
+    atomic_write_json(
+        out / "config.json",
+        {
+            "task": spec.name,
+            "skill": definition.name,
+            "demos": str(demos) if not isinstance(demos, DemoSet) else None,
+            "n_demos": len(demo_set),
+            "learner": asdict(config),
+        },
+    )
+    summary = summarise(out)
+    summary["learn_wall_s"] = time.perf_counter() - t0
+    atomic_write_json(out / "summary.json", summary)
+    return learner
+
+
+def load_records(run: str | os.PathLike[str], name: str = "trials.jsonl") -> list[dict[str, Any]]:
+    """The lines of a run's JSONL file (empty if it does not exist)."""
+    path = Path(run) / name
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
+    """The run's figures from its files, merged over any existing ``summary.json``.
+
+    Keys: ``trials``, ``learned``, ``success_rate_final`` (ground truth, last window),
+    ``graded_success_rate_final`` (the critic's verdicts, last window), ``added_transitions``,
+    ``adaptations`` (count of audit records), ``demo_weight_by_style``, and what
+    :func:`evaluate_run` added (``eval_success_rate``, ``eval_trials``,
+    ``lfd_only_success_rate``, ``critic_accuracy``).
+    """
+    run = Path(run)
+    old = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+    cfg = json.loads((run / "config.json").read_text())
+    records = load_records(run)
+    window = int(cfg["learner"]["window"])
+    last = records[-window:]
+    skill = LearnedSkill.load(run / "skill")
+    lfd = load_skill(run / "lfd_skill" / "skill.yaml")
+    added = [t for t in skill.net.transitions if t not in lfd.net.transitions]
+    old.update(
+        {
+            "task": cfg["task"],
+            "trials": len(records),
+            "learned": bool(skill.meta.get("learned", False)),
+            "success_rate_final": float(np.mean([r["truth_success"] for r in last]))
+            if last
+            else 0.0,
+            "graded_success_rate_final": float(np.mean([r["graded_success"] for r in last]))
+            if last
+            else 0.0,
+            "added_transitions": added,
+            "adaptations": len(skill.net.audit) - len(lfd.net.audit),
+            "demo_weight_by_style": records[-1]["demo_weight_by_style"]
+            if records
+            else skill.weight_by_style(),
+        }
+    )
+    old["wall_s"] = float(old.get("learn_wall_s", 0.0)) + float(old.get("eval_wall_s", 0.0))
+    return old
+
+
+def evaluate_run(
+    run: str | os.PathLike[str],
+    trials: int = 100,
+    seed: int = 1,
+    *,
+    workers: int | None = None,
+    baseline: bool = True,
+    progress: Callable[[int, Any], Any] | None = None,
+) -> dict[str, Any]:
+    """Evaluate a run's learned skill (and its LfD-only baseline) on fresh seeds.
+
+    The evaluation seeds come from ``SeedSequence([seed, 7919])``, a stream the learner's
+    practice (``SeedSequence(config.seed)``) never uses. Results go to ``evaluation.jsonl``
+    and ``summary.json``.
+
+    Returns
+    -------
+    dict
+        The updated summary.
+    """
+    t0 = time.perf_counter()
+    run = Path(run)
+    trials = check_int(trials, "trials", low=1)
+    seeds = trial_seeds(np.random.SeedSequence([check_int(seed, "seed", low=0), 7919]), trials)
+    skill = LearnedSkill.load(run / "skill")
+    cfg = json.loads((run / "config.json").read_text())
+    dp = float(cfg["learner"]["decision_period"])
+    learned = evaluate_skill(skill, seeds, workers=workers, decision_period=dp, progress=progress)
+    rows = [
+        {
+            "seed": s,
+            "skill": "learned",
+            "success": r.success,
+            "failure": r.truth.get("failure"),
+            "graded_success": bool(skill.critic.evaluate(r).success),
+            "outcome": r.outcome,
+            "stop_reason": r.stop_reason,
+            "duration_s": r.duration,
+        }
+        for s, r in zip(seeds, learned["results"], strict=True)
+    ]
+    summary = summarise(run)
+    summary.update(
+        {
+            "eval_success_rate": learned["success_rate"],
+            "eval_trials": trials,
+            "eval_seed": seed,
+            "critic_accuracy": learned["critic_accuracy"],
+            "eval_failures": learned["failures"],
+        }
+    )
+    if baseline:
+        lfd = LearnedSkill.load(run / "lfd_skill")
+        base = evaluate_skill(lfd, seeds, workers=workers, decision_period=dp, progress=progress)
+        rows += [
+            {
+                "seed": s,
+                "skill": "lfd_only",
+                "success": r.success,
+                "failure": r.truth.get("failure"),
+                "graded_success": bool(lfd.critic.evaluate(r).success),
+                "outcome": r.outcome,
+                "stop_reason": r.stop_reason,
+                "duration_s": r.duration,
+            }
+            for s, r in zip(seeds, base["results"], strict=True)
+        ]
+        summary.update(
+            {"lfd_only_success_rate": base["success_rate"], "lfd_only_failures": base["failures"]}
+        )
+    atomic_write_text(run / "evaluation.jsonl", _jsonl(rows))
+    summary["eval_wall_s"] = time.perf_counter() - t0
+    summary["wall_s"] = float(summary.get("learn_wall_s", 0.0)) + summary["eval_wall_s"]
+    atomic_write_json(run / "summary.json", summary)
+    return summary

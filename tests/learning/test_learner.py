@@ -1,0 +1,91 @@
+"""The composite learner on a fast toy task (tests/learning/toy.py)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from compskill.learning.learner import Learner, LearnerConfig, evaluate_skill
+from compskill.learning.skill import LearnedSkill
+from compskill.learning.trials import trial_seeds
+
+from . import toy
+
+
+def _learner(**kw):
+    cfg = dict(
+        max_trials=8, batch_size=4, workers=1, n_subset=40, stride=2, window=4, max_fit_points=80
+    )
+    cfg.update(kw)
+    return Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(**cfg))
+
+
+def test_learns_policies_and_critic_from_demonstrations():
+    learner = _learner()
+    skill = learner.learn_from_demonstrations()
+    assert set(skill.policies) == {"drive"}
+    assert 1 <= len(skill.policies["drive"].gp.subset_indices_) <= 40  # stops at numerical rank
+    result = evaluate_skill(skill, trial_seeds(5, 6), workers=1)
+    assert result["success_rate"] >= 5 / 6
+    assert result["critic_accuracy"] >= 5 / 6
+
+
+def test_practice_is_deterministic_and_independent_of_workers():
+    a, b = _learner(), _learner(workers=2)
+    a.practise()
+    b.practise()
+    ra = [r.to_dict() for r in a.records]
+    rb = [r.to_dict() for r in b.records]
+    for x in ra + rb:
+        x["extra"] = {}
+    assert ra == rb
+    json.dumps(ra)  # records are JSON lines
+
+
+def test_weak_robot_adapts_and_adds_recovery(monkeypatch):
+    # The robot's actuator is much weaker than the mentor's: the reach falls short, trials end
+    # through the stop motion t3 from P2, and the learner adds a way back to P1.
+    monkeypatch.setitem(toy.TASK.env_kwargs, "limit", 0.8)
+    learner = _learner(max_trials=8, recovery_after=2)
+    skill = learner.practise()
+    assert not any(r.truth_success for r in learner.records[:2])
+    assert "r_P2_P1" in skill.net.transitions
+    assert skill.net.inputs("r_P2_P1") == {"P2": 1} and skill.net.outputs("r_P2_P1") == {"P1": 1}
+    reasons = [rec.reason for rec in skill.net.audit]
+    assert any("no way out of P2" in r for r in reasons)
+    assert "recover_P2" in skill.policies
+
+
+def test_human_override_replaces_the_grade():
+    learner = _learner(max_trials=4)
+    calls = []
+
+    def human(i, trial, ev):
+        calls.append(i)
+        return type(ev)(0.0, False, 0.0, ev.transition_scores)
+
+    learner.practise(human=human)
+    assert calls == [0, 1, 2, 3]
+    assert all(r.graded_by == "human" and not r.graded_success for r in learner.records)
+
+
+def test_saved_skill_runs_identically(tmp_path):
+    learner = _learner(max_trials=4)
+    skill = learner.practise()
+    skill.save(tmp_path / "skill")
+    back = LearnedSkill.load(tmp_path / "skill")
+    seeds = trial_seeds(11, 3)
+    one = evaluate_skill(skill, seeds, workers=1)["results"]
+    two = evaluate_skill(back, seeds, workers=1)["results"]
+    for x, y in zip(one, two, strict=True):
+        np.testing.assert_array_equal(x.states, y.states)
+        np.testing.assert_array_equal(x.controls, y.controls)
+
+
+def test_config_and_inputs_are_validated():
+    with pytest.raises(ValueError, match="kappa: must be in"):
+        LearnerConfig(kappa=1.5)
+    demos = toy.demos()
+    demos.state_names = ["a", "b"]
+    with pytest.raises(ValueError, match=r"demos\.state_names"):
+        Learner(toy.skill(), demos, toy.TASK)

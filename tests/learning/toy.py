@@ -1,0 +1,122 @@
+"""A one-dimensional reaching task with a scripted mentor: fast fixtures for learner tests."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.envs.registration import register, registry
+
+from compskill.data import Demonstration, DemoSet
+from compskill.learning.tasks import HoldJudge, TaskSpec, register_task
+from compskill.petri import loads_skill
+from compskill.runtime.safety import SafetyLimits
+
+SKILL = """
+format: compskill-skill
+format_version: 1
+name: reach
+state: [pos, vel]
+control: [push]
+places:
+  P0: {tokens: 1}
+  P1: {}
+  P2: {}
+  PF_ok: {role: success}
+  PF_fail: {role: failure}
+transitions:
+  t0: {inputs: [P0], outputs: [P1], policy: none}
+  t1:
+    inputs: [P1]
+    outputs: [P2]
+    policy: drive
+    duration: 1.0
+  t2:
+    inputs: [P2]
+    outputs: [PF_ok]
+    policy: none
+    condition: {kind: above, var: pos, value: 0.8}
+  t3:
+    inputs: [P2]
+    outputs: [PF_fail]
+    policy: none
+    condition: {kind: below, var: pos, value: 0.8}
+    priority: 1
+"""
+
+
+class Reach(gym.Env):
+    """pos'' = clip(push, -limit, limit) - 0.5 vel at 100 Hz; goal: pos near 1."""
+
+    dt = 0.01
+
+    def __init__(self, limit: float = 3.0):
+        self.limit = limit
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (2,), dtype=np.float64)
+        self.action_space = gym.spaces.Box(-limit, limit, (1,), dtype=np.float64)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.s = np.array([self.np_random.uniform(-0.2, 0.2), 0.0])
+        return self._obs(), {}
+
+    def _obs(self):
+        return self.s + self.np_random.normal(0, 0.002, 2)
+
+    def step(self, u):
+        a = float(np.clip(u[0], -self.limit, self.limit)) - 0.5 * self.s[1]
+        self.s[1] += a * self.dt
+        self.s[0] += self.s[1] * self.dt
+        info = {"at_goal": abs(self.s[0] - 1.0) < 0.2, "failure": None}
+        return self._obs(), 0.0, False, False, info
+
+
+if "compskill-test/Reach-v0" not in registry:
+    register(id="compskill-test/Reach-v0", entry_point=Reach)
+
+TASK = TaskSpec(
+    name="reach",
+    env_id="compskill-test/Reach-v0",
+    env_kwargs={},
+    observation_names=("pos", "vel"),
+    policy_inputs={"default": ("pos", "vel")},
+    skill="reach",
+    safety=lambda env: SafetyLimits([-env.limit], [env.limit]),
+    judge=lambda: HoldJudge("at_goal", 0.0),
+    max_seconds=3.0,
+)
+register_task(TASK)
+
+
+def skill():
+    return loads_skill(SKILL)
+
+
+def demonstrate(seed: int, gain: float, style: str) -> Demonstration:
+    """PD reaching for 1 s (transition t1), labelled by the final position."""
+    env = Reach(limit=10.0)
+    obs, _ = env.reset(seed=seed)
+    X, U = [], []
+    for _ in range(100):
+        u = np.array([gain * (1.0 - obs[0]) - 2.0 * obs[1]])
+        X.append(obs)
+        U.append(u)
+        obs, *_ = env.step(u)
+    pos = env.s[0]
+    success = pos > 0.8
+    return Demonstration(
+        times=np.arange(100) * env.dt,
+        states=np.array(X),
+        controls=np.array(U),
+        transition=np.ones(100, dtype=int),
+        success=success,
+        score=float(np.clip(1 - abs(1 - pos), 0, 1)) if success else 0.1,
+        style=style,
+        seed=seed,
+        transition_scores={"t1": 0.9 if success else 0.1},
+    )
+
+
+def demos(n: int = 12) -> DemoSet:
+    """Strong demonstrations succeed, weak ones fall short."""
+    out = [demonstrate(i, 12.0 if i % 3 else 1.0, "strong" if i % 3 else "weak") for i in range(n)]
+    return DemoSet("reach", ["pos", "vel"], ["push"], ["t0", "t1", "t2", "t3"], out)
