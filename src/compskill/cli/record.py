@@ -1,9 +1,11 @@
-"""``compskill record TASK --demos N --seed S -o demos.h5 [--workers W]``.
+"""``compskill record TASK --demos N --seed S -o demos.h5 [--workers W] [--executor ray]``.
 
 Records labelled demonstrations of a task with its simulated mentor and writes them to an HDF5
-file (:mod:`compskill.data.demos`), then prints a per-style summary table. A task names a
-``record_demos(n_demos, seed, *, workers, progress, env_kwargs) -> DemoSet`` function in
-:data:`TASKS`.
+file (:mod:`compskill.data.demos`), then prints a per-style summary table. The demonstrations
+run on a local process pool (default) or as Ray tasks (``--executor ray``, on a local Ray
+instance or on the cluster given by ``--address``); the file does not depend on where they ran.
+A task names a ``record_demos(n_demos, seed, *, workers, progress, env_kwargs) -> DemoSet``
+function in :data:`TASKS`.
 """
 
 from __future__ import annotations
@@ -16,7 +18,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from compskill.cli._executor import add_executor_args, executor_from_args
 from compskill.data import DemoSet
+from compskill.parallel import use_executor
 
 __all__ = ["TASKS", "load_recorder", "register", "run"]
 
@@ -91,9 +95,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--demos", "-n", type=_positive_int, required=True, help="number of demos")
     p.add_argument("--seed", "-s", type=_seed, required=True, help="experiment seed (>= 0)")
     p.add_argument("--output", "-o", type=Path, required=True, help="HDF5 file to write")
-    p.add_argument(
-        "--workers", "-w", type=_positive_int, default=None, help="worker processes (all cores)"
-    )
+    add_executor_args(p, workers_help="demonstrations recorded at once (default: every core)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.add_argument("--force", action="store_true", help="overwrite an existing output file")
     p.set_defaults(func=run)
@@ -115,8 +117,18 @@ def run(args: argparse.Namespace) -> int:
     except (ValueError, TaskUnavailableError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
+    try:
+        executor = executor_from_args(args)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except ImportError as exc:
+        print(f"error: --executor: {exc}", file=sys.stderr)
+        return 1
     start = time.perf_counter()
-    demos = record(args.demos, args.seed, workers=args.workers, progress=not args.no_progress)
+    # The recorder's batches go to ``executor`` (its worker count included).
+    with executor, use_executor(executor):
+        demos = record(args.demos, args.seed, workers=None, progress=not args.no_progress)
     elapsed = time.perf_counter() - start
     demos.save(out)
     print(format_summary(summarize(demos)))
