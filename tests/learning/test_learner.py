@@ -42,11 +42,23 @@ def test_practice_is_deterministic_and_independent_of_workers():
     json.dumps(ra)  # records are JSON lines
 
 
-def test_weak_robot_adapts_and_adds_recovery(monkeypatch):
-    # The robot's actuator is much weaker than the mentor's: the reach falls short, trials end
-    # through the stop motion t3 from P2, and the learner adds a way back to P1.
-    monkeypatch.setitem(toy.TASK.env_kwargs, "limit", 0.8)
-    learner = _learner(max_trials=8, recovery_after=2)
+def test_weak_robot_adapts_and_adds_recovery():
+    # toy.WEAK: trials end through the stop motion t3 from P2; the learner adds a way back.
+    learner = Learner(
+        toy.skill(),
+        toy.demos(),
+        toy.WEAK,
+        LearnerConfig(
+            max_trials=8,
+            batch_size=4,
+            workers=1,
+            n_subset=40,
+            stride=2,
+            window=4,
+            max_fit_points=80,
+            recovery_after=2,
+        ),
+    )
     skill = learner.practise()
     assert not any(r.truth_success for r in learner.records[:2])
     assert "r_P2_P1" in skill.net.transitions

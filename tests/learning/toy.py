@@ -120,3 +120,9 @@ def demos(n: int = 12) -> DemoSet:
     """Strong demonstrations succeed, weak ones fall short."""
     out = [demonstrate(i, 12.0 if i % 3 else 1.0, "strong" if i % 3 else "weak") for i in range(n)]
     return DemoSet("reach", ["pos", "vel"], ["push"], ["t0", "t1", "t2", "t3"], out)
+
+
+# The same task on a robot whose actuator is much weaker than the mentor's: the reach falls
+# short, trials end through the stop motion t3 from P2, and practice keeps adapting.
+WEAK = TaskSpec(**{**TASK.__dict__, "name": "reach-weak", "env_kwargs": {"limit": 0.8}})
+register_task(WEAK)

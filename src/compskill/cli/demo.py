@@ -1,191 +1,155 @@
-"""``compskill demo --out DIR``: the adaptive Petri net end to end on a synthetic signal.
+"""``compskill demo``: the main job, end to end on embedded defaults.
 
-What it shows, and what it does not: the built-in nunchaku skill (paper Fig. 5) is loaded and
-validated, then run by :func:`compskill.petri.simulate` against a *synthetic* state signal, not
-a robot or a physics simulation. In that signal the (noisy) wrist force grows as the arm swings,
-the chain presses on the back of the hand for a while after the release, and the regrasp works
-only if t2 was decided on a measured wrist force in ``RELEASE_BAND``: a stand-in for "the
-switching condition from the mentor is not the best one for the robot" (Section IV). After a
-first batch of episodes the release t2 is adapted by Eq. (3) and, its probability falling below
-the floor, by Eq. (4) from the states at which t2 fired, weighted by each episode's outcome
-(1 for success, 0.05 for failure); a second batch runs with the adapted net. The adapted net is
-saved as YAML, PNML, DOT and PNG, each episode's firing trace as JSON Lines and the episode
-summaries (with their seeds) as JSON, and a summary table is printed.
+For the inverted-pendulum swing-up (the task of the paper's earlier work, until the nunchaku
+challenge takes its place): record labelled demonstrations with the simulated mentor, learn the
+skill (definition + demonstrations + evaluation, the twelve steps), evaluate the learned skill
+and its LfD-only baseline on seeds not used in learning, write the report (plots, the final net,
+a video of a learned trial and one of a failure) and print the results table. Everything goes
+into one run folder (default ``runs/demo``).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+__all__ = ["register", "run"]
 
-__all__ = ["register", "run", "run_demo"]
-
-RELEASE_BAND = (20.3, 23.0)  # measured release forces (N) at which the synthetic regrasp works
-
-
-def _signal(net: Any, rng: np.random.Generator) -> Any:
-    """A synthetic state signal reacting to the running actions; see the module docstring."""
-    idx = {n: i for i, n in enumerate(net.state_names)}
-    growth = rng.uniform(2.0, 4.0)  # N/s of swing-up
-    noise = rng.normal(0.0, 0.8, size=20_001)  # the load cell's noise, N
-    episode: dict[str, float] = {}
-
-    def state(t: float, running: tuple[str, ...]) -> np.ndarray:
-        x = np.zeros(len(idx))
-        k = min(round(t * 1000), len(noise) - 1)
-        if "t2" in running and "release_t" not in episode:
-            episode["release_t"] = t
-            episode["release_force"] = episode["last_force"]  # the state t2 was decided on
-        released = episode.get("release_t")
-        if released is None:
-            episode["last_force"] = 12.0 + growth * t + noise[k]
-            x[idx["wrist_force"]] = episode["last_force"]
-            x[idx["touch_fingers"]] = 8.0
-        else:
-            x[idx["wrist_force"]] = 3.0
-            rolling = released + 0.25 < t < released + 0.85
-            x[idx["touch_back"]] = 6.0 if rolling else 0.0
-            lo, hi = RELEASE_BAND
-            good = lo <= episode["release_force"] <= hi
-            if good and ("t4" in running or "regrasp_t" in episode):
-                episode.setdefault("regrasp_t", t)
-                x[idx["touch_fingers"]] = 8.0 if t - episode["regrasp_t"] > 0.1 else 0.0
-        return x
-
-    state.episode = episode  # type: ignore[attr-defined]
-    return state
-
-
-def _batch(net: Any, seeds: list[np.random.SeedSequence], first: int) -> list[dict[str, Any]]:
-    from compskill.petri import simulate
-
-    rows = []
-    for k, ss in enumerate(seeds):
-        sig_rng, net_rng = (np.random.default_rng(s) for s in ss.spawn(2))
-        fn = _signal(net, sig_rng)
-        trace = simulate(net, fn, rng=net_rng, max_time=12.0)
-        outcome = net.outcome(trace.final_marking()) or "unfinished"
-        rows.append(
-            {
-                "episode": first + k,
-                "seed_entropy": ss.entropy,
-                "spawn_key": list(ss.spawn_key),
-                "outcome": outcome,
-                "release_force": fn.episode.get("release_force"),
-                "fired": trace.fired(),
-                "trace": trace,
-            }
-        )
-    return rows
-
-
-def run_demo(out: Path, seed: int = 0, episodes: int = 8) -> list[dict[str, Any]]:
-    """Run the demo, write its files into ``out`` and return one summary row per episode.
-
-    Raises
-    ------
-    compskill.petri.SkillFileError
-        If the built-in skill does not validate.
-    """
-    from compskill._io import atomic_write_json
-    from compskill.petri import (
-        SkillFileError,
-        adapt_transition,
-        builtin_skill,
-        check_skill_file,
-        load_skill,
-        save_skill,
-    )
-    from compskill.petri.draw import write_png
-    from compskill.petri.export import write_dot, write_pnml
-
-    path = builtin_skill("nunchaku_flip")
-    problems = check_skill_file(path)
-    if problems:
-        raise SkillFileError(problems, str(path))
-    skill = load_skill(path)
-    net = skill.net
-    before, after = np.random.SeedSequence(seed).spawn(2)
-    rows = _batch(net, before.spawn(episodes), 0)
-    ok = [r["outcome"] == "success" for r in rows]
-    states = np.vstack([r["trace"].states_at("t2") for r in rows if "t2" in r["fired"]])
-    weights = [1.0 if r["outcome"] == "success" else 0.05 for r in rows if "t2" in r["fired"]]
-    adapt_transition(
-        net,
-        "t2",
-        kappa=0.5,
-        floor=0.6,
-        states=states,
-        weights=weights,
-        reason=f"synthetic batch: {len(ok) - sum(ok)}/{len(ok)} episodes failed after release",
-        trial=episodes - 1,
-        n_std=1.5,
-        rel_tolerance=0.01,
-    )
-    rows += _batch(net, after.spawn(episodes), episodes)
-    out.mkdir(parents=True, exist_ok=True)
-    save_skill(skill, out / "nunchaku_flip.adapted.yaml")
-    write_pnml(skill, out / "nunchaku_flip.adapted.pnml")
-    write_dot(skill, out / "nunchaku_flip.adapted.dot")
-    write_png(skill, out / "nunchaku_flip.adapted.png")
-    (out / "traces").mkdir(exist_ok=True)
-    for r in rows:
-        r["trace"].save(out / "traces" / f"episode_{r['episode']:03d}.jsonl")
-    summary = [{k: v for k, v in r.items() if k != "trace"} for r in rows]
-    atomic_write_json(out / "episodes.json", {"seed": seed, "episodes": summary})
-    return rows
+# The evaluation target of the main job is 95%, so its practice asks for 95% over the last 30
+# trials before it calls the skill learned (the library default is 90% over 20).
+DEFAULTS = {"demos": 40, "trials": 100, "max_trials": 100, "seed": 0, "target": 0.95, "window": 30}
 
 
 def register(subparsers: Any) -> None:
-    """Add the ``demo`` command to ``subparsers``."""
+    """Add the ``demo`` command."""
     p = subparsers.add_parser(
-        "demo", help="run the built-in nunchaku net on a synthetic signal, adapt it, save it"
+        "demo",
+        help="the main job: record, learn, evaluate and report "
+        "the pendulum swing-up into one run folder",
     )
-    p.add_argument("--out", "-o", type=Path, required=True, help="folder to write into")
-    p.add_argument("--seed", "-s", type=int, default=0, help="experiment seed (>= 0)")
-    p.add_argument("--episodes", "-n", type=int, default=8, help="episodes per batch (>= 1)")
+    p.add_argument("--out", type=Path, default=Path("runs/demo"), help="run folder")
+    p.add_argument("--demos", type=int, default=DEFAULTS["demos"], help="demonstrations")
+    p.add_argument(
+        "--max-trials", type=int, default=DEFAULTS["max_trials"], help="practice trial budget"
+    )
+    p.add_argument("--trials", type=int, default=DEFAULTS["trials"], help="evaluation trials")
+    p.add_argument("--seed", type=int, default=DEFAULTS["seed"], help="experiment seed")
+    p.add_argument("--workers", type=int, default=None, help="worker processes")
+    p.add_argument("--no-video", action="store_true", help="skip the videos")
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run the demo and print its summary table; return the exit status."""
-    from compskill.cli.net import format_table
-    from compskill.petri import SkillFileError
+def _videos(out: Path, workers: int | None) -> list[Path]:
+    """A learned successful trial and an LfD-only failure, from the evaluation seeds."""
+    from compskill.learning.skill import LearnedSkill
+    from compskill.learning.tasks import get_task
+    from compskill.video import write_video
 
-    if args.seed < 0 or args.episodes < 1:
-        print("error: --seed must be >= 0 and --episodes >= 1", file=sys.stderr)
-        return 2
-    if args.out.exists() and not args.out.is_dir():
-        print(f"error: --out: {args.out} is not a directory", file=sys.stderr)
-        return 2
-    try:
-        rows = run_demo(args.out, args.seed, args.episodes)
-    except SkillFileError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    n = args.episodes
-    table = [
-        (
-            r["episode"],
-            "mentor's" if r["episode"] < n else "adapted",
-            r["outcome"],
-            "-" if r["release_force"] is None else f"{r['release_force']:.1f}",
-            len(r["fired"]),
-            " ".join(dict.fromkeys(r["fired"])),
-        )
-        for r in rows
+    rows = [json.loads(line) for line in (out / "evaluation.jsonl").read_text().splitlines()]
+    picks = []
+    ok = [r for r in rows if r["skill"] == "learned" and r["success"]]
+    bad = [r for r in rows if r["skill"] == "lfd_only" and not r["success"]] or [
+        r for r in rows if not r["success"]
     ]
-    print(format_table(("ep", "net", "outcome", "release N", "firings", "transitions"), table))
-    rate = [sum(r["outcome"] == "success" for r in rows[i : i + n]) for i in (0, n)]
-    lo, hi = RELEASE_BAND
+    if ok:
+        picks.append(("skill", ok[0]["seed"], "learned_success.gif"))
+    if bad:
+        picks.append(
+            (
+                "lfd_skill" if bad[0]["skill"] == "lfd_only" else "skill",
+                bad[0]["seed"],
+                f"{bad[0]['skill']}_failure.gif",
+            )
+        )
+    written = []
+    for folder, seed, name in picks:
+        skill = LearnedSkill.load(out / folder)
+        env = get_task(skill.task).make_env(render_mode="rgb_array", width=320, height=240)
+        try:
+            res = skill.executor(env=env).run(seed, render_every=40)  # 25 fps
+        finally:
+            env.close()
+        written.append(write_video(res.frames, out / "videos" / name, fps=25))
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    """Record, learn, evaluate, report; print the results table."""
+    from tqdm import tqdm
+
+    from compskill.cli.learning import _table
+    from compskill.learning.learner import LearnerConfig
+    from compskill.learning.report import write_plots
+    from compskill.learning.run import evaluate_run, learn_run
+    from compskill.mentors.pendulum import record_demos
+    from compskill.petri import builtin_skill
+
+    for name in ("demos", "trials"):
+        if getattr(args, name) < 1:
+            print(
+                f"compskill demo: --{name} must be >= 1, got {getattr(args, name)}", file=sys.stderr
+            )
+            return 2
+    if args.max_trials < 0 or args.seed < 0:
+        print("compskill demo: --max-trials and --seed must be >= 0", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"[1/4] recording {args.demos} demonstrations of the pendulum swing-up")
+    demos = record_demos(args.demos, args.seed, workers=args.workers, progress=True)
+    demos.save(out / "demos.h5")
     print(
-        f"\nsynthetic signal, not physics: the regrasp succeeds when t2 releases at "
-        f"{lo:g}-{hi:g} N.\nsuccesses: {rate[0]}/{n} with the mentor's net, {rate[1]}/{n} after "
-        "adapting t2 by Eq. (3) and (4)."
+        f"      {len(demos.successes)}/{len(demos)} successful; styles: "
+        + ", ".join(sorted({d.style for d in demos}))
     )
-    print(f"files: {', '.join(sorted(p.name for p in args.out.iterdir()))} in {args.out}")
+
+    print("[2/4] learning: demonstrations, then practice graded by the learned critic")
+    config = LearnerConfig(
+        max_trials=args.max_trials,
+        seed=args.seed,
+        workers=args.workers,
+        target=DEFAULTS["target"],
+        window=DEFAULTS["window"],
+    )
+    bar = tqdm(total=args.max_trials, desc="practice", unit="trial", file=sys.stderr)
+
+    def practice(rec: Any) -> None:
+        bar.update(1)
+        bar.set_postfix(graded_success=rec.graded_success)
+
+    learner = learn_run(
+        builtin_skill("pendulum_swingup"),
+        out / "demos.h5",
+        "pendulum",
+        out,
+        config=config,
+        progress=practice,
+    )
+    bar.close()
+    print(f"      {len(learner.records)} practice trials, learned: {learner.learned()}")
+
+    print(f"[3/4] evaluating on {args.trials} fresh seeds (learned skill and LfD-only)")
+    bar = tqdm(total=2 * args.trials, desc="evaluation", unit="trial", file=sys.stderr)
+    evaluate_run(
+        out, args.trials, args.seed + 1, workers=args.workers, progress=lambda i, r: bar.update(1)
+    )
+    bar.close()
+
+    print("[4/4] report")
+    paths = write_plots(out)
+    if not args.no_video:
+        paths += _videos(out, args.workers)
+    summary = json.loads((out / "summary.json").read_text())
+    summary["demo_wall_s"] = time.perf_counter() - t0
+    from compskill._io import atomic_write_json
+
+    atomic_write_json(out / "summary.json", summary)
+    print(_table(out))
+    print("files: " + ", ".join(str(p.relative_to(out)) for p in paths))
+    print(f"done in {summary['demo_wall_s']:.0f} s -> {out}")
     return 0

@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -22,10 +23,18 @@ def register(subparsers: Any) -> None:
         "learn",
         help="learn a skill from definition, demonstrations and evaluation (the twelve steps)",
     )
-    p.add_argument("skill", metavar="SKILL", help="skill file or built-in skill name")
-    p.add_argument("demos", metavar="DEMOS", type=Path, help="demonstration file (HDF5)")
-    p.add_argument("--env", required=True, help="task name or environment id")
-    p.add_argument("--output", "-o", type=Path, required=True, help="run folder")
+    p.add_argument("skill", metavar="SKILL", nargs="?", help="skill file or built-in skill name")
+    p.add_argument("demos", metavar="DEMOS", type=Path, nargs="?", help="demonstration file (HDF5)")
+    p.add_argument("--env", help="task name or environment id")
+    p.add_argument("--output", "-o", type=Path, help="run folder")
+    p.add_argument(
+        "--resume",
+        type=Path,
+        metavar="RUN",
+        default=None,
+        help="continue the interrupted run in RUN from its latest checkpoint "
+        "(SKILL, DEMOS, --env and the settings come from the run)",
+    )
     p.add_argument("--max-trials", type=int, default=None, help="practice trial budget")
     p.add_argument("--batch-size", type=int, default=None, help="trials per parallel batch")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: cores)")
@@ -68,21 +77,45 @@ def run_learn(args: argparse.Namespace) -> int:
     from compskill.learning.run import learn_run, resolve_task
 
     try:
-        spec = resolve_task(args.env)
-        skill = _skill_path(args.skill)
-        if not args.demos.exists():
-            raise FileNotFoundError(f"DEMOS: no such file {args.demos}")
-        kw = {
-            k: v
-            for k, v in {
-                "max_trials": args.max_trials,
-                "batch_size": args.batch_size,
-                "workers": args.workers,
-                "seed": args.seed,
-            }.items()
-            if v is not None
-        }
-        config = LearnerConfig(**kw)
+        if args.resume is not None:
+            if not (args.resume / "config.json").exists():
+                raise FileNotFoundError(
+                    f"--resume: {args.resume} is not a run folder (no config.json)"
+                )
+            out, skill, demos, spec = args.resume, None, None, None
+            config = LearnerConfig(
+                **json.loads((args.resume / "config.json").read_text())["learner"]
+            )
+        else:
+            missing = [
+                n
+                for n, v in (
+                    ("SKILL", args.skill),
+                    ("DEMOS", args.demos),
+                    ("--env", args.env),
+                    ("--output", args.output),
+                )
+                if v is None
+            ]
+            if missing:
+                raise ValueError(f"{', '.join(missing)} required (or --resume RUN)")
+            out = args.output
+            spec = resolve_task(args.env)
+            skill = _skill_path(args.skill)
+            demos = args.demos
+            if not demos.exists():
+                raise FileNotFoundError(f"DEMOS: no such file {demos}")
+            kw = {
+                k: v
+                for k, v in {
+                    "max_trials": args.max_trials,
+                    "batch_size": args.batch_size,
+                    "workers": args.workers,
+                    "seed": args.seed,
+                }.items()
+                if v is not None
+            }
+            config = LearnerConfig(**kw)
     except (ValueError, TypeError, FileNotFoundError) as exc:
         print(f"compskill learn: {exc}", file=sys.stderr)
         return 2
@@ -97,18 +130,27 @@ def run_learn(args: argparse.Namespace) -> int:
 
     def progress(rec: Any) -> None:
         ok[0] += rec.truth_success
-        bar.update(1)
-        bar.set_postfix(success=f"{ok[0]}/{rec.trial + 1}", graded=rec.graded_success)
+        bar.n = rec.trial + 1
+        bar.refresh()
+        bar.set_postfix(graded_success=rec.graded_success)
 
     try:
-        learner = learn_run(skill, args.demos, spec, args.output, config=config, progress=progress)
+        learner = learn_run(
+            skill,
+            demos,
+            spec,
+            out,
+            config=config,
+            progress=progress,
+            resume=args.resume is not None,
+        )
     except (ValueError, TypeError) as exc:
         bar.close()
         print(f"compskill learn: {exc}", file=sys.stderr)
         return 1
     bar.close()
-    print(_table(args.output))
-    print(f"learned: {learner.learned()} after {len(learner.records)} trials -> {args.output}")
+    print(_table(out))
+    print(f"learned: {learner.learned()} after {len(learner.records)} trials -> {out}")
     return 0
 
 
@@ -182,8 +224,6 @@ def summary_rows(summary: dict[str, Any]) -> list[tuple[str, Any]]:
 
 
 def _table(run: Path) -> str:
-    import json
-
     from compskill.learning.report import format_table
 
     summary = json.loads((run / "summary.json").read_text())

@@ -103,7 +103,7 @@ class LearnerConfig:
     target: float = 0.9
     max_trials: int = 150
     batch_size: int = 4
-    demo_lr: float = 0.3
+    demo_lr: float = 0.05
     min_demo_weight: float = 0.02
     max_demo_weight: float = 5.0
     recovery_after: int = 2
@@ -213,7 +213,8 @@ class Learner:
         self.definition = skill.copy()
         self.demos = demos
         self.demo_weights = np.ones(len(demos))
-        self._trial_data: list[tuple[TrialResult, float]] = []  # successful trials, weights
+        # successful trials whose data joined the policies: (trial index, trial, weight)
+        self._trial_data: list[tuple[int, TrialResult, float]] = []
         self._data_policies: dict[str, list[str]] = {}  # policy -> policies whose data it uses
         self._dead_ends: dict[str, list[int]] = {}
         self.records: list[TrialRecord] = []
@@ -250,7 +251,7 @@ class Learner:
                 recs.append(demo)
                 weights.append(float(self.demo_weights[i] * max(demo.score, 1e-3)))
                 sources.append(i)
-        for k, (trial, w) in enumerate(self._trial_data):
+        for k, (_, trial, w) in enumerate(self._trial_data):
             recs.append(trial)
             weights.append(w)
             sources.append(len(self.demos) + k)
@@ -461,7 +462,7 @@ class Learner:
     def _firing_states(self, transition: str) -> tuple[np.ndarray, np.ndarray]:
         """States at which ``transition`` started in successful trials (weights: their scores)."""
         states, weights = [], []
-        for trial, w in self._trial_data:
+        for _, trial, w in self._trial_data:
             s = trial.trace.states_at(transition)
             if len(s):
                 states.append(s)
@@ -564,11 +565,16 @@ class Learner:
             done.append(added)
         return done
 
+    def trial_data_items(self) -> list[tuple[int, TrialResult, float]]:
+        """The successful trials whose data joined the policies: (trial index, trial, weight)."""
+        return list(self._trial_data)
+
     def practise(
         self,
         *,
         human: HumanCallback | None = None,
         progress: Callable[[TrialRecord], Any] | None = None,
+        after_batch: Callable[[Learner], Any] | None = None,
     ) -> LearnedSkill:
         """Steps 5-12: practise until the success window reaches the target or the budget ends.
 
@@ -579,6 +585,8 @@ class Learner:
             replaces the critic's grade (step 6), or ``None`` to keep it.
         progress : callable, optional
             Called with each :class:`TrialRecord` in order.
+        after_batch : callable, optional
+            Called with the learner after each batch's adaptations (for checkpoints).
 
         Returns
         -------
@@ -604,6 +612,8 @@ class Learner:
             if changed:
                 self.skill.policies = self._fit_policies(self.skill.net)
             self.skill.demo_weights = self.demo_weights.copy()
+            if after_batch is not None:
+                after_batch(self)
             if self.learned():
                 break
         return self.skill
@@ -620,7 +630,7 @@ class Learner:
         if ev.success:
             actions = []
             if self.config.add_trial_data:
-                self._trial_data.append((trial, max(ev.score, 1e-3)))
+                self._trial_data.append((index, trial, max(ev.score, 1e-3)))
                 actions.append("added to the policy data")
         else:
             actions = self._adapt_on_failure(index, trial, ev)

@@ -33,7 +33,7 @@ from compskill.learning.learner import Learner, LearnerConfig, TrialRecord, eval
 from compskill.learning.skill import LearnedSkill
 from compskill.learning.tasks import TaskSpec, get_task, task_names
 from compskill.learning.trials import trial_seeds
-from compskill.petri import SkillDefinition, load_skill
+from compskill.petri import SkillDefinition, load_skill, save_skill
 
 __all__ = ["evaluate_run", "learn_run", "load_records", "resolve_task", "summarise"]
 
@@ -61,64 +61,107 @@ def _jsonl(rows: list[dict[str, Any]]) -> str:
 
 
 def learn_run(
-    skill: SkillDefinition | str | os.PathLike[str],
-    demos: DemoSet | str | os.PathLike[str],
-    task: TaskSpec | str,
+    skill: SkillDefinition | str | os.PathLike[str] | None,
+    demos: DemoSet | str | os.PathLike[str] | None,
+    task: TaskSpec | str | None,
     out: str | os.PathLike[str],
     *,
     config: LearnerConfig | None = None,
     progress: Callable[[TrialRecord], Any] | None = None,
     human: Any = None,
+    resume: bool = False,
 ) -> Learner:
     """Steps 1-12 into a run folder: learn from demonstrations, practise, save.
+
+    The folder gets ``definition.yaml`` (the mentor's net as given) and ``config.json`` first,
+    then a checkpoint after the demonstrations and after every practice batch (see
+    :mod:`compskill.learning.checkpoint`), so ``resume=True`` continues an interrupted run.
 
     Parameters
     ----------
     skill : SkillDefinition or path
-        The mentor's definition (a skill file).
+        The mentor's definition (a skill file). Ignored when resuming.
     demos : DemoSet or path
-        The labelled demonstrations (an HDF5 file).
+        The labelled demonstrations (an HDF5 file; a ``DemoSet`` is saved into the run as
+        ``demos.h5``). Ignored when resuming.
     task : TaskSpec or str
-        Task name or environment id.
+        Task name or environment id. Ignored when resuming.
     out : path
-        The run folder (created).
+        The run folder.
     config : LearnerConfig, optional
+        Ignored when resuming (the run's own ``config.json`` is used).
     progress : callable, optional
-        Called with each practice :class:`TrialRecord`.
+        Called with each practice :class:`TrialRecord` (when resuming: the new ones).
     human : callable, optional
         Step 6's human evaluation, see :meth:`Learner.practise`.
+    resume : bool, default False
+        Continue the run in ``out`` from its latest checkpoint.
 
     Returns
     -------
     Learner
         The learner, with ``skill``, ``lfd_skill`` and ``records``.
+
+    Raises
+    ------
+    FileNotFoundError
+        When resuming a folder without ``config.json``.
     """
+    from compskill.learning.checkpoint import has_checkpoint, load_checkpoint, save_checkpoint
+
     t0 = time.perf_counter()
-    spec = resolve_task(task) if isinstance(task, str) else task
-    definition = skill if isinstance(skill, SkillDefinition) else load_skill(skill)
-    demo_set = demos if isinstance(demos, DemoSet) else load_demos(demos)
-    config = config or LearnerConfig()
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    if resume:
+        if not (out / "config.json").exists():
+            raise FileNotFoundError(f"{out}: not a run folder to resume (no config.json)")
+        cfg = json.loads((out / "config.json").read_text())
+        spec = resolve_task(cfg["task"])
+        definition = load_skill(out / "definition.yaml")
+        demo_set = load_demos(cfg["demos"])
+        config = LearnerConfig(**cfg["learner"])
+    else:
+        spec = resolve_task(task) if isinstance(task, str) else task
+        definition = skill if isinstance(skill, SkillDefinition) else load_skill(skill)
+        demo_set = demos if isinstance(demos, DemoSet) else load_demos(demos)
+        config = config or LearnerConfig()
+        out.mkdir(parents=True, exist_ok=True)
+        if isinstance(demos, DemoSet):
+            demos_path = demos.save(out / "demos.h5").resolve()
+        else:
+            demos_path = Path(demos).resolve()
+        save_skill(definition, out / "definition.yaml")
+        atomic_write_json(
+            out / "config.json",
+            {
+                "task": spec.name,
+                "skill": definition.name,
+                "demos": str(demos_path),
+                "n_demos": len(demo_set),
+                "learner": asdict(config),
+            },
+        )
     learner = Learner(definition, demo_set, spec, config)
-    learner.learn_from_demonstrations()
-    learner.lfd_skill.save(out / "lfd_skill")
-    learner.practise(progress=progress, human=human)
+    if resume and has_checkpoint(out):
+        load_checkpoint(learner, out)
+    else:
+        learner.learn_from_demonstrations()
+        learner.lfd_skill.save(out / "lfd_skill")
+        save_checkpoint(learner, out)
+
+    def after_batch(lr: Learner) -> None:
+        atomic_write_text(out / "trials.jsonl", _jsonl([r.to_dict() for r in lr.records]))
+        save_checkpoint(lr, out)
+
+    learner.practise(progress=progress, human=human, after_batch=after_batch)
     learner.skill.meta.update({"trials": len(learner.records), "learned": learner.learned()})
     learner.skill.save(out / "skill")
     atomic_write_text(out / "trials.jsonl", _jsonl([r.to_dict() for r in learner.records]))
-    atomic_write_json(
-        out / "config.json",
-        {
-            "task": spec.name,
-            "skill": definition.name,
-            "demos": str(demos) if not isinstance(demos, DemoSet) else None,
-            "n_demos": len(demo_set),
-            "learner": asdict(config),
-        },
-    )
     summary = summarise(out)
-    summary["learn_wall_s"] = time.perf_counter() - t0
+    summary["learn_wall_s"] = (
+        time.perf_counter() - t0 + (float(summary.get("learn_wall_s", 0.0)) if resume else 0.0)
+    )
+    summary["resumed"] = bool(resume)
+    summary["wall_s"] = summary["learn_wall_s"] + float(summary.get("eval_wall_s", 0.0))
     atomic_write_json(out / "summary.json", summary)
     return learner
 

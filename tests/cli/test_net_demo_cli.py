@@ -1,4 +1,4 @@
-"""``compskill demo``: runs end to end, writes loadable files, is reproducible."""
+"""``compskill net-demo``: runs end to end, writes loadable files, is reproducible."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from compskill.petri.export import read_pnml
 
 def test_demo_writes_an_adapted_net_and_traces(tmp_path, capsys):
     out = tmp_path / "demo"
-    assert main(["demo", "--out", str(out), "--episodes", "3", "--seed", "5"]) == 0
+    assert main(["net-demo", "--out", str(out), "--episodes", "3", "--seed", "5"]) == 0
     printed = capsys.readouterr().out
     assert "synthetic signal, not physics" in printed and "outcome" in printed
     skill = load_skill(out / "nunchaku_flip.adapted.yaml")
@@ -27,10 +27,10 @@ def test_demo_writes_an_adapted_net_and_traces(tmp_path, capsys):
         assert trace.fired() == ep["fired"] and trace.fired()[0] == "t0"
 
     again = tmp_path / "again"
-    assert main(["demo", "--out", str(again), "--episodes", "3", "--seed", "5"]) == 0
+    assert main(["net-demo", "--out", str(again), "--episodes", "3", "--seed", "5"]) == 0
     assert (again / "episodes.json").read_text() == (out / "episodes.json").read_text()
 
 
 def test_demo_rejects_bad_arguments(tmp_path, capsys):
-    assert main(["demo", "--out", str(tmp_path), "--episodes", "0"]) == 2
+    assert main(["net-demo", "--out", str(tmp_path), "--episodes", "0"]) == 2
     assert "--episodes >= 1" in capsys.readouterr().err

@@ -1,0 +1,100 @@
+"""Checkpoints: an interrupted run (also by kill -9) resumes to the uninterrupted result."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from compskill.learning.checkpoint import has_checkpoint
+from compskill.learning.learner import LearnerConfig
+from compskill.learning.run import learn_run, load_records
+
+from . import toy
+
+HERE = Path(__file__).parent
+CONFIG = dict(
+    max_trials=24,
+    batch_size=4,
+    workers=1,
+    n_subset=40,
+    stride=2,
+    window=4,
+    max_fit_points=80,
+    recovery_after=2,
+)
+
+
+def _records(run):
+    rows = load_records(run)
+    for r in rows:
+        r["extra"] = {}
+    return rows
+
+
+def _learn(run, **kw):
+    return learn_run(toy.skill(), toy.demos(), toy.WEAK, run, config=LearnerConfig(**CONFIG), **kw)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    run = tmp_path_factory.mktemp("reference")
+    _learn(run)
+    return run
+
+
+def test_resume_after_an_exception_matches_the_uninterrupted_run(tmp_path, reference):
+    class Stop(Exception):
+        pass
+
+    def stop_at_10(rec):
+        if rec.trial == 9:
+            raise Stop
+
+    with pytest.raises(Stop):
+        _learn(tmp_path, progress=stop_at_10)
+    assert has_checkpoint(tmp_path)
+    assert json.loads((tmp_path / "checkpoint.json").read_text())["n_trials"] == 8
+    learn_run(None, None, None, tmp_path, resume=True)
+    assert _records(tmp_path) == _records(reference)
+    a = (tmp_path / "skill" / "skill.yaml").read_text()
+    assert a == (reference / "skill" / "skill.yaml").read_text()
+
+
+def test_resume_after_kill_9(tmp_path, reference):
+    script = (
+        "import sys; sys.path.insert(0, {here!r}); sys.path.insert(0, {root!r})\n"
+        "from tests.learning import toy\n"
+        "from compskill.learning.learner import LearnerConfig\n"
+        "from compskill.learning.run import learn_run\n"
+        "cfg = LearnerConfig(**{cfg!r})\n"
+        "def slow(rec):\n"
+        "    import time; time.sleep(0.05)\n"
+        "learn_run(toy.skill(), toy.demos(), toy.WEAK, {run!r}, config=cfg, progress=slow)\n"
+    ).format(here=str(HERE), root=str(HERE.parent.parent), cfg=CONFIG, run=str(tmp_path))
+    proc = subprocess.Popen([sys.executable, "-c", script], env={**os.environ})
+    deadline = time.time() + 120
+    pointer = tmp_path / "checkpoint.json"
+    while time.time() < deadline:
+        if pointer.exists() and json.loads(pointer.read_text())["n_trials"] >= 8:
+            break
+        if proc.poll() is not None:
+            pytest.fail(f"the learning process ended early with {proc.returncode}")
+        time.sleep(0.01)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = json.loads(pointer.read_text())["n_trials"]
+    assert 8 <= done < CONFIG["max_trials"]
+    learn_run(None, None, None, tmp_path, resume=True)
+    assert _records(tmp_path) == _records(reference)
+
+
+def test_resume_needs_a_run_folder(tmp_path):
+    with pytest.raises(FileNotFoundError, match="not a run folder to resume"):
+        learn_run(None, None, None, tmp_path, resume=True)
