@@ -74,7 +74,7 @@ def main() -> None:
             "overhead_p99_us": float(np.percentile(overhead_us, 99)),
             "env_step_median_us": float(np.median(step_us)),
             "policy_call_us": policy_us,
-            "n_subset": int(len(skill.policies["swing"].gp.subset_indices_)),
+            "n_subset": len(skill.policies["swing"].gp.subset_indices_),
         }
     ]
     print_table(

@@ -68,16 +68,18 @@ def test_resume_after_an_exception_matches_the_uninterrupted_run(tmp_path, refer
 
 
 def test_resume_after_kill_9(tmp_path, reference):
+    root = str(HERE.parent.parent)
     script = (
-        "import sys; sys.path.insert(0, {here!r}); sys.path.insert(0, {root!r})\n"
+        f"import sys; sys.path.insert(0, {root!r})\n"
         "from tests.learning import toy\n"
         "from compskill.learning.learner import LearnerConfig\n"
         "from compskill.learning.run import learn_run\n"
-        "cfg = LearnerConfig(**{cfg!r})\n"
+        f"cfg = LearnerConfig(**{CONFIG!r})\n"
         "def slow(rec):\n"
         "    import time; time.sleep(0.05)\n"
-        "learn_run(toy.skill(), toy.demos(), toy.WEAK, {run!r}, config=cfg, progress=slow)\n"
-    ).format(here=str(HERE), root=str(HERE.parent.parent), cfg=CONFIG, run=str(tmp_path))
+        f"learn_run(toy.skill(), toy.demos(), toy.WEAK, {str(tmp_path)!r}, config=cfg,\n"
+        "          progress=slow)\n"
+    )
     proc = subprocess.Popen([sys.executable, "-c", script], env={**os.environ})
     deadline = time.time() + 120
     pointer = tmp_path / "checkpoint.json"
