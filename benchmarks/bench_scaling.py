@@ -1,11 +1,17 @@
 """Trials per second on each backend of :func:`compskill.parallel.map_jobs`, and its overhead.
 
-A *trial* here is one pendulum swing-up demonstration,
-:func:`compskill.mentors.pendulum.demonstrate` with its own seed: a MuJoCo rollout at 1 kHz of
-2-5 s of simulated time with the mentor's controller in the loop, which costs about what a
-practice trial of a learned skill costs (``compskill.learning.trials.run_trial`` needs a learned
-skill's payload, which takes minutes to build, so it is not used here). The trials of a batch are
-independent jobs, the workload of learning from evaluation and of recording.
+What a *trial* is depends on ``--trial``:
+
+* ``demo`` (default): one pendulum swing-up demonstration,
+  :func:`compskill.mentors.pendulum.demonstrate` with its own seed, a MuJoCo rollout at 1 kHz of
+  2-5 s of simulated time with the mentor's controller in the loop (the recording workload);
+* ``skill``: one practice trial of a learned pendulum skill,
+  ``compskill.learning.trials.run_trial``, the skill executed at 1 kHz behind its safety layer
+  for up to 20 s of simulated time (the learner's workload). The skill is learned first from 16
+  recorded demonstrations (about 15 s, not timed) and its payload is the ``shared`` argument of
+  every batch.
+
+The trials of a batch are independent jobs, each with its own seed.
 
 Cases, each timed over ``--repeats`` repeats taken in turn (so that a change of the machine's
 load affects every case alike), reported as medians:
@@ -27,6 +33,7 @@ Run: ``python benchmarks/bench_scaling.py [--quick] [--json OUT] [--trials N] [-
 
 from __future__ import annotations
 
+import hashlib
 import os
 import sys
 import time
@@ -40,15 +47,51 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _common import make_parser, print_table, write_json
 from compskill.mentors.pendulum import demonstrate
-from compskill.parallel import JobExecutor, LocalExecutor, RayExecutor, default_workers, map_jobs
+from compskill.parallel import (
+    NO_SHARED,
+    JobExecutor,
+    LocalExecutor,
+    RayExecutor,
+    default_workers,
+    map_jobs,
+)
 
 PAYLOAD_MB = 8
 
 
-def trial(seed: int) -> tuple[int, bool, float, int]:
+def _digest(states: np.ndarray) -> str:
+    return hashlib.sha256(np.ascontiguousarray(states).tobytes()).hexdigest()[:16]
+
+
+def trial(seed: int) -> tuple[int, bool, float, str]:
     """One trial: a pendulum demonstration; returns what identifies its outcome."""
     demo = demonstrate(seed)
-    return demo.seed, bool(demo.success), float(demo.score), int(demo.n_steps)
+    return demo.seed, bool(demo.success), float(demo.score), _digest(demo.states)
+
+
+_SKILL_TASK = "pendulum"
+
+
+def skill_trial(payload: dict[str, Any], seed: int) -> tuple[int, bool, float, str]:
+    """One practice trial of the learned skill whose payload is ``payload``."""
+    from compskill.learning.trials import run_trial
+
+    result = run_trial((payload, _SKILL_TASK, {}, seed, {}))
+    return seed, bool(result.success), float(result.duration), _digest(result.states)
+
+
+def learned_payload() -> dict[str, Any]:
+    """The payload of a pendulum skill learned from 16 demonstrations (seed 0)."""
+    from compskill.learning.learner import Learner, LearnerConfig
+    from compskill.learning.tasks import get_task
+    from compskill.mentors.pendulum import record_demos
+    from compskill.petri import builtin_skill, load_skill
+
+    spec = get_task(_SKILL_TASK)
+    demos = record_demos(16, 0, progress=False)
+    config = LearnerConfig(n_subset=40, max_fit_points=80, workers=1)
+    learner = Learner(load_skill(builtin_skill(spec.skill)), demos, spec, config)
+    return learner.learn_from_demonstrations().payload()
 
 
 def noop(job: int) -> int:
@@ -84,12 +127,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--trials", type=int, default=None, help="trials per batch (default 16)")
     parser.add_argument("--repeats", type=int, default=None, help="repeats (default 3)")
     parser.add_argument("--jobs", type=int, default=None, help="trivial jobs per batch (400)")
+    parser.add_argument(
+        "--trial", choices=("demo", "skill"), default="demo", help="what a trial is (see above)"
+    )
     args = parser.parse_args(argv)
     n_trials = args.trials or (4 if args.quick else 16)
     repeats = args.repeats or (1 if args.quick else 3)
     n_noop = args.jobs or (50 if args.quick else 400)
     n_payload = 20 if args.quick else 100
     seeds = list(range(1000, 1000 + n_trials))
+    if args.trial == "skill":
+        t0 = time.perf_counter()
+        shared = learned_payload()
+        print(f"learned the skill in {time.perf_counter() - t0:.1f} s", flush=True)
+        fn: Callable[..., Any] = skill_trial
+    else:
+        shared, fn = NO_SHARED, trial
 
     print(
         f"{n_trials} trials a batch, {repeats} repeats, {default_workers()} usable cores, "
@@ -102,20 +155,22 @@ def main(argv: list[str] | None = None) -> int:
     ray_init_s = time.perf_counter() - t0
     # The Ray workers' start-up and first imports (MuJoCo, the mentor) are not timed; a local
     # pool forks this process, which has imported them already.
-    map_jobs(trial, seeds[:2], executor=ray_ex)
+    map_jobs(fn, seeds[:2], executor=ray_ex, shared=shared)
     executors: dict[str, JobExecutor] = {
         "local1": LocalExecutor(1),
         "local2": LocalExecutor(2),
         "ray2": ray_ex,
     }
-    reference = map_jobs(trial, seeds, workers=1)
+    reference = map_jobs(fn, seeds, workers=1, shared=shared)
 
     times: dict[str, list[float]] = {name: [] for name in executors}
     loads: dict[str, list[float]] = {name: [] for name in executors}
     same = dict.fromkeys(executors, True)
     for _ in range(repeats):
         for name, ex in executors.items():
-            elapsed, out, l0, l1 = _time(lambda ex=ex: map_jobs(trial, seeds, executor=ex))
+            elapsed, out, l0, l1 = _time(
+                lambda ex=ex: map_jobs(fn, seeds, executor=ex, shared=shared)
+            )
             times[name].append(elapsed)
             loads[name] += [l0, l1]
             same[name] &= out == reference
@@ -171,7 +226,8 @@ def main(argv: list[str] | None = None) -> int:
             }
         )
     columns = ["case", "trials", "median_s", "trials_per_s", "speedup", "same_results"]
-    print_table(records[:3], [*columns, "load_median"], title="\nTrials (pendulum demos)")
+    what = "pendulum demonstrations" if args.trial == "demo" else "learned pendulum skill"
+    print_table(records[:3], [*columns, "load_median"], title=f"\nTrials ({what})")
     print_table(
         records[3:],
         ["case", "trials", "overhead_ms", "load_median"],
@@ -204,6 +260,7 @@ def main(argv: list[str] | None = None) -> int:
             args.json,
             records,
             benchmark="scaling",
+            trial=args.trial,
             n_trials=n_trials,
             repeats=repeats,
             **summary,

@@ -22,6 +22,12 @@ def _offset(shared, job):
     return float(shared["offset"] + np.random.default_rng(job).normal())
 
 
+def _blas_threads(_job):
+    from threadpoolctl import threadpool_info
+
+    return sorted({info["num_threads"] for info in threadpool_info()})
+
+
 def _fail_on_two(job):
     if job == 2:
         raise RuntimeError("job 2 failed")
@@ -44,6 +50,8 @@ def test_executor_objects_and_names_give_the_same_results():
     assert map_jobs(_square_seeded, jobs, executor=LocalExecutor(2)) == expected
     assert map_jobs(_square_seeded, jobs, executor="local", workers=2) == expected
     assert LocalExecutor(1).map(_square_seeded, jobs) == expected
+    assert map_jobs(_square_seeded, jobs, executor=LocalExecutor(2), workers=1) == expected
+    assert LocalExecutor(2).with_workers(1) == LocalExecutor(1)
     assert make_executor("local", workers=2) == LocalExecutor(2)
 
 
@@ -78,6 +86,15 @@ def test_use_executor_sets_the_default_for_the_block():
             pass
 
 
+def test_jobs_run_one_blas_thread_unless_told_otherwise():
+    assert map_jobs(_blas_threads, range(2), workers=2) == [[1], [1]]
+    assert map_jobs(_blas_threads, range(2), workers=1) == [[1], [1]]
+    two = LocalExecutor(2, threads_per_worker=2).map(_blas_threads, range(2))
+    assert all(max(t) <= 2 for t in two)
+    with pytest.raises(ValueError, match="threads_per_worker: must be in"):
+        LocalExecutor(2, threads_per_worker=0)
+
+
 def test_job_error_propagates_from_the_pool():
     with pytest.raises(RuntimeError, match="job 2 failed"):
         map_jobs(_fail_on_two, range(4), workers=2)
@@ -99,8 +116,6 @@ def test_bad_executor_arguments_name_the_field():
         make_executor("local", address="auto")
     with pytest.raises(ValueError, match="address: only with executor='ray'"):
         map_jobs(_square_seeded, [1], address="auto")
-    with pytest.raises(ValueError, match="workers: give the number of workers to the executor"):
-        map_jobs(_square_seeded, [1], workers=2, executor=LocalExecutor(2))
     with pytest.raises(TypeError, match="executor: expected 'local', 'ray', a JobExecutor"):
         map_jobs(_square_seeded, [1], executor=object())
     with pytest.raises(TypeError, match="address: expected a str"):

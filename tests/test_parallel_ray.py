@@ -94,6 +94,16 @@ def test_job_error_propagates_with_its_type(ray2):
     assert map_jobs(_fail_on_three, [0, 1], executor=ray2) == [0, 1]
 
 
+def _blas_threads(_job):
+    from threadpoolctl import threadpool_info
+
+    return sorted({info["num_threads"] for info in threadpool_info()})
+
+
+def test_tasks_run_one_blas_thread_like_the_local_pool(ray2):
+    assert map_jobs(_blas_threads, range(2), executor=ray2) == [[1], [1]]
+
+
 def test_no_jobs_returns_empty_list(ray2):
     assert map_jobs(_normal, [], executor=ray2) == []
 

@@ -196,9 +196,10 @@ class RayExecutor:
         else:
             limit = max(1, int(ray.cluster_resources().get("CPU", 1)))
         if self._local:
-            # The local instance runs at most num_cpus tasks at once; queue as many again so that
-            # a worker never waits for the driver to submit its next job.
-            limit *= 2
+            # The local instance runs at most num_cpus tasks at once; queue more so that a worker
+            # never waits for the driver to submit its next job (measured on 2 CPUs: 4x cuts the
+            # overhead per trivial job by about a third against 2x).
+            limit *= 4
         results: list[Any] = [None] * len(jobs)
         pending: dict[Any, int] = {}
         next_job = 0
@@ -212,12 +213,16 @@ class RayExecutor:
         submit_until_full()
         try:
             while pending:
-                done, _ = ray.wait(list(pending), num_returns=1)
-                for ref in done:
+                refs = list(pending)
+                # Block for one result, then take every other one already done without waiting.
+                done, rest = ray.wait(refs, num_returns=1)
+                if rest:
+                    done += ray.wait(rest, num_returns=len(rest), timeout=0)[0]
+                for ref, value in zip(done, ray.get(done), strict=True):
                     i = pending.pop(ref)
-                    results[i] = ray.get(ref)
+                    results[i] = value
                     if progress is not None:
-                        progress(i, results[i])
+                        progress(i, value)
                 submit_until_full()
         except BaseException:
             for ref in pending:

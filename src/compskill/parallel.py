@@ -128,13 +128,26 @@ class JobExecutor(Protocol):
 _WORKER_SHARED: Any = NO_SHARED
 
 
-def _set_worker_shared(shared: Any) -> None:
+def _init_worker(shared: Any, threads: int | None) -> None:
+    """Initializer of each LocalExecutor pool worker: the shared argument, BLAS/OpenMP threads."""
     global _WORKER_SHARED
     _WORKER_SHARED = shared
+    if threads is not None:
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(limits=threads)
 
 
 def _call_with_worker_shared(fn: Callable[[Any, Any], R], job: Any) -> R:
     return fn(_WORKER_SHARED, job)
+
+
+def _thread_limits(threads: int | None) -> contextlib.AbstractContextManager[Any]:
+    if threads is None:
+        return contextlib.nullcontext()
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=threads)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -146,19 +159,27 @@ class LocalExecutor:
     workers : int, optional
         Number of worker processes (>= 1); ``None`` uses :func:`default_workers`. A batch never
         starts more processes than it has jobs.
+    threads_per_worker : int or None, default 1
+        BLAS and OpenMP threads of each job (set with threadpoolctl in each pool worker, and
+        around the batch in-process), so that the workers do not oversubscribe the cores and
+        every job computes with the same thread count on every backend (Ray's one-CPU tasks run
+        one thread too); ``None`` keeps the libraries' defaults.
 
     Raises
     ------
     TypeError, ValueError
-        If ``workers`` is not an integer >= 1 or ``None``.
+        If ``workers`` or ``threads_per_worker`` is not an integer >= 1 or ``None``.
     """
 
     workers: int | None = None
+    threads_per_worker: int | None = 1
     kind: str = "local"
 
     def __post_init__(self) -> None:
         if self.workers is not None:
             check_int(self.workers, "workers", low=1)
+        if self.threads_per_worker is not None:
+            check_int(self.threads_per_worker, "threads_per_worker", low=1)
         check_choice(self.kind, "kind", ("local",))
 
     def map(
@@ -194,10 +215,11 @@ class LocalExecutor:
         has_shared = shared is not NO_SHARED
         results: list[Any] = [None] * len(jobs)
         if n_workers == 1:
-            for i, job in enumerate(jobs):
-                results[i] = fn(shared, job) if has_shared else fn(job)
-                if progress is not None:
-                    progress(i, results[i])
+            with _thread_limits(self.threads_per_worker):
+                for i, job in enumerate(jobs):
+                    results[i] = fn(shared, job) if has_shared else fn(job)
+                    if progress is not None:
+                        progress(i, results[i])
             return results
         # "fork" starts workers fast and passes ``shared`` without pickling it; it is safe here:
         # no thread pools or GL contexts are held by the parent when a batch starts. Fall back
@@ -206,8 +228,8 @@ class LocalExecutor:
         pool = ProcessPoolExecutor(
             max_workers=n_workers,
             mp_context=mp.get_context(method),
-            initializer=_set_worker_shared if has_shared else None,
-            initargs=(shared,) if has_shared else (),
+            initializer=_init_worker,
+            initargs=(shared, self.threads_per_worker),
         )
         try:
             if has_shared:
@@ -313,29 +335,19 @@ def _resolve(
 ) -> JobExecutor:
     if isinstance(executor, str):
         return make_executor(executor, workers, address)
-    if executor is not None:
-        if not isinstance(executor, JobExecutor):
-            raise TypeError(
-                f"executor: expected 'local', 'ray', a JobExecutor or None, got {executor!r}"
-            )
-        if workers is not None:
-            raise ValueError(
-                f"workers: give the number of workers to the executor, got workers={workers} "
-                f"with executor={executor!r}"
-            )
+    if executor is not None and not isinstance(executor, JobExecutor):
+        raise TypeError(
+            f"executor: expected 'local', 'ray', a JobExecutor or None, got {executor!r}"
+        )
     if address is not None:
         raise ValueError(
             f"address: only with executor='ray', got address={address!r} and executor={executor!r}"
         )
-    if executor is not None:
-        return executor
-    current = _CURRENT.get()
-    if current is not None and workers is None:
-        return current
-    if current is not None:
-        # An explicit worker count overrides the current executor's, on the same backend.
-        return current.with_workers(workers)
-    return LocalExecutor(workers)
+    chosen = executor if executor is not None else _CURRENT.get()
+    if chosen is None:
+        return LocalExecutor(workers)
+    # An explicit worker count overrides the executor's own, on the same backend.
+    return chosen if workers is None else chosen.with_workers(workers)
 
 
 def map_jobs(
@@ -359,9 +371,10 @@ def map_jobs(
         The jobs; each should carry its own seed, so that the results depend neither on the
         number of workers nor on the backend.
     workers : int, optional
-        Jobs run at once; ``None`` uses every usable core (or the executor's own count), 1 runs
-        in-process with the local backend. Not allowed with an executor object, which has its
-        own; with an executor made current by :func:`use_executor` it overrides that one's.
+        Jobs run at once; 1 runs in-process with the local backend. ``None`` uses the
+        executor's own count (every usable core by default). Given with an executor (an object,
+        or the one made current by :func:`use_executor`), it overrides that executor's count
+        for this batch; a local Ray instance keeps the CPUs it started with.
     progress : callable, optional
         Called as ``progress(index, result)`` as each job finishes (in completion order).
     executor : {"local", "ray"} or JobExecutor, optional
@@ -380,8 +393,8 @@ def map_jobs(
     Raises
     ------
     ValueError
-        If ``workers`` < 1, ``executor`` is an unknown name, ``address`` is given without
-        ``executor="ray"``, or ``workers`` is given with an executor object.
+        If ``workers`` < 1, ``executor`` is an unknown name, or ``address`` is given without
+        ``executor="ray"``.
     TypeError
         If ``executor`` is neither a name nor a :class:`JobExecutor`.
     ImportError
