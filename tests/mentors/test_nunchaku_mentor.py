@@ -8,6 +8,7 @@ from compskill.envs.nunchaku import ACTION_NAMES, OBSERVATION_NAMES, NunchakuFli
 from compskill.mentors import nunchaku as mentor
 from compskill.mentors._nunchaku_library import PLAN_LIBRARY
 from compskill.mentors._nunchaku_plan import PLAN_NAMES, Plan, plan_bounds, rollout
+from compskill.mentors._nunchaku_replay import _shift_release
 from compskill.mentors._nunchaku_search import search_plan
 from compskill.mentors._nunchaku_swing import SwingParams, SwingUp
 
@@ -45,7 +46,11 @@ def test_rollout_from_a_snapshot_is_deterministic_and_leaves_the_source_alone():
     plan = Plan(np.array(PLAN_LIBRARY[0]), ph.arm_q(), ph.arm_dq())
     a = rollout(sph, state, plan, caps * 0.95)
     b = rollout(sph, state, plan, caps * 0.95)
-    assert a == b
+    np.testing.assert_array_equal(a.commands, b.commands)
+    assert (a.success, a.max_flip, a.steps) == (b.success, b.max_flip, b.steps)
+    # replaying the tracked commands open loop reproduces the rollout exactly
+    c = rollout(sph, state, plan, caps * 0.95, commands=a.commands, close_step=a.close_step)
+    assert (c.success, c.max_flip, c.steps) == (a.success, a.max_flip, a.steps)
     np.testing.assert_array_equal(ph.data.qpos, before)
     late = rollout(sph, state, plan, caps * 0.95, release_shift=5)
     assert late.release_step == a.release_step + 5
@@ -82,8 +87,8 @@ def test_search_rejects_a_malformed_library():
 
 def test_shift_release_moves_only_the_opening_edge():
     hand = np.array([1.0] * 5 + [0.0] * 4 + [0.55] * 3)
-    early = mentor._shift_release(hand, -2)
-    late = mentor._shift_release(hand, 2)
+    early = _shift_release(hand, -2)
+    late = _shift_release(hand, 2)
     np.testing.assert_array_equal(early, [1, 1, 1, 0, 0, 0, 0, 0, 0, 0.55, 0.55, 0.55])
     np.testing.assert_array_equal(late, [1, 1, 1, 1, 1, 1, 1, 0, 0, 0.55, 0.55, 0.55])
 

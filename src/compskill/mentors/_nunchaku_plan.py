@@ -46,7 +46,7 @@ HORIZON = 0.8
 #: Hand command of the "ready" cupped hand: the fingers half closed (clear of the swing plane),
 #: so that the stick is caught wherever it enters the palm; full grip once caught.
 READY = 0.55
-GRIP_DELAY = 100  # steps from the catch to the full grip command
+GRIP_DELAY = 250  # steps from the catch to the full grip (later catches of a replay still fit)
 #: The workspace box of the fist (x, z in m): it keeps the search from "catching" the falling
 #: stick far from the body.
 WORKSPACE = np.array([[0.15, 0.8], [0.2, 0.9]])
@@ -113,7 +113,9 @@ class RolloutResult:
     best_slack: float
     release_step: int
     close_step: int | None
+    catch_step: int | None
     steps: int
+    commands: np.ndarray | None = None
 
 
 def rollout(
@@ -124,8 +126,11 @@ def rollout(
     *,
     release_shift: int = 0,
     close_step: int | None = None,
+    grip_step: int | None = None,
+    commands: np.ndarray | None = None,
     noise: float = 0.0,
     rng: np.random.Generator | None = None,
+    hold: bool = False,
     max_steps: int = 1500,
 ) -> RolloutResult:
     """Run ``plan`` from the snapshot ``state`` until the catch (or a failure).
@@ -138,23 +143,39 @@ def rollout(
         A snapshot from :meth:`NunchakuPhysics.get_state` taken at the trigger.
     plan : Plan
     caps : ndarray of shape (6,)
-        Joint command limits.
+        Joint command limits of the plan's tracking controller.
     release_shift : int, default 0
         Steps (ms) by which the release is delayed (negative: earlier).
     close_step : int, optional
-        Close the hand at this step after the trigger instead of by the flip rule (as an
+        Cup the hand at this step after the trigger instead of by the flip rule (as an
         open-loop replay of the nominal rollout does).
+    grip_step : int, optional
+        Full grip command from this step on (a replay's recorded grip).
+    commands : ndarray of shape (n, 6), optional
+        Play these joint commands open loop (the last one held) instead of tracking the plan:
+        an imitator's replay of the nominal rollout.
     noise : float, default 0.0
-        Standard deviation (rad/s) of white noise on the joint commands.
+        Standard deviation (rad/s) of white noise on the joint commands (then clipped to the
+        body's speed limits, as the environment does).
     rng : numpy.random.Generator, optional
         Source of the noise.
+    hold : bool, default False
+        Go on through the hold after the catch (until success) instead of stopping at it.
     max_steps : int, default 1500
+
+    Returns
+    -------
+    RolloutResult
+        With the joint commands sent (``commands``) when the plan was tracked.
     """
     ph.set_state(state)
     release_step = max(0, round(plan.release_delay / DT) + release_shift)
     closed_at: int | None = None
+    caught: int | None = None
     best_slack = -1.0
     rule = ph.rule
+    body_caps = ph.limits.velocity_caps
+    sent: list[np.ndarray] | None = [] if commands is None else None
     hand = 1.0
     for k in range(max_steps):
         if k == release_step:
@@ -167,15 +188,26 @@ def rollout(
                 closed_at = k
             if closed_at is not None:
                 hand = READY
-        cmd = plan.command(ph, k, caps)
+        if (grip_step is not None and k >= grip_step) or (
+            caught is not None and k - caught >= GRIP_DELAY
+        ):
+            hand = 1.0
+        if commands is None:
+            cmd = plan.command(ph, k, caps)
+            sent.append(cmd)
+        else:
+            cmd = commands[min(k, len(commands) - 1)]
         if noise > 0 and rng is not None:
-            cmd = np.clip(cmd + noise * rng.standard_normal(6), -caps, caps)
+            cmd = np.clip(cmd + noise * rng.standard_normal(6), -body_caps, body_caps)
         ph.step(cmd, hand)
-        if ph.phase == "flight" and abs(ph.flip()) >= 0.75 * rule.min_flip:
+        phase = ph.phase
+        if phase == "flight" and abs(ph.flip()) >= 0.75 * rule.min_flip:
             best_slack = max(best_slack, ph.capture_slack()[0])
-        if ph.phase in ("caught", "success", "failed"):
+        if caught is None and phase in ("caught", "success"):
+            caught = k
+        if phase in ("success", "failed") or (phase == "caught" and not hold):
             break
-    success = ph.phase in ("caught", "success")
+    success = caught is not None and ph.phase != "failed"
     if success:
         best_slack = max(best_slack, 0.0)
     return RolloutResult(
@@ -185,7 +217,9 @@ def rollout(
         best_slack=best_slack,
         release_step=release_step,
         close_step=closed_at,
+        catch_step=caught,
         steps=k + 1,
+        commands=None if sent is None else np.asarray(sent),
     )
 
 

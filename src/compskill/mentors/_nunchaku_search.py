@@ -5,12 +5,13 @@ for the plan (:mod:`compskill.mentors._nunchaku_plan`) that flips and catches st
 margin*. A candidate's robust score is::
 
     nominal rollout fails:   score(nominal) in [0, 1)
-    nominal rollout catches: 1 + (number of perturbed rollouts that also catch) / 3
+    nominal rollout catches: 1 + (number of perturbed rollouts that also catch) / 4
                                + 0.5 * best capture slack of the nominal rollout
 
-over three perturbed rollouts: the release 5 ms earlier, 5 ms later (the hand closing at the
-nominal time, as an open-loop replay would), and white noise on the joint commands. The search
-runs its whole budget (it does not stop at the first catch) and returns the best candidate.
+over four perturbed open-loop replays of the nominal rollout's commands (what an imitator
+would reproduce): the release 5 ms earlier, 5 ms later, and two draws of white noise on the
+joint commands. The search does not stop at the first catch: it goes on until a candidate catches
+under all four perturbations (score >= 2) or the budget is spent, and returns the best.
 
 The search first scores every plan of the style's *library* (plans that caught in earlier,
 longer searches from other swing-ups) from the current state, then runs the cross-entropy
@@ -26,12 +27,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from compskill.envs._nunchaku_physics import NunchakuPhysics
-from compskill.mentors._nunchaku_plan import Plan, RolloutResult, plan_bounds, rollout, score
+from compskill.mentors._nunchaku_plan import (
+    GRIP_DELAY,
+    Plan,
+    RolloutResult,
+    plan_bounds,
+    rollout,
+    score,
+)
 
 __all__ = ["SearchResult", "robust_score", "search_plan"]
 
 SHIFT_MS = 5
 COMMAND_NOISE = 0.02  # rad/s, white, on every joint command
+N_NOISE = 2  # noisy rollouts per candidate
 
 
 @dataclass
@@ -54,17 +63,23 @@ def robust_score(
     rng: np.random.Generator,
 ) -> tuple[float, RolloutResult, int, int]:
     """Robust score of one plan; returns ``(score, nominal, perturbed successes, rollouts)``."""
-    nominal = rollout(ph, state, plan, caps)
+    nominal = rollout(ph, state, plan, caps, hold=True)
     s = score(nominal, ph.rule.min_flip)
     if not nominal.success:
         return s, nominal, 0, 1
+    # the perturbed rollouts replay the nominal commands open loop, as an imitator would
+    replay = {
+        "commands": nominal.commands,
+        "close_step": nominal.close_step,
+        "grip_step": nominal.catch_step + GRIP_DELAY,
+    }
     ok = 0
     for shift in (-SHIFT_MS, SHIFT_MS):
-        r = rollout(ph, state, plan, caps, release_shift=shift, close_step=nominal.close_step)
-        ok += r.success
-    r = rollout(ph, state, plan, caps, noise=COMMAND_NOISE, rng=rng)
-    ok += r.success
-    return 1.0 + ok / 3.0 + 0.5 * min(1.0, nominal.best_slack), nominal, ok, 4
+        ok += rollout(ph, state, plan, caps, release_shift=shift, **replay).success
+    for _ in range(N_NOISE):
+        ok += rollout(ph, state, plan, caps, noise=COMMAND_NOISE, rng=rng, **replay).success
+    n_pert = 2 + N_NOISE
+    return 1.0 + ok / n_pert + 0.5 * min(1.0, nominal.best_slack), nominal, ok, 1 + n_pert
 
 
 def search_plan(
@@ -79,7 +94,7 @@ def search_plan(
     *,
     budget: int = 120,
     population: int = 12,
-    n_elite: int = 4,
+    n_elite: int = 3,
     target: float | None = None,
 ) -> SearchResult:
     """Search for the plan with the best robust score from a trigger snapshot.

@@ -18,8 +18,9 @@ random variation of the pumping gain, the trigger angle and the jerk), and at th
 (stick 2 rising past horizontal) searches, on a private copy of the model started from the
 current state, for the release time and post-release fist motion that flip and catch stick 1
 *with margin* (:mod:`compskill.mentors._nunchaku_search`): a candidate must also catch with the
-release 5 ms earlier or later and with noise on its joint commands. The decision therefore
-depends on the state, as it must: one fixed motion does not transfer between swing-ups.
+release 5 ms earlier or later and under two draws of noise on its joint commands. The decision
+therefore depends on the state, as it must: one fixed motion does not transfer between
+swing-ups.
 
 What is recorded is what the robot could learn from: the observations (robot-sensed), the
 commands, the Fig. 5 transition active at each step (``t0`` start, ``t1`` swing, ``t2`` hand
@@ -31,11 +32,11 @@ metadata.
 
 Labels
 ------
-``score``: successful demonstrations 0.6 + 0.4 x (fraction of the three perturbed rollouts of
+``score``: successful demonstrations 0.6 + 0.4 x (fraction of the four perturbed rollouts of
 the chosen motion that also caught); failed ones at most 0.5 (0.5 x the mean of the swing,
 release and rolling scores). ``transition_scores``: ``t1`` the swing's energy at the trigger
 relative to what reaches the top (capped at 1); ``t2`` the flip reached after the release over
-90 deg (capped at 1); ``t3`` the flip reached over 300 deg (capped at 1); ``t4`` 0.7 + 0.1 per
+90 deg (capped at 1); ``t3`` the flip reached over 300 deg (capped at 1); ``t4`` 0.7 + 0.075 per
 perturbed catch for a success, else at most 0.5 from how close the stick came to the palm.
 """
 
@@ -48,14 +49,21 @@ from typing import Any
 
 import numpy as np
 
-from compskill._validation import check_choice, check_int, check_real
+from compskill._validation import check_choice, check_int
 from compskill.data import Demonstration, DemoSet
 from compskill.envs._nunchaku_physics import NunchakuPhysics
 from compskill.envs.nunchaku import ACTION_NAMES, OBSERVATION_NAMES, NunchakuFlipEnv
 from compskill.mentors._common import check_env_kwargs, demo_seeds, run_jobs
 from compskill.mentors._nunchaku_library import PLAN_LIBRARY
 from compskill.mentors._nunchaku_plan import GRIP_DELAY, PLAN_NAMES, READY, Plan
-from compskill.mentors._nunchaku_search import COMMAND_NOISE, SHIFT_MS, search_plan
+from compskill.mentors._nunchaku_replay import (
+    MENTOR_SPEED_SCALE,
+    check_margin,
+    mentor_env_kwargs,
+    replay,
+    replay_on_robot,
+)
+from compskill.mentors._nunchaku_search import search_plan
 from compskill.mentors._nunchaku_swing import SwingParams, SwingUp, natural_frequency2
 
 __all__ = [
@@ -70,7 +78,6 @@ __all__ = [
     "replay_on_robot",
 ]
 
-MENTOR_SPEED_SCALE = 3.0
 STYLES: tuple[str, ...] = ("fast", "back_and_forth")
 TRANSITION_NAMES: tuple[str, ...] = tuple(f"t{i}" for i in range(9))
 T0, T1, T2, T3, T4, T5, T6, T7, T8 = range(9)
@@ -104,14 +111,6 @@ def _style(style: str, rng: np.random.Generator) -> _Style:
     return _Style(swing, robot_limited=True)
 
 
-def mentor_env_kwargs(env_kwargs: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """The mentor body's environment arguments: the robot's with 3x the joint speed limits."""
-    kw = check_env_kwargs(env_kwargs)
-    kw["speed_scale"] = float(kw.get("speed_scale", 1.0)) * MENTOR_SPEED_SCALE
-    kw.pop("render_mode", None)
-    return kw
-
-
 def _robot_caps(env: NunchakuFlipEnv) -> np.ndarray:
     return env.physics.limits.velocity_caps / MENTOR_SPEED_SCALE
 
@@ -121,7 +120,7 @@ def demonstrate(
     style: str,
     *,
     env_kwargs: Mapping[str, Any] | None = None,
-    budget: int = 48,
+    budget: int = 64,
     margin_check: bool = True,
 ) -> Demonstration:
     """Record one demonstration on the mentor body.
@@ -133,7 +132,7 @@ def demonstrate(
     style : {"fast", "back_and_forth"}
     env_kwargs : dict, optional
         The robot's environment arguments (the mentor body triples the speed limits).
-    budget : int, default 48
+    budget : int, default 64
         Candidates of the post-trigger search.
     margin_check : bool, default True
         Replay a success with the release shifted by +-5 ms and with command noise, and store
@@ -296,8 +295,8 @@ def _scores(
     t2 = float(min(1.0, max_flip / (np.pi / 2)))
     t3 = float(min(1.0, max_flip / ph.rule.min_flip))
     if success:
-        t4 = 0.7 + 0.1 * perturbed_ok
-        score = 0.6 + 0.4 * perturbed_ok / 3.0
+        t4 = 0.7 + 0.3 * perturbed_ok / 4.0
+        score = 0.6 + 0.4 * perturbed_ok / 4.0
     else:
         slack = found.nominal.best_slack if found is not None else -1.0
         t4 = 0.5 * float(np.clip(1.0 + slack, 0.0, 1.0))
@@ -319,143 +318,6 @@ def _jsonable(obj: Any) -> Any:
     return obj
 
 
-# ---------------------------------------------------------------------- replays
-def replay(
-    demo: Demonstration,
-    env_kwargs: Mapping[str, Any] | None = None,
-    *,
-    release_shift_ms: int = 0,
-    noise: float = 0.0,
-    noise_seed: int = 0,
-    noise_from: int = 0,
-) -> dict[str, Any]:
-    """Replay a demonstration's controls open loop and report the ground-truth outcome.
-
-    Parameters
-    ----------
-    demo : Demonstration
-        A nunchaku demonstration (its ``seed`` resets the environment).
-    env_kwargs : dict, optional
-        Arguments of the body that replays (``NunchakuFlipEnv`` keywords); the commands are
-        clipped to that body's speed limits.
-    release_shift_ms : int, default 0
-        Move the opening of the hand this many milliseconds later (negative: earlier).
-    noise : float, default 0.0
-        Standard deviation (rad/s) of white noise added to the joint commands from step
-        ``noise_from`` on.
-    noise_seed : int, default 0
-        Seed of that noise.
-    noise_from : int, default 0
-        First step with noise (:func:`check_margin` uses the trigger step: the swing-up is
-        closed loop in any execution; the open-loop flip-and-catch is what must have margin).
-
-    Returns
-    -------
-    dict
-        ``success``, ``failure``, ``max_flip_deg``, ``steps``, ``clipped_fraction`` (share of
-        steps whose joint commands exceeded the body's limits).
-
-    Raises
-    ------
-    ValueError
-        If the demonstration's controls do not have the environment's 7 components.
-    """
-    if not isinstance(demo, Demonstration):
-        raise TypeError(f"demo: expected a Demonstration, got {type(demo).__name__}")
-    if demo.controls.shape[1] != len(ACTION_NAMES):
-        raise ValueError(
-            f"demo.controls: expected {len(ACTION_NAMES)} columns, got {demo.controls.shape[1]}"
-        )
-    shift = check_int(release_shift_ms, "release_shift_ms", low=-1000, high=1000)
-    noise = check_real(noise, "noise", low=0.0)
-    controls = demo.controls.copy()
-    if shift:
-        controls[:, 6] = _shift_release(controls[:, 6], shift)
-    if noise > 0:
-        gen = np.random.default_rng(check_int(noise_seed, "noise_seed", low=0))
-        start = check_int(noise_from, "noise_from", low=0)
-        controls[start:, :6] += noise * gen.standard_normal((len(controls) - start, 6))
-    kw = check_env_kwargs(env_kwargs)
-    kw.pop("render_mode", None)
-    env = NunchakuFlipEnv(**kw)
-    env.reset(seed=demo.seed)
-    low, high = env.action_space.low, env.action_space.high
-    clipped = int(np.any((controls < low - 1e-9) | (controls > high + 1e-9), axis=1).sum())
-    info: dict[str, Any] = {"success": False, "failure": None, "max_flip": 0.0}
-    steps = 0
-    # after the recorded commands, the last one is held (the hand stays closed) until the trial
-    # ends, so that a catch a little later than the recorded one can still be held
-    n_max = max(len(controls), round(env.max_time / env.dt))
-    for i in range(n_max):
-        a = controls[min(i, len(controls) - 1)]
-        _, _, terminated, truncated, info = env.step(a)
-        steps += 1
-        if terminated or truncated:
-            break
-    env.close()
-    return {
-        "success": bool(info["success"]),
-        "failure": info["failure"],
-        "max_flip_deg": float(np.rad2deg(info["max_flip"])),
-        "steps": steps,
-        "clipped_fraction": clipped / max(1, len(controls)),
-    }
-
-
-def _shift_release(hand: np.ndarray, shift: int) -> np.ndarray:
-    """Move the first opening of the hand command (the release) by ``shift`` steps."""
-    opened = np.flatnonzero(hand < 0.5)
-    if len(opened) == 0:
-        return hand
-    start = int(opened[0])
-    end = start
-    while end < len(hand) and hand[end] < 0.5:
-        end += 1
-    out = hand.copy()
-    new_start = int(np.clip(start + shift, 1, end))
-    out[start:end] = 0.0
-    if new_start > start:
-        out[start:new_start] = hand[start - 1]
-    else:
-        out[new_start:start] = 0.0
-    return out
-
-
-def replay_on_robot(
-    demo: Demonstration, env_kwargs: Mapping[str, Any] | None = None
-) -> dict[str, Any]:
-    """Replay a demonstration's controls open loop on the robot body (within its limits).
-
-    The "replay" baseline: the robot repeats what the mentor commanded, clipped to its own
-    joint speed limits, from the same start. See :func:`replay` for the returned dict.
-    """
-    return replay(demo, env_kwargs)
-
-
-def check_margin(
-    demo: Demonstration,
-    env_kwargs: Mapping[str, Any] | None = None,
-    *,
-    shift_ms: int = SHIFT_MS,
-    noise: float = COMMAND_NOISE,
-) -> dict[str, bool]:
-    """Whether a demonstration still succeeds on the mentor body when perturbed.
-
-    Three open-loop replays on the mentor body: the release ``shift_ms`` earlier, later, and
-    white noise of ``noise`` rad/s on the joint commands from the trigger on. ``"all"`` is True
-    if all three succeed.
-    """
-    kw = mentor_env_kwargs(env_kwargs)
-    start = int(demo.metadata.get("trigger_step") or 0)
-    out = {
-        f"release_-{shift_ms}ms": replay(demo, kw, release_shift_ms=-shift_ms)["success"],
-        f"release_+{shift_ms}ms": replay(demo, kw, release_shift_ms=shift_ms)["success"],
-        "noise": replay(demo, kw, noise=noise, noise_seed=demo.seed, noise_from=start)["success"],
-    }
-    out["all"] = all(out.values())
-    return out
-
-
 # ---------------------------------------------------------------------- recording
 def _record_job(job: tuple[int, int, str, dict[str, Any], int]) -> Demonstration:
     _, seed, style, env_kwargs, budget = job
@@ -469,7 +331,7 @@ def record_demos(
     workers: int | None = None,
     progress: bool = True,
     env_kwargs: dict[str, Any] | None = None,
-    budget: int = 48,
+    budget: int = 64,
 ) -> DemoSet:
     """Record ``n_demos`` labelled nunchaku demonstrations in parallel.
 
@@ -489,7 +351,7 @@ def record_demos(
         Show a progress bar.
     env_kwargs : dict, optional
         The robot's ``NunchakuFlipEnv`` arguments; the mentor body triples its speed limits.
-    budget : int, default 48
+    budget : int, default 64
         Candidates of each post-trigger search.
 
     Returns
