@@ -173,14 +173,13 @@ class LocalExecutor:
 
     workers: int | None = None
     threads_per_worker: int | None = 1
-    kind: str = "local"
+    kind: str = dataclasses.field(default="local", init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.workers is not None:
             check_int(self.workers, "workers", low=1)
         if self.threads_per_worker is not None:
             check_int(self.threads_per_worker, "threads_per_worker", low=1)
-        check_choice(self.kind, "kind", ("local",))
 
     def map(
         self,
