@@ -162,3 +162,18 @@ def test_rrqr_subset_is_better_conditioned_than_random_on_redundant_data():
 def test_bad_input_names_the_argument(args, kwargs, exc, match):
     with pytest.raises(exc, match=match):
         select_subset(*args, **kwargs)
+
+
+def test_jitter_selects_beyond_the_numerical_rank_and_keeps_eq10():
+    X = np.repeat(np.random.default_rng(7).normal(size=(30, 2)), 3, axis=0)
+    assert select_subset(X, 40, length_scale=1.0).exhausted
+    jitter, f, m = 1e-3, 1.2, 40
+    res = select_subset(X, m, length_scale=1.0, jitter=jitter, f=f)
+    assert res.m == m and not res.exhausted and res.converged
+    K = se_kernel(X, length_scale=1.0) + jitter * np.eye(X.shape[0])
+    rho, _ = _explicit(K, res.indices)
+    assert rho <= f * (1 + 1e-8)
+    n = X.shape[0]
+    lam = np.linalg.eigvalsh(K)[::-1][:m]
+    lam_s = np.linalg.eigvalsh(K[np.ix_(res.indices, res.indices)])[::-1]
+    assert np.all(lam_s >= lam / (1 + f**2 * m * (n - m)) * (1 - 1e-9))

@@ -48,10 +48,16 @@ Choices where the paper is silent
   stops first). The selection stops early, with ``exhausted=True``, when every remaining point's
   residual variance is below ``1e-12`` of the prior: the data hold no more numerically distinct
   points (repeated or near-repeated states, common in 1 kHz recordings).
-* **Kernel.** Selection depends only on the length scale (``sigma`` cancels); the caller passes
-  states in the kernel's coordinates. :class:`~compskill.gp.GPPolicy` standardises the inputs,
-  fits the hyperparameters on a random subsample first, selects with that length scale, then
-  refines the hyperparameters on the selected subset (see its docstring).
+* **Kernel.** Selection depends on the length scale and, through ``jitter``, on the noise
+  relative to ``sigma``; the caller passes states in the kernel's coordinates.
+  :class:`~compskill.gp.GPPolicy` standardises the inputs, fits the hyperparameters on a random
+  subsample first, selects with them, then refines the hyperparameters on the selected subset
+  (see its docstring). It selects on the covariance of the noisy observations,
+  ``jitter = (sigma_n / sigma)^2``: on 1 kHz trajectories of a smooth policy the noise-free
+  kernel reaches its numerical rank after a few hundred points (measured: 131-193 of 10 000
+  states of a simulated arm), after which its residuals are rounding noise; with the noise
+  the greedy pivots remain the points of largest posterior variance, and the target size is
+  reached (on the arm data this lowered the test error of a 500-point subset by 5-10 %).
 * **Weights.** A per-sample weight ``w_i`` (a demonstration's score) scales column ``i`` of the
   feature-space stack by ``sqrt(w_i)``, i.e. the selection runs on
   :math:`W^{1/2} K W^{1/2}`. The greedy pivot then maximises :math:`w_j d_j`, the information
@@ -132,16 +138,26 @@ class SubsetResult:
 
 
 class _KernelColumns:
-    """Columns of the unit-amplitude, weighted SE kernel ``W^1/2 K W^1/2`` on demand."""
+    """Columns of ``W^1/2 K W^1/2 + jitter I`` (unit-amplitude SE kernel) on demand."""
 
-    def __init__(self, Xs: np.ndarray, sqrt_w: np.ndarray) -> None:
+    def __init__(self, Xs: np.ndarray, sqrt_w: np.ndarray, jitter: float) -> None:
         self.Xs = Xs  # states divided by the length scale
         self.sq = np.einsum("ij,ij->i", Xs, Xs)
         self.sqrt_w = sqrt_w
-        self.diag = sqrt_w * sqrt_w
+        self.jitter = jitter
+        self.diag = sqrt_w * sqrt_w + jitter
 
     def column(self, p: int, rows: np.ndarray | None = None) -> np.ndarray:
         """Kernel column of point ``p`` over all points (or over ``rows``)."""
+        out = self._column(p, rows)
+        if self.jitter:
+            if rows is None:
+                out[p] += self.jitter
+            else:
+                out[rows == p] += self.jitter
+        return out
+
+    def _column(self, p: int, rows: np.ndarray | None) -> np.ndarray:
         X = self.Xs if rows is None else self.Xs[rows]
         sq = self.sq if rows is None else self.sq[rows]
         sw = self.sqrt_w if rows is None else self.sqrt_w[rows]
@@ -287,6 +303,7 @@ def select_subset(
     method: str = "rrqr",
     f: float = 2.0,
     max_swaps: int | None = None,
+    jitter: float = 0.0,
     rng: np.random.Generator | int | None = None,
 ) -> SubsetResult:
     """Select a well-conditioned subset of states for a GP policy, Eq. (9)-(10).
@@ -315,6 +332,13 @@ def select_subset(
     max_swaps : int, optional
         Cap on the swaps (default ``100 * m``; the loop always terminates, the cap only bounds
         the time on adversarial data).
+    jitter : float, default 0.0
+        Select on ``W^1/2 K W^1/2 + jitter I`` (``K`` of unit amplitude, weights divided by
+        their maximum): the factor is then ``[G W^1/2; sqrt(jitter) I]``, so Eq. (10) holds for
+        it. With ``jitter = noise**2 / (sigma**2 max(w))`` this is the weighted covariance of the
+        noisy observations the GP conditions on; greedy pivots are then the points of largest
+        posterior variance, which stay meaningful beyond the noise-free kernel's numerical rank
+        (the selection is never ``exhausted``). ``residual`` refers to this matrix.
     rng : numpy.random.Generator or int, optional
         Randomness for ``"random"``.
 
@@ -349,6 +373,7 @@ def select_subset(
     if max_swaps is None:
         max_swaps = 100 * m_max
     max_swaps = check_int(max_swaps, "max_swaps", low=0)
+    jitter = check_real(jitter, "jitter", low=0.0)
     ls = _check_length_scale(length_scale, Xa.shape[1])
     if sample_weight is None:
         sqrt_w = np.ones(n)
@@ -360,7 +385,7 @@ def select_subset(
             )
         sqrt_w = np.sqrt(w / w.max())
     gen = as_generator(rng, "rng") if method == "random" else None
-    kc = _KernelColumns(Xa / ls, sqrt_w)
+    kc = _KernelColumns(Xa / ls, sqrt_w, jitter)
     # The work is matrix-vector products, memory-bound: BLAS threads gain little and lose 10x
     # on a loaded machine (measured on 2 cores: 0.06 s single-threaded against 0.6-1.0 s).
     with threadpool_limits(limits=1, user_api="blas"):

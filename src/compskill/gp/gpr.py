@@ -20,7 +20,8 @@ The fit, in order:
    gradients (L-BFGS-B, ``n_restarts`` seeded restarts) on a random subsample of at most
    ``max_fit_points`` points (all points when there are fewer);
 2. conditioning: select the subset with :func:`~compskill.gp.select_subset` using the fitted
-   length scale and the weights;
+   length scale, the weights and the fitted noise, i.e. on the weighted covariance of the noisy
+   observations ``W^1/2 (K + noise**2 W^-1) W^1/2`` (``jitter = (noise / sigma)**2 / max(w)``);
 3. refinement (if ``optimize`` and the subset is not the subsample and has at most
    ``max_fit_points`` points): one more L-BFGS-B run started from step 1's optimum, on the
    subset, because the subset is the data the policy is conditioned on;
@@ -107,9 +108,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
     ard : bool, default False
         One length scale per input (beyond the paper's isotropic Eq. (5)).
     n_subset : int, optional
-        Target number ``m`` of conditioned points (``1 <= m <= n_samples``). The subset is
-        smaller when the data hold fewer numerically distinct points at the fitted length scale
-        (``subset_.exhausted``; common for smooth policies on 1 kHz data).
+        Target number ``m`` of conditioned points (``1 <= m <= n_samples``).
     subset_tol : float, optional
         Stop the selection when the relative Nyström residual drops to this value (see
         :func:`~compskill.gp.select_subset`). With neither ``n_subset`` nor ``subset_tol`` the
@@ -312,6 +311,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
             p["n_subset"] is not None or p["subset_tol"] is not None
         ):
             selection_ls = np.exp(theta[1:-1]) if self.ard else float(np.exp(theta[1]))
+            rel_noise = float(np.exp(2.0 * (theta[-1] - theta[0])))  # (noise / sigma)^2
             subset = select_subset(
                 Z,
                 p["n_subset"],
@@ -320,6 +320,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
                 sample_weight=w,
                 method=p["conditioning"],
                 f=p["rrqr_f"],
+                jitter=rel_noise / float(w.max()),
                 rng=rng,
             )
             S = subset.indices
