@@ -343,10 +343,11 @@ class NunchakuPhysics:
         n = d.ncon
         if n == 0:
             return out
-        g1 = self._geom_role[d.contact.geom1[:n]]
-        g2 = self._geom_role[d.contact.geom2[:n]]
-        pairs = set(zip(g1.tolist(), g2.tolist(), strict=True))
-        pairs |= {(b, a) for a, b in pairs}
+        geoms = d.contact.geom[:n]
+        r = self._geom_role[geoms]
+        lo, hi = r.min(axis=1), r.max(axis=1)
+        pairs = set((lo * 8 + hi).tolist())
+        pairs = {(c // 8, c % 8) for c in pairs}
         out["stick1_hand"] = (1, 3) in pairs
         out["chain_hand"] = (1, 4) in pairs
         out["stick2_hand"] = (1, 5) in pairs

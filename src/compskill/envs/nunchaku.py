@@ -32,6 +32,7 @@ Episode end
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
@@ -170,11 +171,18 @@ class NunchakuFlipEnv(gym.Env):
         self.action_space = spaces.Box(
             low=np.append(-caps, 0.0), high=np.append(caps, 1.0), dtype=np.float64
         )
+        self._low, self._high = self.action_space.low.copy(), self.action_space.high.copy()
         self.observation_space = spaces.Box(
             -np.inf, np.inf, shape=(len(OBSERVATION_NAMES),), dtype=np.float64
         )
         self._renderer: Any = None
         self._obs = np.zeros(len(OBSERVATION_NAMES))
+        sens = self.physics._sens
+        self._palm_back = np.array([sens["palm"].start, sens["back"].start])
+        self._wrist = np.r_[
+            np.arange(sens["wrist_force"].start, sens["wrist_force"].stop),
+            np.arange(sens["wrist_torque"].start, sens["wrist_torque"].stop),
+        ]
 
     # ------------------------------------------------------------------ gymnasium API
     def reset(
@@ -195,9 +203,9 @@ class NunchakuFlipEnv(gym.Env):
         a = np.asarray(action, dtype=np.float64)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
-        if not np.all(np.isfinite(a)):
+        if not math.isfinite(a.sum()):
             raise ValueError("action: expected finite values")
-        a = np.clip(a, self.action_space.low, self.action_space.high)
+        a = np.minimum(np.maximum(a, self._low), self._high)
         ph = self.physics
         ph.step(a[:6], float(a[6]))
         terminated = ph.phase in ("success", "failed")
@@ -226,18 +234,18 @@ class NunchakuFlipEnv(gym.Env):
     # ------------------------------------------------------------------ helpers
     def _observe(self) -> np.ndarray:
         ph = self.physics
-        s = ph.sensors()
+        d = ph.data
         o = self._obs
-        o[0:6] = ph.arm_q()
-        o[6:12] = ph.arm_dq()
-        o[12:18] = ph.arm_tau()
+        o[0:6] = d.qpos[ph._arm_qpos]
+        o[6:12] = d.qvel[ph._arm_dof]
+        o[12:18] = d.qfrc_actuator[ph._arm_dof]
         o[18] = ph.closure()
-        o[19] = s["touch_fingers"]
-        o[20] = s["touch_palm"]
-        o[21] = s["touch_back"]
-        o[22:25] = s["force"]
-        o[25:28] = s["torque"]
-        o[28] = float(np.linalg.norm(s["force"]))
+        sd = d.sensordata
+        o[19] = sd[ph._finger_touch].sum()
+        o[20:22] = sd[self._palm_back]
+        o[22:28] = sd[self._wrist]
+        fx, fy, fz = o[22:25].tolist()
+        o[28] = math.sqrt(fx * fx + fy * fy + fz * fz)
         out = o.copy()
         if self.sensor_noise > 0:
             out += self.sensor_noise * _NOISE_STD * self.np_random.standard_normal(len(out))

@@ -67,6 +67,7 @@ from compskill.mentors._nunchaku_search import search_plan
 from compskill.mentors._nunchaku_swing import SwingParams, SwingUp, natural_frequency2
 
 __all__ = [
+    "DEFAULT_BUDGET",
     "MENTOR_SPEED_SCALE",
     "STYLES",
     "TRANSITION_NAMES",
@@ -83,6 +84,8 @@ TRANSITION_NAMES: tuple[str, ...] = tuple(f"t{i}" for i in range(9))
 T0, T1, T2, T3, T4, T5, T6, T7, T8 = range(9)
 
 
+#: Candidates of the per-demonstration search after the library, per style.
+DEFAULT_BUDGET: dict[str, int] = {"fast": 96, "back_and_forth": 64}
 _SPREAD = np.r_[0.05, np.deg2rad(10.0), [0.06, 0.06, 0.8] * 4]
 
 
@@ -120,7 +123,7 @@ def demonstrate(
     style: str,
     *,
     env_kwargs: Mapping[str, Any] | None = None,
-    budget: int = 64,
+    budget: int | None = None,
     margin_check: bool = True,
 ) -> Demonstration:
     """Record one demonstration on the mentor body.
@@ -132,8 +135,9 @@ def demonstrate(
     style : {"fast", "back_and_forth"}
     env_kwargs : dict, optional
         The robot's environment arguments (the mentor body triples the speed limits).
-    budget : int, default 64
-        Candidates of the post-trigger search.
+    budget : int, optional
+        Candidates of the post-trigger search after the library (default
+        :data:`DEFAULT_BUDGET` of the style: the fast style's searches need more).
     margin_check : bool, default True
         Replay a success with the release shifted by +-5 ms and with command noise, and store
         the outcomes in ``metadata["margin"]``.
@@ -144,7 +148,7 @@ def demonstrate(
     """
     seed = check_int(seed, "seed", low=0)
     check_choice(style, "style", STYLES)
-    budget = check_int(budget, "budget", low=1)
+    budget = DEFAULT_BUDGET[style] if budget is None else check_int(budget, "budget", low=1)
     t_start = time.perf_counter()
     rng = np.random.default_rng(np.random.SeedSequence([seed, STYLES.index(style)]))
     st = _style(style, rng)
@@ -319,7 +323,7 @@ def _jsonable(obj: Any) -> Any:
 
 
 # ---------------------------------------------------------------------- recording
-def _record_job(job: tuple[int, int, str, dict[str, Any], int]) -> Demonstration:
+def _record_job(job: tuple[int, int, str, dict[str, Any], int | None]) -> Demonstration:
     _, seed, style, env_kwargs, budget = job
     return demonstrate(seed, style, env_kwargs=env_kwargs, budget=budget)
 
@@ -331,7 +335,7 @@ def record_demos(
     workers: int | None = None,
     progress: bool = True,
     env_kwargs: dict[str, Any] | None = None,
-    budget: int = 64,
+    budget: int | None = None,
 ) -> DemoSet:
     """Record ``n_demos`` labelled nunchaku demonstrations in parallel.
 
@@ -351,8 +355,8 @@ def record_demos(
         Show a progress bar.
     env_kwargs : dict, optional
         The robot's ``NunchakuFlipEnv`` arguments; the mentor body triples its speed limits.
-    budget : int, default 64
-        Candidates of each post-trigger search.
+    budget : int, optional
+        Candidates of each post-trigger search (default: the style's :data:`DEFAULT_BUDGET`).
 
     Returns
     -------
@@ -363,7 +367,8 @@ def record_demos(
     n_demos = check_int(n_demos, "n_demos", low=1)
     kw = check_env_kwargs(env_kwargs)
     kw.pop("render_mode", None)
-    budget = check_int(budget, "budget", low=1)
+    if budget is not None:
+        budget = check_int(budget, "budget", low=1)
     seeds = demo_seeds(seed, n_demos)
     jobs = [(i, s, STYLES[i % 2], kw, budget) for i, s in enumerate(seeds)]
     demos = run_jobs(_record_job, jobs, workers=workers, progress=progress, desc="nunchaku")
