@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
 
@@ -36,6 +37,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``compskill`` command; return its exit status."""
+    # Offscreen rendering (videos) without a display: EGL unless the user chose a backend.
+    # MuJoCo reads this when it is first imported, which the commands do lazily.
+    os.environ.setdefault("MUJOCO_GL", "egl")
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "func", None) is None:

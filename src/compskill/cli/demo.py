@@ -143,7 +143,14 @@ def run(args: argparse.Namespace) -> int:
     print("[4/4] report")
     paths = write_plots(out)
     if not args.no_video:
-        paths += _videos(out, args.workers)
+        try:
+            paths += _videos(out, args.workers)
+        except Exception as exc:  # rendering needs an OpenGL platform; the run stands without
+            print(
+                f"      videos skipped: offscreen rendering failed ({exc}); set MUJOCO_GL="
+                "egl or osmesa",
+                file=sys.stderr,
+            )
     summary = json.loads((out / "summary.json").read_text())
     summary["demo_wall_s"] = time.perf_counter() - t0
     from compskill._io import atomic_write_json

@@ -1,1 +1,39 @@
-"""compskill.learning."""
+"""The composite learning loop: the paper's twelve steps (Section II).
+
+* :class:`Learner` and :class:`LearnerConfig`: learning from demonstrations (policies,
+  switching conditions, critic) and practice graded by the critic, adapting the net;
+* :class:`LearnedSkill`: the adapted net, its GP policies and the critic, saved as a folder;
+* :func:`learn_run`, :func:`evaluate_run`: the same into a checkpointed run folder;
+* tasks (:class:`TaskSpec`, :func:`get_task`): what the learner needs to know of an
+  environment.
+"""
+
+from compskill.learning.learner import (
+    Learner,
+    LearnerConfig,
+    TrialRecord,
+    demo_weight_by_style,
+    evaluate_skill,
+)
+from compskill.learning.run import evaluate_run, learn_run, resolve_task, summarise
+from compskill.learning.skill import LearnedSkill, PolicyModel
+from compskill.learning.tasks import HoldJudge, TaskSpec, get_task, register_task, task_names
+
+__all__ = [
+    "HoldJudge",
+    "LearnedSkill",
+    "Learner",
+    "LearnerConfig",
+    "PolicyModel",
+    "TaskSpec",
+    "TrialRecord",
+    "demo_weight_by_style",
+    "evaluate_run",
+    "evaluate_skill",
+    "get_task",
+    "learn_run",
+    "register_task",
+    "resolve_task",
+    "summarise",
+    "task_names",
+]

@@ -30,7 +30,7 @@ of workers.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -40,11 +40,19 @@ from compskill._validation import check_int, check_real
 from compskill.data import DemoSet
 from compskill.evaluation import Critic, Evaluation
 from compskill.gp import GPPolicy
+from compskill.learning.adaptation import (
+    add_recovery,
+    attribute,
+    policy_transitions,
+    switching_transitions,
+    update_demo_weights,
+)
+from compskill.learning.evaluate import demo_weight_by_style, evaluate_skill
 from compskill.learning.policy_data import PolicyData, contextual_rows, reactive_rows, segments
 from compskill.learning.skill import LearnedSkill, PolicyModel
 from compskill.learning.tasks import TaskSpec, get_task, input_index, policy_input_names
 from compskill.learning.trials import run_trials, trial_seeds
-from compskill.petri import SkillDefinition, adapt_transition, add_transition, update_condition
+from compskill.petri import SkillDefinition, adapt_transition, update_condition
 from compskill.runtime.executor import TrialResult
 
 __all__ = ["Learner", "LearnerConfig", "TrialRecord", "demo_weight_by_style", "evaluate_skill"]
@@ -226,18 +234,9 @@ class Learner:
         self._seed_practice, self._seed_fit = ss.spawn(2)
 
     # ================================================================ step 3-4
-    def _policy_transitions(self, net) -> dict[str, list[int]]:
-        """Transitions with an action (not instantaneous), grouped by policy name."""
-        out: dict[str, list[int]] = {}
-        for j in range(net.n_transitions):
-            info = net.transition_info(j)
-            if not info.instantaneous:
-                out.setdefault(info.policy, []).append(j)
-        return out
-
     def _training_indices(self, policy: str, net) -> list[int]:
         """The transitions whose executions train ``policy``."""
-        by_policy = self._policy_transitions(net)
+        by_policy = policy_transitions(net)
         return sorted(
             {j for n in self._data_policies.get(policy, [policy]) for j in by_policy.get(n, [])}
         )
@@ -260,6 +259,10 @@ class Learner:
     def _inputs(self, policy: str) -> str:
         """The policy whose input variables ``policy`` uses (a recovery: its source's)."""
         return self._data_policies.get(policy, [policy])[0]
+
+    def _input_index(self, policy: str, state_names: Sequence[str]) -> np.ndarray:
+        """State columns ``policy`` reads."""
+        return input_index(self.spec, self._inputs(policy), state_names)
 
     def _fit_policy(self, name: str, net, form: str, knot_times: np.ndarray | None) -> PolicyModel:
         recs, weights, sources, indices = self._records_for(name, net)
@@ -325,7 +328,7 @@ class Learner:
 
     def _fit_policies(self, net) -> dict[str, PolicyModel]:
         policies: dict[str, PolicyModel] = {}
-        for name, indices in self._policy_transitions(net).items():
+        for name, indices in policy_transitions(net).items():
             forms = {net.transition_info(j).form for j in indices}
             form = "contextual" if "contextual" in forms else "reactive"
             train = self._training_indices(name, net)
@@ -340,18 +343,6 @@ class Learner:
             policies[name] = self._fit_policy(name, net, form, knots)
         return policies
 
-    def _switching(self, net) -> list[int]:
-        """Transitions that move the token between two different non-terminal places."""
-        out = []
-        for j in range(net.n_transitions):
-            ins, outs = set(net.inputs(j)), set(net.outputs(j))
-            if ins == outs or not outs:
-                continue
-            if any(net.place_info(p).role != "normal" for p in outs):
-                continue
-            out.append(j)
-        return out
-
     def learn_from_demonstrations(self) -> LearnedSkill:
         """Steps 3 and 4: policies, switching conditions and the critic from the demonstrations.
 
@@ -363,7 +354,7 @@ class Learner:
         skill = self.definition.copy()
         net = skill.net
         if self.config.learn_conditions:
-            for j in self._switching(net):
+            for j in switching_transitions(net):
                 if not net.condition(j).variables():
                     continue
                 states, weights = [], []
@@ -407,58 +398,6 @@ class Learner:
         return self.skill
 
     # ================================================================ step 5-12
-    def _attribute(self, trial: TrialResult, only: str | None = None) -> np.ndarray:
-        """Share of each demonstration in shaping ``trial`` (sums to 1 or is all zeros).
-
-        The share is that of each demonstration's conditioned points in the GP kernel weights
-        at (up to 50) states of each policy's executions; ``only`` restricts it to the policy
-        of one transition (the weakest one of a failed trial).
-        """
-        skill = self.skill
-        net = skill.net
-        n_demos = len(self.demos)
-        total = np.zeros(n_demos)
-        by_policy = self._policy_transitions(net)
-        names = [net.transition_info(only).policy] if only is not None else skill.policies
-        for name in names:
-            pm = skill.policies.get(name)
-            if pm is None:
-                continue
-            steps = np.flatnonzero(np.isin(trial.transition, by_policy.get(name, [])))
-            if len(steps) == 0:
-                continue
-            if pm.form == "contextual":
-                steps = np.array([s.start for s in segments(trial.transition, by_policy[name], 0)])
-            steps = steps[:: max(1, len(steps) // 50)]
-            idx = input_index(self.spec, self._inputs(name), net.state_names)
-            total += pm.shares(trial.states[steps][:, idx], n_demos) * len(steps)
-        s = total.sum()
-        return total / s if s > 0 else total
-
-    def _update_demo_weights(self, share: np.ndarray, grade: float) -> None:
-        """Credit assignment to the demonstrations: ``w_d <- w_d exp(lr (g - b) D share_d)``.
-
-        ``g`` is the trial's grade (1 for a graded success, else 0, plus the critic's score),
-        ``b`` a running mean of the grades (the baseline), ``D`` the number of demonstrations
-        that train policies (the successful ones) and ``share_d`` the trial's attribution to
-        demonstration ``d``. Against a baseline, a demonstration gains weight only when the
-        trials that lean on it do better than the trials do on average; without one, the
-        demonstrations with the most conditioned points would gain from every success. The
-        mean weight is kept at 1 and every weight within ``[min_demo_weight,
-        max_demo_weight]``.
-        """
-        b = self._baseline if self._baseline is not None else grade
-        self._baseline = b + 0.1 * (grade - b)
-        used = np.array([d.success for d in self.demos])
-        if not share[used].any():
-            return
-        rel = share[used] * used.sum()
-        w = self.demo_weights[used] * np.exp(self.config.demo_lr * (grade - b) * rel)
-        w /= w.mean()
-        self.demo_weights[used] = np.clip(
-            w, self.config.min_demo_weight, self.config.max_demo_weight
-        )
-
     def _firing_states(self, transition: str) -> tuple[np.ndarray, np.ndarray]:
         """States at which ``transition`` started in successful trials (weights: their scores)."""
         states, weights = [], []
@@ -471,65 +410,10 @@ class Learner:
             return np.zeros((0, len(self.definition.state_names))), np.zeros(0)
         return np.concatenate(states), np.array(weights)
 
-    def _dead_end(self, index: int, trial: TrialResult) -> str | None:
-        """Add a recovery transition when failures keep leaving through one stop motion."""
-        net = self.skill.net
-        fired = trial.trace.fired()
-        if trial.outcome != "failure" or not fired:
-            return None
-        stop = fired[-1]
-        j = net.transition_index(stop)
-        if len(net.inputs(j)) != 1 or any(
-            net.place_info(p).role != "failure" for p in net.outputs(j)
-        ):
-            return None
-        place = next(iter(net.inputs(j)))
-        # the place the token came from before it entered ``place``
-        before = [
-            net.transitions[k]
-            for k in self._switching(net)
-            if place in net.outputs(k) and place not in net.inputs(k)
-        ]
-        if not before:
-            return None
-        self._dead_ends.setdefault(stop, []).append(index)
-        if len(self._dead_ends[stop]) != self.config.recovery_after:
-            return None
-        entry = before[0]
-        back_to = next(iter(net.inputs(entry)))
-        loop = [
-            k
-            for k in range(net.n_transitions)
-            if set(net.inputs(k)) == {back_to} == set(net.outputs(k))
-        ]
-        model = net.transition_info(loop[0] if loop else entry)
-        name = f"r_{place}_{back_to}"
-        policy = f"recover_{place}"
-        trials = ", ".join(str(t) for t in self._dead_ends[stop])
-        add_transition(
-            net,
-            name,
-            inputs=[place],
-            outputs=[back_to],
-            condition=net.condition(j),
-            fire_prob=1.0,
-            policy=policy,
-            form="reactive",
-            duration=model.duration,
-            termination=model.termination,
-            priority=net.transition_info(j).priority + 1,
-            description=f"recovery from {place} back to {back_to}",
-            reason=f"trials {trials} ended through {stop} ({place} -> failure): the net had "
-            f"no way out of {place}; added a way back to {back_to}",
-            trial=index,
-        )
-        self._data_policies[policy] = [model.policy, policy]
-        return f"added {name}: {place} -> {back_to} (policy {policy})"
-
     def _weakest(self, trial: TrialResult, ev: Evaluation) -> str | None:
         """The switching transition that ran in ``trial`` with the lowest graded score."""
         net = self.skill.net
-        switching = {net.transitions[j] for j in self._switching(net)}
+        switching = {net.transitions[j] for j in switching_transitions(net)}
         ran = set(trial.trace.fired())
         scored = {t: s for t, s in ev.transition_scores.items() if t in switching and t in ran}
         return min(scored, key=scored.__getitem__) if scored else None
@@ -560,9 +444,13 @@ class Learner:
                 done.append(f"{weakest}: condition rebuilt (Eq. 4), lambda reset to {lam:.2f}")
             else:
                 done.append(f"{weakest}: lambda -> {lam:.3f} (Eq. 3)")
-        added = self._dead_end(index, trial)
-        if added:
-            done.append(added)
+        added = add_recovery(
+            self.skill.net, index, trial, self._dead_ends, self.config.recovery_after
+        )
+        if added is not None:
+            name, policy, source = added
+            self._data_policies[policy] = [source, policy]
+            done.append(f"added {name} (policy {policy}, first trained on {source}'s data)")
         return done
 
     def trial_data_items(self) -> list[tuple[int, TrialResult, float]]:
@@ -626,7 +514,19 @@ class Learner:
             override = human(index, trial, ev)
             if override is not None:
                 ev, graded_by = override, "human"
-        self._update_demo_weights(self._attribute(trial), float(ev.success) + ev.score)
+        share = attribute(self.skill, trial, len(self.demos), self._input_index)
+        grade = float(ev.success) + ev.score
+        b = self._baseline if self._baseline is not None else grade
+        self._baseline = b + 0.1 * (grade - b)
+        used = np.array([d.success for d in self.demos])
+        self.demo_weights = update_demo_weights(
+            self.demo_weights,
+            used,
+            share,
+            grade - b,
+            self.config.demo_lr,
+            (self.config.min_demo_weight, self.config.max_demo_weight),
+        )
         if ev.success:
             actions = []
             if self.config.add_trial_data:
@@ -666,54 +566,3 @@ class Learner:
         if len(self.records) < w:
             return False
         return float(np.mean([r.graded_success for r in self.records[-w:]])) >= self.config.target
-
-
-def demo_weight_by_style(weights: np.ndarray, demos: DemoSet) -> dict[str, float]:
-    """Mean weight of the successful (policy-training) demonstrations of each style."""
-    out: dict[str, list[float]] = {}
-    for w, d in zip(weights, demos, strict=True):
-        if d.success:
-            out.setdefault(d.style, []).append(float(w))
-    return {s: float(np.mean(v)) for s, v in sorted(out.items())}
-
-
-def evaluate_skill(
-    skill: LearnedSkill,
-    seeds: Sequence[int],
-    *,
-    workers: int | None = None,
-    env_overrides: Mapping[str, Any] | None = None,
-    decision_period: float = 0.01,
-    progress: Callable[[int, TrialResult], Any] | None = None,
-) -> dict[str, Any]:
-    """Run the skill once per seed without learning; success rate and critic accuracy.
-
-    Returns
-    -------
-    dict
-        ``success_rate``, ``trials``, ``critic_accuracy`` (the critic's verdict against ground
-        truth), ``failures`` (count per named failure), ``results`` (the TrialResults).
-    """
-    results = run_trials(
-        skill.payload(),
-        skill.task,
-        seeds,
-        workers=workers,
-        env_overrides=env_overrides,
-        decision_period=decision_period,
-        progress=progress,
-    )
-    truth = np.array([r.success for r in results])
-    graded = np.array([skill.critic.evaluate(r).success for r in results])
-    failures: dict[str, int] = {}
-    for r in results:
-        if not r.success:
-            key = str(r.truth.get("failure"))
-            failures[key] = failures.get(key, 0) + 1
-    return {
-        "success_rate": float(truth.mean()) if len(truth) else 0.0,
-        "trials": len(results),
-        "critic_accuracy": float(np.mean(truth == graded)) if len(truth) else 0.0,
-        "failures": failures,
-        "results": results,
-    }
