@@ -17,6 +17,9 @@ import time
 from pathlib import Path
 from typing import Any
 
+from compskill.cli._executor import add_executor_args, executor_from_args
+from compskill.parallel import use_executor
+
 __all__ = ["register", "run"]
 
 # The evaluation target of the main job is 95%, so its practice asks for 95% over the last 30
@@ -38,12 +41,12 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--trials", type=int, default=DEFAULTS["trials"], help="evaluation trials")
     p.add_argument("--seed", type=int, default=DEFAULTS["seed"], help="experiment seed")
-    p.add_argument("--workers", type=int, default=None, help="worker processes")
+    add_executor_args(p, workers_help="jobs run at once (default: every core)")
     p.add_argument("--no-video", action="store_true", help="skip the videos")
     p.set_defaults(func=run)
 
 
-def _videos(out: Path, workers: int | None) -> list[Path]:
+def _videos(out: Path) -> list[Path]:
     """A learned successful trial and an LfD-only failure, from the evaluation seeds."""
     from compskill.learning.skill import LearnedSkill
     from compskill.learning.tasks import get_task
@@ -79,6 +82,16 @@ def _videos(out: Path, workers: int | None) -> list[Path]:
 
 def run(args: argparse.Namespace) -> int:
     """Record, learn, evaluate, report; print the results table."""
+    try:
+        executor = executor_from_args(args)
+    except (ValueError, TypeError, ImportError) as exc:
+        print(f"compskill demo: {exc}", file=sys.stderr)
+        return 2
+    with executor, use_executor(executor):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from compskill.cli.learning import _table
@@ -101,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     print(f"[1/4] recording {args.demos} demonstrations of the pendulum swing-up")
-    demos = record_demos(args.demos, args.seed, workers=args.workers, progress=True)
+    demos = record_demos(args.demos, args.seed, progress=True)
     demos.save(out / "demos.h5")
     print(
         f"      {len(demos.successes)}/{len(demos)} successful; styles: "
@@ -112,7 +125,6 @@ def run(args: argparse.Namespace) -> int:
     config = LearnerConfig(
         max_trials=args.max_trials,
         seed=args.seed,
-        workers=args.workers,
         target=DEFAULTS["target"],
         window=DEFAULTS["window"],
     )
@@ -135,16 +147,14 @@ def run(args: argparse.Namespace) -> int:
 
     print(f"[3/4] evaluating on {args.trials} fresh seeds (learned skill and LfD-only)")
     bar = tqdm(total=2 * args.trials, desc="evaluation", unit="trial", file=sys.stderr)
-    evaluate_run(
-        out, args.trials, args.seed + 1, workers=args.workers, progress=lambda i, r: bar.update(1)
-    )
+    evaluate_run(out, args.trials, args.seed + 1, progress=lambda i, r: bar.update(1))
     bar.close()
 
     print("[4/4] report")
     paths = write_plots(out)
     if not args.no_video:
         try:
-            paths += _videos(out, args.workers)
+            paths += _videos(out)
         except Exception as exc:  # rendering needs an OpenGL platform; the run stands without
             print(
                 f"      videos skipped: offscreen rendering failed ({exc}); set MUJOCO_GL="

@@ -14,6 +14,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from compskill.cli._executor import add_executor_args, executor_from_args
+from compskill.parallel import use_executor
+
 __all__ = ["register", "summary_rows"]
 
 
@@ -37,8 +40,8 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--max-trials", type=int, default=None, help="practice trial budget")
     p.add_argument("--batch-size", type=int, default=None, help="trials per parallel batch")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default: cores)")
     p.add_argument("--seed", type=int, default=0, help="experiment seed")
+    add_executor_args(p, workers_help="trials run at once (default: every core)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_learn)
 
@@ -46,7 +49,7 @@ def register(subparsers: Any) -> None:
     r.add_argument("run", metavar="RUN", type=Path, help="run folder")
     r.add_argument("--trials", type=int, default=100, help="evaluation trials")
     r.add_argument("--seed", type=int, default=1, help="evaluation seed")
-    r.add_argument("--workers", type=int, default=None, help="worker processes")
+    add_executor_args(r, workers_help="trials run at once (default: every core)")
     r.add_argument("--no-baseline", action="store_true", help="skip the LfD-only baseline")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=run_run)
@@ -110,7 +113,6 @@ def run_learn(args: argparse.Namespace) -> int:
                 for k, v in {
                     "max_trials": args.max_trials,
                     "batch_size": args.batch_size,
-                    "workers": args.workers,
                     "seed": args.seed,
                 }.items()
                 if v is not None
@@ -135,16 +137,17 @@ def run_learn(args: argparse.Namespace) -> int:
         bar.set_postfix(graded_success=rec.graded_success)
 
     try:
-        learner = learn_run(
-            skill,
-            demos,
-            spec,
-            out,
-            config=config,
-            progress=progress,
-            resume=args.resume is not None,
-        )
-    except (ValueError, TypeError) as exc:
+        with executor_from_args(args) as ex, use_executor(ex):
+            learner = learn_run(
+                skill,
+                demos,
+                spec,
+                out,
+                config=config,
+                progress=progress,
+                resume=args.resume is not None,
+            )
+    except (ValueError, TypeError, ImportError) as exc:
         bar.close()
         print(f"compskill learn: {exc}", file=sys.stderr)
         return 1
@@ -171,14 +174,19 @@ def run_run(args: argparse.Namespace) -> int:
         return 2
     n = args.trials * (1 if args.no_baseline else 2)
     bar = tqdm(total=n, desc="evaluation", unit="trial", disable=args.no_progress, file=sys.stderr)
-    evaluate_run(
-        args.run,
-        args.trials,
-        args.seed,
-        workers=args.workers,
-        baseline=not args.no_baseline,
-        progress=lambda i, r: bar.update(1),
-    )
+    try:
+        with executor_from_args(args) as ex, use_executor(ex):
+            evaluate_run(
+                args.run,
+                args.trials,
+                args.seed,
+                baseline=not args.no_baseline,
+                progress=lambda i, r: bar.update(1),
+            )
+    except (ValueError, TypeError, ImportError) as exc:
+        bar.close()
+        print(f"compskill run: {exc}", file=sys.stderr)
+        return 2
     bar.close()
     print(_table(args.run))
     return 0

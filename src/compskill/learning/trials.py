@@ -1,9 +1,10 @@
 """Running batches of trials of a learned skill in worker processes.
 
-A trial job is ``(payload, task, env_overrides, seed, executor_kwargs)``: the skill's picklable
-snapshot (:meth:`LearnedSkill.payload`), the task name, changes to the robot's environment
-arguments (for robustness studies), the trial's seed and executor options. Each worker keeps
-one environment per (task, overrides) so that repeated trials do not rebuild the MuJoCo model.
+A batch shares the skill's picklable snapshot (:meth:`LearnedSkill.payload`, sent to each
+worker once through ``map_jobs(..., shared=...)``); a trial job is ``(task, env_overrides,
+seed, executor_kwargs)``: the task name, changes to the robot's environment arguments (for
+robustness studies), the trial's seed and executor options. Each worker keeps one environment
+per (task, arguments) so that repeated trials do not rebuild the MuJoCo model.
 """
 
 from __future__ import annotations
@@ -39,11 +40,13 @@ def _env(task: str, overrides: Mapping[str, Any]) -> Any:
     return env
 
 
-def run_trial(job: tuple[dict[str, Any], str, dict[str, Any], int, dict[str, Any]]) -> TrialResult:
+def run_trial(
+    payload: dict[str, Any], job: tuple[str, dict[str, Any], int, dict[str, Any]]
+) -> TrialResult:
     """Run one trial job (module-level so that worker processes can call it)."""
     from compskill.learning.skill import LearnedSkill
 
-    payload, task, overrides, seed, kwargs = job
+    task, overrides, seed, kwargs = job
     skill, policies = LearnedSkill.from_payload(payload)
     spec = get_task(task)
     env = _env(task, overrides)
@@ -75,5 +78,5 @@ def run_trials(
 ) -> list[TrialResult]:
     """Run one trial per seed, in parallel, results in seed order."""
     overrides = dict(env_overrides or {})
-    jobs = [(payload, task, overrides, int(s), executor_kwargs) for s in seeds]
-    return map_jobs(run_trial, jobs, workers=workers, progress=progress)
+    jobs = [(task, overrides, int(s), executor_kwargs) for s in seeds]
+    return map_jobs(run_trial, jobs, workers=workers, progress=progress, shared=payload)
