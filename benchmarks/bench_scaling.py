@@ -21,7 +21,11 @@ load affects every case alike), reported as medians:
 * ``ray2``: :class:`~compskill.parallel.RayExecutor` on a local Ray instance with 2 CPUs
   (started once before the timings; ``ray_init_s`` is its start-up time).
 
-``speedup_local2`` and ``speedup_ray2`` are trial rates relative to ``local1``. The overhead per
+``speedup_local2`` and ``speedup_ray2`` are trial rates relative to ``local1``. Each trial also
+measures its own CPU time (``time.process_time`` in the worker): ``cpu_ms_per_trial`` is its
+median, and ``cores_used`` the trials' CPU seconds over the batch's wall time, the number of
+cores the batch actually got; on a machine busy with other work, ``cores_used`` with 2 workers
+stays well under 2 and bounds the speedup. The overhead per
 job is the time of a batch of trivial jobs (each returns its argument) divided by the number of
 jobs, pool start-up included; ``overhead_ms_*_payload`` repeat it with an 8 MB array that every
 job needs, once inside every job and once as ``shared=`` (sent to each worker once). Every case
@@ -63,21 +67,25 @@ def _digest(states: np.ndarray) -> str:
     return hashlib.sha256(np.ascontiguousarray(states).tobytes()).hexdigest()[:16]
 
 
-def trial(seed: int) -> tuple[int, bool, float, str]:
-    """One trial: a pendulum demonstration; returns what identifies its outcome."""
+def trial(seed: int) -> tuple[tuple[int, bool, float, str], float]:
+    """One trial: a pendulum demonstration; returns what identifies its outcome, CPU seconds."""
+    t0 = time.process_time()
     demo = demonstrate(seed)
-    return demo.seed, bool(demo.success), float(demo.score), _digest(demo.states)
+    outcome = (demo.seed, bool(demo.success), float(demo.score), _digest(demo.states))
+    return outcome, time.process_time() - t0
 
 
 _SKILL_TASK = "pendulum"
 
 
-def skill_trial(payload: dict[str, Any], seed: int) -> tuple[int, bool, float, str]:
+def skill_trial(payload: dict[str, Any], seed: int) -> tuple[tuple[int, bool, float, str], float]:
     """One practice trial of the learned skill whose payload is ``payload``."""
     from compskill.learning.trials import run_trial
 
+    t0 = time.process_time()
     result = run_trial((payload, _SKILL_TASK, {}, seed, {}))
-    return seed, bool(result.success), float(result.duration), _digest(result.states)
+    outcome = (seed, bool(result.success), float(result.duration), _digest(result.states))
+    return outcome, time.process_time() - t0
 
 
 def learned_payload() -> dict[str, Any]:
@@ -161,10 +169,12 @@ def main(argv: list[str] | None = None) -> int:
         "local2": LocalExecutor(2),
         "ray2": ray_ex,
     }
-    reference = map_jobs(fn, seeds, workers=1, shared=shared)
+    reference = [outcome for outcome, _cpu in map_jobs(fn, seeds, workers=1, shared=shared)]
 
     times: dict[str, list[float]] = {name: [] for name in executors}
     loads: dict[str, list[float]] = {name: [] for name in executors}
+    cores: dict[str, list[float]] = {name: [] for name in executors}
+    cpu_ms: dict[str, list[float]] = {name: [] for name in executors}
     same = dict.fromkeys(executors, True)
     for _ in range(repeats):
         for name, ex in executors.items():
@@ -173,7 +183,10 @@ def main(argv: list[str] | None = None) -> int:
             )
             times[name].append(elapsed)
             loads[name] += [l0, l1]
-            same[name] &= out == reference
+            same[name] &= [outcome for outcome, _cpu in out] == reference
+            cpu = [c for _outcome, c in out]
+            cores[name].append(sum(cpu) / elapsed)
+            cpu_ms[name].append(float(np.median(cpu)) * 1e3)
 
     overhead: dict[str, float] = {}
     overhead_loads: dict[str, list[float]] = {}
@@ -213,6 +226,8 @@ def main(argv: list[str] | None = None) -> int:
                 "trials_per_s": rate[name],
                 "speedup": rate[name] / rate["local1"],
                 "same_results": same[name],
+                "cpu_ms_per_trial": float(np.median(cpu_ms[name])),
+                "cores_used": float(np.median(cores[name])),
                 "load_median": float(np.median(loads[name])),
             }
         )
@@ -226,6 +241,7 @@ def main(argv: list[str] | None = None) -> int:
             }
         )
     columns = ["case", "trials", "median_s", "trials_per_s", "speedup", "same_results"]
+    columns += ["cpu_ms_per_trial", "cores_used"]
     what = "pendulum demonstrations" if args.trial == "demo" else "learned pendulum skill"
     print_table(records[:3], [*columns, "load_median"], title=f"\nTrials ({what})")
     print_table(
@@ -239,6 +255,9 @@ def main(argv: list[str] | None = None) -> int:
         "trials_per_s_ray2": rate["ray2"],
         "speedup_local2": rate["local2"] / rate["local1"],
         "speedup_ray2": rate["ray2"] / rate["local1"],
+        "cores_used_local1": float(np.median(cores["local1"])),
+        "cores_used_local2": float(np.median(cores["local2"])),
+        "cores_used_ray2": float(np.median(cores["ray2"])),
         "overhead_ms_local": overhead["local"],
         "overhead_ms_ray": overhead["ray"],
         "overhead_ms_local_payload": overhead["local_payload"],
