@@ -83,7 +83,7 @@ def skill_trial(payload: dict[str, Any], seed: int) -> tuple[tuple[int, bool, fl
     from compskill.learning.trials import run_trial
 
     t0 = time.process_time()
-    result = run_trial((payload, _SKILL_TASK, {}, seed, {}))
+    result = run_trial(payload, (_SKILL_TASK, {}, seed, {}))
     outcome = (seed, bool(result.success), float(result.duration), _digest(result.states))
     return outcome, time.process_time() - t0
 
