@@ -100,3 +100,22 @@ def test_resume_after_kill_9(tmp_path, reference):
 def test_resume_needs_a_run_folder(tmp_path):
     with pytest.raises(FileNotFoundError, match="not a run folder to resume"):
         learn_run(None, None, None, tmp_path, resume=True)
+
+
+def test_cli_resume_continues_the_run(tmp_path, reference, capsys):
+    from compskill.cli import main
+
+    class Stop(Exception):
+        pass
+
+    def stop_at_6(rec):
+        if rec.trial == 5:
+            raise Stop
+
+    with pytest.raises(Stop):
+        _learn(tmp_path, progress=stop_at_6)
+    assert main(["learn", "--resume", str(tmp_path), "--no-progress"]) == 0
+    assert "learned:" in capsys.readouterr().out
+    assert _records(tmp_path) == _records(reference)
+    assert main(["learn", "--resume", str(tmp_path / "nope"), "--no-progress"]) == 2
+    assert "not a run folder" in capsys.readouterr().err
