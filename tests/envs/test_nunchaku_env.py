@@ -44,9 +44,26 @@ def test_names_match_the_skill_file_contract():
         "wrist_force",
     )
     assert env.action_names == ACTION_NAMES == (*(f"dq{j}_cmd" for j in range(1, 7)), "hand_cmd")
-    obs, _ = env.reset(seed=0)
+    obs, info = env.reset(seed=0)
     assert obs.dtype == np.float64 and obs.shape == (len(OBSERVATION_NAMES),)
     assert env.action_space.shape == (7,)
+    ground_truth = {
+        "phase",
+        "success",
+        "failure",
+        "held",
+        "flip",
+        "stick1_pose",
+        "stick2_angle",
+        "chain_angles",
+        "chain_rates",
+        "hand_pose",
+        "contacts",
+        "t_release",
+        "t_catch",
+    }
+    assert ground_truth <= set(info)
+    assert info["phase"] == "held" and info["held"] and info["failure"] is None
 
 
 def _rollout(env, seed, n=300):

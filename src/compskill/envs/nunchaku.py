@@ -27,7 +27,9 @@ Episode end
 ``info`` (ground truth, never in the observation)
     ``time, phase, success, failure, held, flip`` (rad, stick 1 relative to the fist since the
     release), ``max_flip, t_release, t_catch, catch_point, stick1_pose`` (x, z, angle),
-    ``stick2_angle, stick2_tip, chain_angles, hand_pose, contacts``.
+    ``stick2_angle, stick2_tip, chain_angles, chain_rates`` (hinge angles and rates of the links
+    and of stick 2, each relative to its parent), ``hand_pose`` (x, z, pitch) and ``contacts``
+    (which parts of the nunchaku touch the fist or the fingers).
 """
 
 from __future__ import annotations
@@ -260,6 +262,7 @@ class NunchakuFlipEnv(gym.Env):
         info["stick2_angle"] = ph.stick2_angle()
         info["stick2_tip"] = ph.stick2_tip()
         info["chain_angles"] = ph.chain_angles()
+        info["chain_rates"] = ph.chain_rates()
         info["hand_pose"] = ph.hand_pose()
         info["contacts"] = ph.contacts()
         return info
