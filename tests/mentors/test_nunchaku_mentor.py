@@ -139,6 +139,10 @@ def test_labels_follow_the_net():
     assert L(5, True, "flight", False) == mentor.T3
     assert L(5, True, "flight", True) == mentor.T4
     assert L(5, True, "caught", True) == mentor.T5
+    stop = mentor._stop_label
+    assert stop({"t_catch": None, "t_release": None}) == mentor.T6
+    assert stop({"t_catch": None, "t_release": 1.2}) == mentor.T7
+    assert stop({"t_catch": 1.9, "t_release": 1.2}) == mentor.T8
 
 
 def test_record_demos_validates_arguments():

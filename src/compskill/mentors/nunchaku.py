@@ -217,7 +217,7 @@ def demonstrate(
         done = terminated or truncated
     failure = info["failure"]
     if failure is not None:
-        labels[-1] = {"held": T6, "flight": T7}.get(_phase_of(labels[-1]), T8)
+        labels[-1] = _stop_label(info)
     env.close()
     success = bool(info["success"])
     demo_meta: dict[str, Any] = {
@@ -270,11 +270,14 @@ def demonstrate(
     return demo
 
 
-_PHASE_OF_LABEL = {T0: "held", T1: "held", T2: "held", T3: "flight", T4: "flight", T5: "caught"}
-
-
-def _phase_of(label: int) -> str:
-    return _PHASE_OF_LABEL.get(label, "caught")
+def _stop_label(info: Mapping[str, Any]) -> int:
+    """The stop transition into failure: t6 from P1 (never released), t7 from P2 (released, never
+    caught), t8 from P3 (caught, but with too little flip or let go)."""
+    if info["t_catch"] is not None:
+        return T8
+    if info["t_release"] is not None:
+        return T7
+    return T6
 
 
 def _label(step: int, triggered: bool, phase: str, cupped: bool) -> int:
