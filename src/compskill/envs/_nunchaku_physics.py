@@ -23,8 +23,11 @@ The grip is a weld between the hand and stick 1 that the hand's state switches:
 Outcome (ground truth)
 ----------------------
 *flip* is the rotation of stick 1 relative to the fist since the release. Success: a catch with
-``|flip| >= min_flip`` and the stick still held ``hold_time`` later. Failures: ``missed_catch``
-(caught with too little flip, or not caught within ``catch_window`` after the release),
+``|flip| >= min_flip`` after the chain (or a stick) has rolled on the back of the fist (its touch
+sensor read at least ``roll_contact`` N during the flight), and the stick still held
+``hold_time`` later. Failures: ``missed_catch``
+(caught with too little flip or without the roll over the back, or not caught within
+``catch_window`` after the release),
 ``dropped`` (stick 1 more than ``drop_distance`` from the fist, or let go during the hold),
 ``unstable`` (MuJoCo's bad-acceleration warning), ``timed_out`` (set by the environment).
 """
@@ -73,6 +76,7 @@ class CatchRule:
     hold_time: float = 0.3
     catch_window: float = 1.2
     drop_distance: float = 0.6
+    roll_contact: float = 1.0
 
     def __post_init__(self) -> None:
         for name in self.__dataclass_fields__:
@@ -137,6 +141,7 @@ class NunchakuPhysics:
             ]
         )
         self._geom_role = self._classify_geoms()
+        self._i_back = self._sens["back"].start
         hg = self.hand_geometry
         self.x_palm = hg.half_depth
         self.x_grasp = hg.half_depth + self.params.stick_radius + 0.001
@@ -190,6 +195,7 @@ class NunchakuPhysics:
         self.failure: str | None = None
         self.catch_point: float | None = None
         self.max_flip = 0.0
+        self.back_peak = 0.0
         self._bad0 = int(self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number)
 
     def reset(self, q_arm: np.ndarray, chain_angles: np.ndarray) -> None:
@@ -393,6 +399,9 @@ class NunchakuPhysics:
         if self.phase == "flight":
             flip = abs(self.flip())
             self.max_flip = max(self.max_flip, flip)
+            back = float(d.sensordata[self._i_back])
+            if back > self.back_peak:
+                self.back_peak = back
             if closing and self.closure() >= rule.catch_closure:
                 t = self._catch_point()
                 if t is not None:
@@ -400,7 +409,7 @@ class NunchakuPhysics:
                     d.eq_active[self.grip] = 1
                     self.catch_point = t
                     self.t_catch = self.time
-                    if flip < rule.min_flip:
+                    if flip < rule.min_flip or self.back_peak < rule.roll_contact:
                         self._fail("missed_catch")
                     else:
                         self.phase = "caught"
@@ -479,6 +488,7 @@ class NunchakuPhysics:
             "held": self.held,
             "flip": self.flip(),
             "max_flip": self.max_flip,
+            "back_peak": self.back_peak,
             "t_release": self.t_release,
             "t_catch": self.t_catch,
             "catch_point": self.catch_point,
@@ -498,6 +508,7 @@ class NunchakuPhysics:
             self.failure,
             self.catch_point,
             self.max_flip,
+            self.back_peak,
             self._q_hold.copy(),
         )
         return buf, self.model.eq_data[self.grip].copy(), fsm
@@ -515,6 +526,7 @@ class NunchakuPhysics:
             self.failure,
             self.catch_point,
             self.max_flip,
+            self.back_peak,
             q_hold,
         ) = fsm
         self._q_hold = q_hold.copy()

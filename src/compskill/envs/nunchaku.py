@@ -21,12 +21,17 @@ Observation (float64, what the robot senses)
 Reward
     1 on the step the trial succeeds, else 0 (the labels of the mentor and the learner's
     critic grade trials; the reward is for reinforcement-learning users).
+Success (ground truth)
+    after the release, stick 1 turns at least 300 deg relative to the fist, the chain (or a
+    stick) rolls on the back of the fist (its touch sensor reads >= 1 N at some moment), the
+    closing fingers catch stick 1 in the palm (:class:`CatchRule`) and hold it for 0.3 s.
 Episode end
     ``terminated`` on success or on a named failure (``info["failure"]`` in ``dropped``,
     ``missed_catch``, ``unstable``); ``truncated`` at ``max_time`` with ``failure="timed_out"``.
 ``info`` (ground truth, never in the observation)
     ``time, phase, success, failure, held, flip`` (rad, stick 1 relative to the fist since the
-    release), ``max_flip, t_release, t_catch, catch_point, stick1_pose`` (x, z, angle),
+    release), ``max_flip, back_peak`` (largest back-of-fist touch during the flight, N),
+    ``t_release, t_catch, catch_point, stick1_pose`` (x, z, angle),
     ``stick2_angle, stick2_tip, chain_angles, chain_rates`` (hinge angles and rates of the links
     and of stick 2, each relative to its parent), ``hand_pose`` (x, z, pitch) and ``contacts``
     (which parts of the nunchaku touch the fist or the fingers).
