@@ -17,7 +17,8 @@ Two data sets of ``n`` candidate (state, control) pairs with 12-D states:
 For each, with ``m`` selected points:
 
 * ``selection_s``: time of :func:`compskill.gp.select_subset` (strong RRQR, ``f = 2``) on the
-  standardised candidates with the length scale the policy fitted on a random subsample;
+  standardised candidates with the length scale and noise the policy fitted on a random
+  subsample (the selection inside the policy, repeated and timed alone);
 * ``cond_subset`` / ``cond_full``: 2-norm condition numbers of the noise-free kernel matrix
   (Eq. (6), the policy's fitted hyperparameters) of the RRQR subset and of all ``n`` candidates,
   from their eigenvalues (values at or above ``1 / eps = 4.5e15`` mean numerically singular and
@@ -160,12 +161,13 @@ def run_dataset(name, X, U, Xt, Ut, m, seeds, full: bool) -> dict:
     rrqr = GPPolicy(n_subset=m, conditioning="rrqr", random_state=0).fit(X, U)
     Z = (X - rrqr.X_mean_) / rrqr.X_scale_
     t0 = time.perf_counter()
-    res = select_subset(Z, m, length_scale=rrqr.selection_length_scale_, method="rrqr", f=2.0)
+    sel = {"length_scale": rrqr.selection_length_scale_, "jitter": rrqr.selection_jitter_}
+    res = select_subset(Z, m, method="rrqr", f=2.0, **sel)
     selection_s = time.perf_counter() - t0
     if not np.array_equal(res.indices, rrqr.subset_indices_):
         raise RuntimeError("the timed selection differs from the policy's")
     t0 = time.perf_counter()
-    select_subset(Z, m, length_scale=rrqr.selection_length_scale_, method="pivoted_cholesky")
+    select_subset(Z, m, method="pivoted_cholesky", **sel)
     greedy_s = time.perf_counter() - t0
     rec = {
         "name": name,

@@ -35,6 +35,7 @@ def test_round_trip_gives_identical_predictions(tmp_path, fitted):
     assert back.subset_.n_swaps == pol.subset_.n_swaps
     assert back.subset_.residual == pol.subset_.residual
     assert back.selection_length_scale_ == pol.selection_length_scale_
+    assert back.selection_jitter_ == pol.selection_jitter_ > 0
     np.testing.assert_array_equal(back.compile()(Xq[0]), pol.compile()(Xq[0]))
 
 

@@ -73,6 +73,7 @@ def save_policy(policy: Any, path: str | os.PathLike[str]) -> None:
         "noise": float(policy.noise_),
         "log_marginal_likelihood": float(policy.log_marginal_likelihood_value_),
         "selection_length_scale": _jsonable(policy.selection_length_scale_),
+        "selection_jitter": policy.selection_jitter_,
         "subset": None
         if sub is None
         else {
@@ -158,6 +159,7 @@ def load_policy(path: str | os.PathLike[str]) -> Any:
     pol.log_marginal_likelihood_value_ = meta["log_marginal_likelihood"]
     sel = meta.get("selection_length_scale")
     pol.selection_length_scale_ = np.asarray(sel) if isinstance(sel, list) else sel
+    pol.selection_jitter_ = meta.get("selection_jitter")
     sub = meta["subset"]
     pol.subset_ = (
         None

@@ -140,6 +140,8 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         The selection's report (``None`` when all points are used).
     selection_length_scale_ : float, ndarray of shape (n_features,) or None
         The length scale the selection used (step 2 above; ``None`` without selection).
+    selection_jitter_ : float or None
+        The ``jitter`` the selection used.
     X_train_ : ndarray of shape (m, n_features)
         The selected states, standardised.
     y_train_ : ndarray of shape (m, n_outputs)
@@ -306,12 +308,13 @@ class GPPolicy(RegressorMixin, BaseEstimator):
 
         subset: SubsetResult | None = None
         S = np.arange(n)
-        selection_ls = None
+        selection_ls = selection_jitter = None
         if p["conditioning"] != "none" and (
             p["n_subset"] is not None or p["subset_tol"] is not None
         ):
             selection_ls = np.exp(theta[1:-1]) if self.ard else float(np.exp(theta[1]))
             rel_noise = float(np.exp(2.0 * (theta[-1] - theta[0])))  # (noise / sigma)^2
+            selection_jitter = rel_noise / float(w.max())
             subset = select_subset(
                 Z,
                 p["n_subset"],
@@ -320,7 +323,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
                 sample_weight=w,
                 method=p["conditioning"],
                 f=p["rrqr_f"],
-                jitter=rel_noise / float(w.max()),
+                jitter=selection_jitter,
                 rng=rng,
             )
             S = subset.indices
@@ -350,6 +353,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         self.subset_indices_ = np.asarray(S, dtype=np.intp)
         self.subset_ = subset
         self.selection_length_scale_ = selection_ls
+        self.selection_jitter_ = selection_jitter
         self.X_train_, self.y_train_, self.weights_ = Zs, Ys, ws
         self.sigma_, self.length_scale_, self.noise_ = sigma, length_scale, noise
         self.L_, self.alpha_ = L, alpha
