@@ -304,7 +304,7 @@ def build_mjcf(
   <worldbody>
     <light pos="0.4 1.5 2.0" dir="0 -0.6 -0.8" directional="true"/>
     <geom name="floor" type="plane" size="2 2 0.1" rgba="0.85 0.87 0.9 1"/>
-    <camera name="side" pos="0.42 1.45 0.5" xyaxes="-1 0 0 0 -0.02 1" fovy="45"/>
+    <camera name="side" pos="0.32 1.5 0.5" xyaxes="-1 0 0 0 -0.02 1" fovy="50"/>
     <body name="base">
       <geom class="arm" type="cylinder" size="0.07 0.03" pos="0 0 0.03" mass="0.83"/>
       <body name="shoulder" gravcomp="1" pos="0 0 {D1:g}">
