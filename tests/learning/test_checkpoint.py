@@ -25,7 +25,7 @@ CONFIG = dict(
     workers=1,
     n_subset=40,
     stride=2,
-    window=4,
+    window=30,
     max_fit_points=80,
     recovery_after=2,
 )

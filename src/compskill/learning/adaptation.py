@@ -125,8 +125,9 @@ def add_recovery(
     """Count a dead end; at the ``recovery_after``-th through one stop motion, add a recovery.
 
     A dead end is a failed trial whose last transition is a stop motion from a place ``P``
-    (one input place, every output a failure place) where ``P`` was entered by a switching
-    transition from another place ``Q``. The recovery transition ``r_P_Q`` (``P -> Q``) takes
+    (one input place, every output a failure place, a condition on the state: time limits are
+    deliberate stops) where ``P`` was entered by a switching transition from another place
+    ``Q`` that has an action to go back to. The recovery transition ``r_P_Q`` (``P -> Q``) takes
     the stop motion's condition and a priority one above it, runs a policy of its own
     (``recover_P``) for the duration and termination of ``Q``'s own loop transition (or of
     the transition into ``P``), and is logged with the trials that motivated it.
@@ -162,6 +163,8 @@ def add_recovery(
         if set(net.inputs(k)) == {back_to} == set(net.outputs(k))
     ]
     model = net.transition_info(loop[0] if loop else entry)
+    if model.instantaneous:
+        return None  # nothing to drive the way back
     name, policy = f"r_{place}_{back_to}", f"recover_{place}"
     trials = ", ".join(str(t) for t in dead_ends[stop])
     add_transition(

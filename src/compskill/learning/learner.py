@@ -250,7 +250,7 @@ class Learner:
                 recs.append(demo)
                 weights.append(float(self.demo_weights[i] * max(demo.score, 1e-3)))
                 sources.append(i)
-        for k, (_, trial, w) in enumerate(self._trial_data):
+        for k, (_, trial, w) in enumerate(self._trial_data if self.config.add_trial_data else []):
             recs.append(trial)
             weights.append(w)
             sources.append(len(self.demos) + k)
@@ -399,16 +399,34 @@ class Learner:
 
     # ================================================================ step 5-12
     def _firing_states(self, transition: str) -> tuple[np.ndarray, np.ndarray]:
-        """States at which ``transition`` started in successful trials (weights: their scores)."""
+        """Recorded states s_i^j at which ``transition`` fired, with weights w_j, for Eq. (4).
+
+        From the successful trials (weights: their graded scores); while fewer than three such
+        states exist, from the successful demonstrations (weights: score times demonstration
+        weight), so that a condition can be rebuilt early in practice.
+        """
         states, weights = [], []
         for _, trial, w in self._trial_data:
             s = trial.trace.states_at(transition)
             if len(s):
                 states.append(s)
                 weights += [w] * len(s)
+        if sum(len(s) for s in states) < 3:
+            j = (
+                self.definition.net.transition_index(transition)
+                if transition in self.definition.net.transitions
+                else None
+            )
+            states, weights = [], []
+            for i, demo in enumerate(self.demos):
+                if not demo.success or j is None:
+                    continue
+                for seg in segments(demo.transition, [j], i):
+                    states.append(demo.states[seg.start][None, :])
+                    weights.append(demo.score * self.demo_weights[i])
         if not states:
             return np.zeros((0, len(self.definition.state_names))), np.zeros(0)
-        return np.concatenate(states), np.array(weights)
+        return np.concatenate(states), np.array(weights, dtype=float)
 
     def _weakest(self, trial: TrialResult, ev: Evaluation) -> str | None:
         """The switching transition that ran in ``trial`` with the lowest graded score."""
@@ -528,10 +546,9 @@ class Learner:
             (self.config.min_demo_weight, self.config.max_demo_weight),
         )
         if ev.success:
-            actions = []
-            if self.config.add_trial_data:
-                self._trial_data.append((index, trial, max(ev.score, 1e-3)))
-                actions.append("added to the policy data")
+            # kept for Eq. (4) in any case; joins the policies' data if add_trial_data
+            self._trial_data.append((index, trial, max(ev.score, 1e-3)))
+            actions = ["added to the policy data"] if self.config.add_trial_data else []
         else:
             actions = self._adapt_on_failure(index, trial, ev)
         net = self.skill.net

@@ -273,9 +273,11 @@ class SkillExecutor:
                     next_decision = t
                     chain += 1
                     if chain >= _MAX_INSTANT_CHAIN:
+                        recent = ", ".join(trace.fired()[-6:])
                         raise RuntimeError(
                             f"net: {chain} instantaneous transitions fired at t={t:g} s without "
-                            "an action; give a self-loop transition a duration or termination"
+                            f"an action (last: {recent}); give a transition of that cycle a "
+                            "duration or a termination condition"
                         )
                     continue
                 active, t_start = j, t
