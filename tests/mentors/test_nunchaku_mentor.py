@@ -193,3 +193,6 @@ def test_record_demos_does_not_depend_on_workers():
     for da, db in zip(a, b, strict=True):
         np.testing.assert_array_equal(da.controls, db.controls)
         assert da.success == db.success and da.score == db.score
+    # the fast style commands beyond the robot's limits; the robot's replay clips them
+    assert mentor.replay_on_robot(a[0])["clipped_fraction"] > 0.1
+    assert np.abs(a[0].controls[:, :6]).max() > 1.5 * np.deg2rad(150)
