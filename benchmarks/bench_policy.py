@@ -15,7 +15,13 @@ Each time is the median over batches (see ``benchmarks/_common.py``); ``max_abs_
 largest difference of the means (and ``max_abs_diff_std`` of the standard deviations) between
 the compiled path and scikit-learn over the query states.
 
-Run: ``python benchmarks/bench_policy.py [--quick] [--json OUT]``.
+BLAS threads: by default the timings run with BLAS limited to one thread
+(``--blas-threads 1``, both libraries alike), the setting for a control loop: the standard
+deviation's ``m x m`` triangular product is threaded by OpenBLAS, and on a loaded 2-core
+machine waiting for the second thread cost 3-50x (measured 68 us instead of about 25 us at
+n = 500). ``--blas-threads 0`` keeps the libraries' default.
+
+Run: ``python benchmarks/bench_policy.py [--quick] [--blas-threads N] [--json OUT]``.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 from sklearn.gaussian_process import GaussianProcessRegressor
+from threadpoolctl import threadpool_limits
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -100,14 +107,26 @@ def bench(n: int, *, n_queries: int, number: int, repeats: int, seed: int = 0) -
 
 
 def main(argv: list[str] | None = None) -> list[dict]:
-    args = make_parser(__doc__.splitlines()[0]).parse_args(argv)
+    parser = make_parser(__doc__.splitlines()[0])
+    parser.add_argument(
+        "--blas-threads",
+        type=int,
+        default=1,
+        metavar="N",
+        help="limit BLAS to N threads while timing (0: library default)",
+    )
+    args = parser.parse_args(argv)
     sizes = [100, 500] if args.quick else [100, 500, 2000]
     kw = (
         {"n_queries": 16, "number": 100, "repeats": 7}
         if args.quick
         else {"n_queries": 64, "number": 500, "repeats": 41}
     )
-    records = [bench(n, **kw) for n in sizes]
+    limits = None if args.blas_threads == 0 else args.blas_threads
+    with threadpool_limits(limits=limits, user_api="blas"):
+        records = [bench(n, **kw) for n in sizes]
+    for r in records:
+        r["blas_threads"] = args.blas_threads
     print_table(
         records,
         [
@@ -124,7 +143,8 @@ def main(argv: list[str] | None = None) -> list[dict]:
             "max_abs_diff",
             "max_abs_diff_std",
         ],
-        title="GP policy single-state query (median microseconds per query)",
+        title="GP policy single-state query (median microseconds per query; BLAS threads: "
+        f"{args.blas_threads or 'default'})",
     )
     if args.json:
         write_json(
