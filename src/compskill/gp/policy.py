@@ -18,6 +18,14 @@ only the triangle) with the precomputed inverse Cholesky factor scaled by ``sigm
 dot: ``var = sigma^2 - |sigma^2 L^-1 e|^2``. (``dtrmv`` with ``L^-1`` measured faster than a
 ``dtrsv`` solve with ``L``: 12 against 19 us at m = 500.)
 
+BLAS threads: OpenBLAS threads that ``dtrmv`` even at m = 100; on a loaded machine waiting for
+the second thread cost 3-50x (measured at m = 500 on 2 cores: about 25 us single-threaded,
+68 us with two threads under load). Run the control loop with BLAS limited to one thread, e.g.
+``with threadpoolctl.threadpool_limits(1, user_api="blas"):`` around the loop. The mean path's
+products are too small to be threaded. (A ``dsymv`` with a precomputed ``K_y^-1`` measured
+faster, 19 us, but its quadratic form lost accuracy near the data, 1e-7 relative in the
+standard deviation, so the sum of squares of ``L^-1 k`` is kept.)
+
 :meth:`GPPolicy.predict <compskill.gp.GPPolicy.predict>` is the plain reference; a test checks the
 two agree to 1e-9.
 """
