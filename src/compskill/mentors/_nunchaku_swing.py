@@ -9,8 +9,8 @@ pumping moves the fist horizontally with::
 
 (measured to get stick 2 over the top in 30/30 attempts within the AUBO speed limits). The fast
 style ends with a "jerk-up": when stick 2 rises through ``jerk_angle`` the fist is jerked
-away from stick 2 (up and back) at ``jerk_speed`` for ``jerk_time``, which takes about 3x the
-robot's joint speeds (J2 at about 2x its limit during the burst).
+away from stick 2 (up and back) at ``jerk_speed`` for ``jerk_time``; in recorded fast
+demonstrations its joint commands peak at about 2.3x the robot's limits.
 
 The hand pose reference is integrated from the commanded fist velocity and turned into joint
 velocity commands by the analytic inverse kinematics of :mod:`compskill.envs._nunchaku_kinematics`,
