@@ -100,6 +100,10 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         Fit ``sigma``, ``length_scale`` and ``noise`` by maximising the log marginal likelihood.
     n_restarts : int, default 2
         Random restarts of the optimiser beyond the start at the given values.
+    noisy_selection : bool, default True
+        Select on the covariance of the noisy observations (step 2 of the fit); ``False``
+        selects on the noise-free kernel, as the paper's RRQR of the state stack does (the
+        selection may then stop below ``n_subset`` at the kernel's numerical rank).
     noise_bounds : (float, float), default (1e-4, 10.0)
         Search range of ``noise`` (scaled output units). The lower end is a floor against
         numerically singular covariances on densely sampled (1 kHz) data; lower it for data
@@ -172,6 +176,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         subset_tol: float | None = None,
         conditioning: str = "rrqr",
         rrqr_f: float = 2.0,
+        noisy_selection: bool = True,
         max_fit_points: int = 500,
         normalize_X: bool = True,
         normalize_y: bool = True,
@@ -188,6 +193,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         self.subset_tol = subset_tol
         self.conditioning = conditioning
         self.rrqr_f = rrqr_f
+        self.noisy_selection = noisy_selection
         self.max_fit_points = max_fit_points
         self.normalize_X = normalize_X
         self.normalize_y = normalize_y
@@ -314,7 +320,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         ):
             selection_ls = np.exp(theta[1:-1]) if self.ard else float(np.exp(theta[1]))
             rel_noise = float(np.exp(2.0 * (theta[-1] - theta[0])))  # (noise / sigma)^2
-            selection_jitter = rel_noise / float(w.max())
+            selection_jitter = rel_noise / float(w.max()) if self.noisy_selection else 0.0
             subset = select_subset(
                 Z,
                 p["n_subset"],
