@@ -57,7 +57,9 @@ Choices where the paper is silent
   kernel reaches its numerical rank after a few hundred points (measured: 131-193 of 10 000
   states of a simulated arm), after which its residuals are rounding noise; with the noise
   the greedy pivots remain the points of largest posterior variance, and the target size is
-  reached (on the arm data this lowered the test error of a 500-point subset by 5-10 %).
+  reached. Measured (``benchmarks/bench_conditioning.py``, normalised test RMSE): 0.089 with
+  131 points -> 0.079 with 500 on the narrow arm data, 0.383 with 193 -> 0.393 with 500 on
+  the wide one; random 500-point subsets: 0.070 and 0.366.
 * **Weights.** A per-sample weight ``w_i`` (a demonstration's score) scales column ``i`` of the
   feature-space stack by ``sqrt(w_i)``, i.e. the selection runs on
   :math:`W^{1/2} K W^{1/2}`. The greedy pivot then maximises :math:`w_j d_j`, the information
