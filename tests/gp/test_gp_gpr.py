@@ -312,3 +312,16 @@ def test_noise_bounds_limit_the_search():
         GPPolicy(noise_bounds=(1.0, 0.1)).fit(X, U)
     with pytest.raises(ValueError, match=r"noise_bounds: expected shape \(2\)"):
         GPPolicy(noise_bounds=(1.0,)).fit(X, U)
+
+
+def test_noise_free_selection_stops_at_the_numerical_rank():
+    X = np.repeat(np.random.default_rng(13).normal(size=(20, 2)), 4, axis=0)
+    U = np.sin(X[:, 0])
+    kw = {"n_subset": 30, "optimize": False, "length_scale": 1.0, "noise": 0.1}
+    noisy = GPPolicy(**kw).fit(X, U)
+    plain = GPPolicy(noisy_selection=False, **kw).fit(X, U)
+    assert noisy.subset_indices_.shape == (30,) and noisy.selection_jitter_ > 0
+    assert plain.subset_.exhausted and plain.subset_indices_.shape == (20,)
+    assert plain.selection_jitter_ == 0.0
+    with pytest.raises(TypeError, match="noisy_selection: expected a bool"):
+        GPPolicy(noisy_selection="no", **kw).fit(X, U)

@@ -210,7 +210,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
                 "length_scale: a vector of length scales needs ard=True, got ard=False"
             )
         p["length_scale"] = np.full(d, ls) if self.ard and np.ndim(ls) == 0 else ls
-        for flag in ("optimize", "ard", "normalize_X", "normalize_y"):
+        for flag in ("optimize", "ard", "normalize_X", "normalize_y", "noisy_selection"):
             value = getattr(self, flag)
             if not isinstance(value, bool | np.bool_):
                 raise TypeError(f"{flag}: expected a bool, got {value!r}")
