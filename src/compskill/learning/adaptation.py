@@ -90,15 +90,19 @@ def update_demo_weights(
     advantage: float,
     lr: float,
     bounds: tuple[float, float],
+    groups: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Credit assignment: ``w_d <- w_d exp(lr * advantage * D * share_d)`` for the used ones.
+    """Credit assignment: ``w_g <- w_g exp(lr * advantage * G * share_g)`` for the used ones.
 
-    ``advantage`` is the trial's grade minus a running baseline, ``D`` the number of used
-    demonstrations (those that train policies) and ``share_d`` the trial's attribution to
-    demonstration ``d``. Against a baseline, a demonstration gains weight only when the trials
-    that lean on it do better than trials do on average; without one, the demonstrations with
-    the most conditioned points would gain from every success. The used weights keep a mean of
-    1 and stay within ``bounds``; the others are left alone.
+    ``advantage`` is the trial's grade minus a running baseline and ``share_g`` the trial's
+    attribution to group ``g``: to each demonstration, or (``groups`` given) summed over the
+    demonstrations of each group, the mentor's style tags; ``G`` is the number of used
+    groups, so an even share moves nothing after the renormalisation. Against a baseline, a
+    group gains weight only when the trials that lean on it do better than trials do on
+    average; without one, the groups with the most conditioned points would gain from every
+    success. Grouping by style pools the evidence of every demonstration of a style, where a
+    weight per demonstration would random-walk on the noise of single trials. The used weights
+    keep a mean of 1 and stay within ``bounds``; the others are left alone.
 
     Returns
     -------
@@ -108,8 +112,14 @@ def update_demo_weights(
     out = np.array(weights, dtype=float)
     if not share[used].any():
         return out
-    rel = share[used] * used.sum()
-    w = out[used] * np.exp(lr * advantage * rel)
+    if groups is None:
+        groups = np.arange(len(out))
+    labels = np.unique(groups[used])
+    factor = np.ones(len(out))
+    for g in labels:
+        members = used & (groups == g)
+        factor[members] = np.exp(lr * advantage * len(labels) * share[members].sum())
+    w = out[used] * factor[used]
     w /= w.mean()
     out[used] = np.clip(w, *bounds)
     return out

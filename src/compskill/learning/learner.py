@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from compskill._validation import check_int, check_real
+from compskill._validation import check_choice, check_int, check_real
 from compskill.data import DemoSet
 from compskill.evaluation import Critic, Evaluation
 from compskill.gp import GPPolicy
@@ -84,6 +84,9 @@ class LearnerConfig:
         Trial budget; trials run in parallel batches of this size.
     demo_lr : float
         Learning rate of the demonstration weights.
+    credit : {"style", "demo"}
+        Credit trials to the mentor's styles (all demonstrations of a style share one weight)
+        or to each demonstration.
     min_demo_weight, max_demo_weight : float
         Bounds of a demonstration's weight (the mean weight is kept at 1).
     recovery_after : int
@@ -111,7 +114,8 @@ class LearnerConfig:
     target: float = 0.9
     max_trials: int = 150
     batch_size: int = 4
-    demo_lr: float = 0.05
+    demo_lr: float = 0.3
+    credit: str = "style"
     min_demo_weight: float = 0.02
     max_demo_weight: float = 5.0
     recovery_after: int = 2
@@ -135,6 +139,7 @@ class LearnerConfig:
         check_int(self.max_trials, "max_trials", low=0)
         check_int(self.batch_size, "batch_size", low=1)
         check_real(self.demo_lr, "demo_lr", low=0.0)
+        check_choice(self.credit, "credit", ("style", "demo"))
         check_real(self.min_demo_weight, "min_demo_weight", low=0.0, low_open=True)
         check_real(self.max_demo_weight, "max_demo_weight", low=self.min_demo_weight)
         check_int(self.recovery_after, "recovery_after", low=1)
@@ -311,7 +316,10 @@ class Learner:
         if form == "contextual" or m == len(data):
             base.update(conditioning="none")
         else:
-            base.update(n_subset=m, conditioning="rrqr")
+            # Selection on the noise-free kernel (the paper's RRQR): measured on the pendulum's
+            # demonstrations (40 demonstrations, 3 seeds, 40 trials each), the LfD-only
+            # success was 0.90/0.78/0.75 with it against 0.70/0.73/0.63 with noisy selection.
+            base.update(n_subset=m, conditioning="rrqr", noisy_selection=False)
         if name in self._hyper:  # refits keep the first fit's hyperparameters
             base.update(optimize=False, **self._hyper[name])
         return GPPolicy(**base)
@@ -537,6 +545,7 @@ class Learner:
         b = self._baseline if self._baseline is not None else grade
         self._baseline = b + 0.1 * (grade - b)
         used = np.array([d.success for d in self.demos])
+        groups = np.array([d.style for d in self.demos]) if self.config.credit == "style" else None
         self.demo_weights = update_demo_weights(
             self.demo_weights,
             used,
@@ -544,6 +553,7 @@ class Learner:
             grade - b,
             self.config.demo_lr,
             (self.config.min_demo_weight, self.config.max_demo_weight),
+            groups,
         )
         if ev.success:
             # kept for Eq. (4) in any case; joins the policies' data if add_trial_data

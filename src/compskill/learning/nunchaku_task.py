@@ -1,0 +1,224 @@
+"""The nunchaku flipping challenge as a learner task (``"nunchaku"``), registered on import.
+
+:data:`NUNCHAKU` tells the composite learner how to practise the Fig. 5 skill
+(``nunchaku_flip``) on ``compskill/NunchakuFlip-v0``: the observation's names, which sensed
+variables each policy reads, the safety limits derived from the robot body and the ground-truth
+judge (:class:`NunchakuJudge`) that reads the environment's ``info``.
+
+Policy inputs
+    J1 and J5 are held by the planar model (their commands are ignored), so ``q1, q5, dq1, dq5``
+    carry nothing and are left out; the actuator torques ``tau1..tau6`` are left out because the
+    velocity servos' effort echoes the last command (a regression that reads it learns to repeat
+    it, see :class:`~compskill.learning.tasks.TaskSpec`). The swing and the release read the arm
+    and the wrist's in-plane load (the swing phase is in the wrist force, measured-facts.md); the
+    phases after the release add the touch sensors and the finger closure.
+Safety
+    The controls are clipped to the robot's action range (joint velocity caps, hand command in
+    [0, 1]). A trial stops when a moving joint (J2, J3, J4, J6) comes within 0.05 rad of its
+    +-3.05 rad range, or turns faster than 1.5 times its speed cap (the servos overshoot their
+    cap by 15-20 % under load; beyond 1.5x the physics has gone wrong). The fist's workspace box
+    of the mentor (:data:`compskill.mentors._nunchaku_plan.WORKSPACE`) is not a bound here: the
+    fist's position is not a state variable (it is a function of the sensed joint angles, which
+    :class:`~compskill.runtime.safety.SafetyLimits` cannot express).
+Transition order
+    The mentor labels its demonstrations with the transition names ``t0..t8`` in numerical
+    order, while the skill file lists its transitions in the order of Fig. 5 (``t0, t1, t2, t6,
+    t3, t4, t7, t5, t8``); :func:`align_demos` relabels a demonstration set to the skill's order
+    (the learner compares the two lists and indexes by position).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from compskill.data import Demonstration, DemoSet
+from compskill.envs.nunchaku import OBSERVATION_NAMES
+from compskill.learning.tasks import TaskSpec, register_task
+from compskill.runtime.safety import SafetyLimits
+
+__all__ = [
+    "JOINT_MARGIN",
+    "NUNCHAKU",
+    "SPEED_FACTOR",
+    "NunchakuJudge",
+    "align_demos",
+]
+
+#: Distance (rad) from the joints' +-3.05 rad range at which a trial stops.
+JOINT_MARGIN = 0.05
+#: A trial stops when a joint turns faster than this factor times its speed cap.
+SPEED_FACTOR = 1.5
+#: Joints that move in the planar model (J1 and J5 are held).
+_MOVING = (2, 3, 4, 6)
+_JOINT_RANGE = 3.05
+
+_ARM = (*(f"q{j}" for j in _MOVING), *(f"dq{j}" for j in _MOVING))
+_WRIST_PLANE = ("wrist_fx", "wrist_fz", "wrist_ty", "wrist_force")
+_TOUCH = ("touch_fingers", "touch_palm", "touch_back")
+
+
+class NunchakuJudge:
+    """Ground truth of a nunchaku trial from the environment's ``info`` (metrics only).
+
+    Success is the environment's own verdict (``info["success"]``: flipped >= 300 deg, rolled
+    over the back of the fist, caught and held). A trial that the net or the safety layer ended
+    before the environment named a failure gets a name from how far it came:
+    ``"not_released"`` (stick 1 never left the hand), ``"not_caught"`` (released, no catch yet)
+    or ``"not_held"`` (caught, hold not complete).
+    """
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        """Start a new trial."""
+        self._success = False
+        self._failure: str | None = None
+        self._max_flip = 0.0
+        self._back_peak = 0.0
+        self._t_release: float | None = None
+        self._t_catch: float | None = None
+        self._t = 0.0
+
+    def update(self, info: Mapping[str, Any], t: float) -> None:
+        """Read one tick's ``info`` (the tick that ended at time ``t``)."""
+        self._t = float(t)
+        if info.get("success"):
+            self._success = True
+        if info.get("failure") and self._failure is None:
+            self._failure = str(info["failure"])
+        self._max_flip = max(self._max_flip, float(info.get("max_flip", 0.0) or 0.0))
+        self._back_peak = max(self._back_peak, float(info.get("back_peak", 0.0) or 0.0))
+        if info.get("t_release") is not None:
+            self._t_release = float(info["t_release"])
+        if info.get("t_catch") is not None:
+            self._t_catch = float(info["t_catch"])
+
+    def result(self) -> dict[str, Any]:
+        """``success``, ``failure`` (named), ``max_flip_deg``, ``back_peak``, release/catch times.
+
+        Returns
+        -------
+        dict
+        """
+        success = self._success and self._failure is None
+        failure = None
+        if not success:
+            if self._failure is not None:
+                failure = self._failure
+            elif self._t_release is None:
+                failure = "not_released"
+            elif self._t_catch is None:
+                failure = "not_caught"
+            else:
+                failure = "not_held"
+        return {
+            "success": success,
+            "failure": failure,
+            "max_flip_deg": float(np.rad2deg(self._max_flip)),
+            "back_peak": self._back_peak,
+            "t_release": self._t_release,
+            "t_catch": self._t_catch,
+            "duration_s": self._t,
+        }
+
+
+def _nunchaku_safety(env: Any) -> SafetyLimits:
+    """Safety limits of the robot body ``env`` (a ``NunchakuFlipEnv``)."""
+    caps = np.asarray(env.physics.limits.velocity_caps, dtype=float)
+    bounds: dict[str, tuple[float, float]] = {}
+    for j in _MOVING:
+        lim = _JOINT_RANGE - JOINT_MARGIN
+        bounds[f"q{j}"] = (-lim, lim)
+        bounds[f"dq{j}"] = (-SPEED_FACTOR * caps[j - 1], SPEED_FACTOR * caps[j - 1])
+    return SafetyLimits.from_box(env.action_space, state_bounds=bounds)
+
+
+def _nunchaku_judge() -> NunchakuJudge:
+    return NunchakuJudge()
+
+
+#: The nunchaku task (``max_seconds`` equals the environment's default ``max_time``, 5 s).
+NUNCHAKU = TaskSpec(
+    name="nunchaku",
+    env_id="compskill/NunchakuFlip-v0",
+    env_kwargs={"max_time": 5.0},
+    observation_names=tuple(OBSERVATION_NAMES),
+    policy_inputs={
+        "default": (*_ARM, "hand_closure"),
+        "start_motion": (*_ARM, "hand_closure"),
+        "swing": (*_ARM, *_WRIST_PLANE),
+        "release": (*_ARM, *_WRIST_PLANE),
+        "back_palm_contact": (*_ARM, *_WRIST_PLANE, *_TOUCH),
+        "regrasp": (*_ARM, "hand_closure", *_WRIST_PLANE, *_TOUCH),
+        "stop_motion": (*_ARM, "hand_closure", "touch_fingers"),
+    },
+    skill="nunchaku_flip",
+    safety=_nunchaku_safety,
+    judge=_nunchaku_judge,
+    max_seconds=5.0,
+    record="compskill.mentors.nunchaku:record_demos",
+)
+
+
+def align_demos(demos: DemoSet, transition_names: Sequence[str]) -> DemoSet:
+    """The same demonstrations labelled with ``transition_names``' order of transitions.
+
+    Parameters
+    ----------
+    demos : DemoSet
+        Demonstrations whose ``transition`` arrays index ``demos.transition_names``.
+    transition_names : sequence of str
+        The target order (for the learner: ``list(skill.net.transitions)``); the same names
+        as the set's, in any order.
+
+    Returns
+    -------
+    DemoSet
+        A new set (states, controls and labels shared, transition indices remapped; ``-1``
+        stays ``-1``).
+
+    Raises
+    ------
+    ValueError
+        If the two name lists are not permutations of each other.
+    """
+    target = [str(t) for t in transition_names]
+    if sorted(target) != sorted(demos.transition_names):
+        raise ValueError(
+            f"transition_names: expected a permutation of the demonstrations' "
+            f"{demos.transition_names}, got {target}"
+        )
+    lut = np.array([target.index(t) for t in demos.transition_names], dtype=np.int16)
+    out = []
+    for d in demos:
+        tr = np.asarray(d.transition)
+        new = np.where(tr >= 0, lut[np.clip(tr, 0, None)], -1).astype(np.int16)
+        out.append(
+            Demonstration(
+                times=d.times,
+                states=d.states,
+                controls=d.controls,
+                transition=new,
+                success=d.success,
+                score=d.score,
+                style=d.style,
+                seed=d.seed,
+                transition_scores=dict(d.transition_scores),
+                extras=dict(d.extras),
+                metadata=dict(d.metadata),
+            )
+        )
+    return DemoSet(
+        task=demos.task,
+        state_names=list(demos.state_names),
+        control_names=list(demos.control_names),
+        transition_names=target,
+        demos=out,
+    )
+
+
+register_task(NUNCHAKU)

@@ -1,0 +1,134 @@
+"""The nunchaku learner task: spec, safety, judge, demonstration relabelling, one short run."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from compskill.data import Demonstration, DemoSet
+from compskill.envs.nunchaku import ACTION_NAMES, OBSERVATION_NAMES
+from compskill.learning import get_task, resolve_task
+from compskill.learning.nunchaku_task import NUNCHAKU, NunchakuJudge, align_demos
+from compskill.learning.tasks import policy_input_names
+from compskill.mentors.nunchaku import TRANSITION_NAMES
+from compskill.petri.definition import builtin_skill, load_skill
+from compskill.runtime.executor import SkillExecutor
+from compskill.runtime.policy import FunctionPolicy
+from compskill.runtime.safety import SafetyLayer
+
+
+@pytest.fixture(scope="module")
+def skill():
+    return load_skill(builtin_skill(NUNCHAKU.skill))
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = NUNCHAKU.make_env()
+    yield e
+    e.close()
+
+
+def test_registered_by_name_and_env_id():
+    assert get_task("nunchaku") is NUNCHAKU
+    assert resolve_task("compskill/NunchakuFlip-v0") is NUNCHAKU
+
+
+def test_names_match_env_and_skill(skill, env):
+    assert NUNCHAKU.observation_names == tuple(OBSERVATION_NAMES)
+    assert list(skill.state_names) == list(OBSERVATION_NAMES)
+    assert list(skill.control_names) == list(ACTION_NAMES)
+    assert NUNCHAKU.max_seconds == pytest.approx(env.max_time)
+
+
+def test_policy_inputs_are_sensed_and_leave_out_efforts(skill):
+    policies = {skill.net.transition_info(j).policy for j in range(skill.net.n_transitions)}
+    for name in policies:
+        inputs = policy_input_names(NUNCHAKU, name)
+        assert set(inputs) <= set(skill.state_names), name
+        assert not [s for s in inputs if s.startswith("tau")], name
+        # J1 and J5 are held by the planar model
+        assert not {"q1", "q5", "dq1", "dq5"} & set(inputs), name
+
+
+def test_safety_limits_follow_the_robot_body(env, skill):
+    limits = NUNCHAKU.safety(env)
+    np.testing.assert_allclose(limits.control_low, env.action_space.low)
+    np.testing.assert_allclose(limits.control_high, env.action_space.high)
+    caps = env.physics.limits.velocity_caps
+    lo, hi = limits.state_bounds["dq2"]
+    assert hi == pytest.approx(1.5 * caps[1]) and lo == pytest.approx(-1.5 * caps[1])
+    assert limits.state_bounds["q3"] == pytest.approx((-3.0, 3.0))
+    layer = SafetyLayer(limits, skill.state_names, env.dt)
+    x = np.zeros(len(skill.state_names))
+    assert layer.check(x) is None
+    x[skill.state_names.index("dq4")] = 2.0 * caps[3]
+    assert "dq4" in layer.check(x)
+
+
+def test_judge_names_how_far_a_trial_came():
+    judge = NunchakuJudge()
+    judge.update({"success": False, "failure": None, "t_release": None}, 0.1)
+    assert judge.result()["failure"] == "not_released"
+    judge.update({"success": False, "failure": None, "t_release": 0.2, "max_flip": 1.0}, 0.3)
+    res = judge.result()
+    assert res["failure"] == "not_caught" and res["max_flip_deg"] == pytest.approx(57.29, 0.01)
+    judge.update({"success": False, "failure": None, "t_release": 0.2, "t_catch": 0.8}, 0.9)
+    assert judge.result()["failure"] == "not_held"
+    judge.update({"success": True, "failure": None, "t_release": 0.2, "t_catch": 0.8}, 1.2)
+    assert judge.result() | {"failure": None} == judge.result()
+    assert judge.result()["success"]
+    judge.reset()
+    judge.update({"success": False, "failure": "dropped", "t_release": 0.2}, 0.5)
+    assert judge.result() == judge.result() and judge.result()["failure"] == "dropped"
+    assert not judge.result()["success"]
+
+
+def test_align_demos_relabels_to_the_skill_order(skill):
+    n = 9
+    demo = Demonstration(
+        times=np.arange(n) * 1e-3,
+        states=np.zeros((n, len(OBSERVATION_NAMES))),
+        controls=np.zeros((n, len(ACTION_NAMES))),
+        transition=np.array([-1, 0, 1, 2, 3, 4, 5, 6, 8], dtype=np.int16),
+        success=True,
+        score=1.0,
+        transition_scores={"t4": 0.9},
+    )
+    demos = DemoSet(
+        "nunchaku", list(OBSERVATION_NAMES), list(ACTION_NAMES), list(TRANSITION_NAMES), [demo]
+    )
+    target = list(skill.net.transitions)
+    assert target != list(TRANSITION_NAMES)  # the skill file lists them in Fig. 5's order
+    out = align_demos(demos, target)
+    assert out.transition_names == target
+    names = [None if i < 0 else out.transition_names[i] for i in out[0].transition]
+    assert names == [None, "t0", "t1", "t2", "t3", "t4", "t5", "t6", "t8"]
+    with pytest.raises(ValueError, match="permutation"):
+        align_demos(demos, target[:-1])
+
+
+def test_short_run_of_a_hand_made_skill(skill, env):
+    """A tiny skill (hold still, hand closed) on the nunchaku net for 0.3 s: the net starts
+    t0 then the swing t1, nothing is released, the safety layer and the judge work."""
+    hold = np.zeros(len(ACTION_NAMES))
+    hold[-1] = 1.0
+    policies = {
+        name: FunctionPolicy(lambda x, tau: hold, len(ACTION_NAMES))
+        for name in ("start_motion", "swing")
+    }
+    ex = SkillExecutor(
+        skill.net.copy(),
+        policies,
+        env,
+        NUNCHAKU.observation_names,
+        safety=SafetyLayer(NUNCHAKU.safety(env), skill.state_names, env.dt),
+        judge=NUNCHAKU.judge(),
+        max_seconds=0.3,
+    )
+    res = ex.run(seed=3)
+    assert res.stop_reason == "time limit"
+    assert res.trace.fired()[:2] == ["t0", "t1"]
+    assert not res.success and res.truth["failure"] == "not_released"
+    assert np.all(res.controls[:, -1] == 1.0)
+    assert np.isfinite(res.states).all()
