@@ -103,3 +103,17 @@ def test_load_names_missing_dataset(tmp_path):
         del f["demo_00000/controls"]
     with pytest.raises(ValueError, match="demo_00000: missing dataset 'controls'"):
         load_demos(path)
+
+
+def test_saved_files_get_the_usual_permissions(tmp_path):
+    import os
+    import stat
+
+    from compskill._io import atomic_write_text
+
+    mask = os.umask(0o022)
+    try:
+        atomic_write_text(tmp_path / "x.txt", "hi")
+    finally:
+        os.umask(mask)
+    assert stat.S_IMODE((tmp_path / "x.txt").stat().st_mode) == 0o644
