@@ -16,10 +16,11 @@ import argparse
 
 from compskill.parallel import EXECUTORS, JobExecutor, make_executor
 
-__all__ = ["add_executor_args", "executor_from_args"]
+__all__ = ["add_executor_args", "executor_from_args", "positive_int"]
 
 
-def _positive_int(text: str) -> int:
+def positive_int(text: str) -> int:
+    """An argparse ``type``: an integer >= 1."""
     try:
         value = int(text)
     except ValueError:
@@ -55,7 +56,7 @@ def add_executor_args(parser: argparse.ArgumentParser, *, workers_help: str | No
     parser.add_argument(
         "--workers",
         "-w",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         metavar="N",
         help=workers_help or "jobs run at once (default: every core, or every CPU of the cluster)",

@@ -18,7 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from compskill.cli._executor import add_executor_args, executor_from_args
+from compskill.cli._executor import add_executor_args, executor_from_args, positive_int
 from compskill.data import DemoSet
 from compskill.parallel import use_executor
 
@@ -64,16 +64,6 @@ def load_recorder(task: str) -> Callable[..., DemoSet]:
     return func
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
-
-
 def _seed(text: str) -> int:
     try:
         value = int(text)
@@ -92,7 +82,7 @@ def register(subparsers: Any) -> None:
         description=__doc__.split("\n\n")[1] if __doc__ else None,
     )
     p.add_argument("task", metavar="TASK", choices=sorted(TASKS), help="one of: %(choices)s")
-    p.add_argument("--demos", "-n", type=_positive_int, required=True, help="number of demos")
+    p.add_argument("--demos", "-n", type=positive_int, required=True, help="number of demos")
     p.add_argument("--seed", "-s", type=_seed, required=True, help="experiment seed (>= 0)")
     p.add_argument("--output", "-o", type=Path, required=True, help="HDF5 file to write")
     add_executor_args(p, workers_help="demonstrations recorded at once (default: every core)")
