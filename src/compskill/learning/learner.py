@@ -226,7 +226,8 @@ class Learner:
         self.definition = skill.copy()
         self.demos = demos
         self.demo_weights = np.ones(len(demos))
-        # successful trials whose data joined the policies: (trial index, trial, weight)
+        # successful trials (trial index, trial, graded score): Eq. (4)'s firing states, and
+        # the policies' data when config.add_trial_data
         self._trial_data: list[tuple[int, TrialResult, float]] = []
         self._data_policies: dict[str, list[str]] = {}  # policy -> policies whose data it uses
         self._dead_ends: dict[str, list[int]] = {}
@@ -271,7 +272,7 @@ class Learner:
 
     def _fit_policy(self, name: str, net, form: str, knot_times: np.ndarray | None) -> PolicyModel:
         recs, weights, sources, indices = self._records_for(name, net)
-        idx = input_index(self.spec, self._inputs(name), net.state_names)
+        idx = self._input_index(name, net.state_names)
         if form == "contextual":
             data = contextual_rows(recs, weights, indices, idx, knot_times, sources=sources)
         else:
@@ -480,7 +481,7 @@ class Learner:
         return done
 
     def trial_data_items(self) -> list[tuple[int, TrialResult, float]]:
-        """The successful trials whose data joined the policies: (trial index, trial, weight)."""
+        """The successful trials so far: (trial index, trial, graded score)."""
         return list(self._trial_data)
 
     def practise(
