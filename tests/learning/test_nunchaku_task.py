@@ -76,12 +76,12 @@ def test_judge_names_how_far_a_trial_came():
     judge.update({"success": False, "failure": None, "t_release": 0.2, "t_catch": 0.8}, 0.9)
     assert judge.result()["failure"] == "not_held"
     judge.update({"success": True, "failure": None, "t_release": 0.2, "t_catch": 0.8}, 1.2)
-    assert judge.result() | {"failure": None} == judge.result()
-    assert judge.result()["success"]
+    res = judge.result()
+    assert res["success"] and res["failure"] is None and res["t_catch"] == pytest.approx(0.8)
     judge.reset()
     judge.update({"success": False, "failure": "dropped", "t_release": 0.2}, 0.5)
-    assert judge.result() == judge.result() and judge.result()["failure"] == "dropped"
-    assert not judge.result()["success"]
+    res = judge.result()
+    assert not res["success"] and res["failure"] == "dropped"
 
 
 def test_align_demos_relabels_to_the_skill_order(skill):
