@@ -101,3 +101,29 @@ def test_config_and_inputs_are_validated():
     demos.state_names = ["a", "b"]
     with pytest.raises(ValueError, match=r"demos\.state_names"):
         Learner(toy.skill(), demos, toy.TASK)
+
+
+def test_demonstrations_in_another_transition_order_are_relabelled():
+    demos = toy.demos()
+    order = ["t3", "t1", "t0", "t2"]
+    shuffled = demos.relabel(order)
+    assert shuffled.transition_names == order
+    assert set(np.unique(shuffled[0].transition)) == {1}  # t1 is index 1 in the new order
+    learner = Learner(toy.skill(), shuffled, toy.TASK, LearnerConfig(max_fit_points=80))
+    assert learner.demos.transition_names == ["t0", "t1", "t2", "t3"]
+    np.testing.assert_array_equal(learner.demos[0].transition, demos[0].transition)
+    with pytest.raises(ValueError, match="expected a permutation"):
+        demos.relabel(["t0", "t1"])
+
+
+def test_task_idle_control_reaches_the_executor():
+    from compskill.learning.tasks import TaskSpec
+
+    spec = TaskSpec(**{**toy.TASK.__dict__, "name": "reach-idle", "idle_control": (0.25,)})
+    learner = Learner(toy.skill(), toy.demos(), spec, LearnerConfig(max_fit_points=80))
+    skill = learner.learn_from_demonstrations()
+    from compskill.learning.tasks import register_task
+
+    register_task(spec)
+    ex = skill.executor()
+    assert ex._idle(None, 0.0).tolist() == [0.25]

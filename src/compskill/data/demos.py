@@ -196,6 +196,54 @@ class DemoSet:
     def __getitem__(self, i: int) -> Demonstration:
         return self.demos[i]
 
+    def relabel(self, transition_names: Sequence[str]) -> DemoSet:
+        """The same demonstrations with their transitions indexed in another order.
+
+        Parameters
+        ----------
+        transition_names : sequence of str
+            The new order: the same names as ``self.transition_names``, permuted (for the
+            learner: the skill file's order).
+
+        Returns
+        -------
+        DemoSet
+            A new set; states, controls and labels are shared, transition indices remapped
+            (``-1`` stays ``-1``).
+
+        Raises
+        ------
+        ValueError
+            If ``transition_names`` is not a permutation of the set's names.
+        """
+        target = [str(t) for t in transition_names]
+        if sorted(target) != sorted(self.transition_names):
+            raise ValueError(
+                f"transition_names: expected a permutation of the demonstrations' "
+                f"{self.transition_names}, got {target}"
+            )
+        lut = np.array([target.index(t) for t in self.transition_names], dtype=np.int16)
+        out = []
+        for d in self.demos:
+            tr = np.asarray(d.transition)
+            new = np.where(tr >= 0, lut[np.clip(tr, 0, None)], -1).astype(np.int16)
+            out.append(
+                Demonstration(
+                    times=d.times,
+                    states=d.states,
+                    controls=d.controls,
+                    transition=new,
+                    success=d.success,
+                    score=d.score,
+                    style=d.style,
+                    seed=d.seed,
+                    transition_scores=dict(d.transition_scores),
+                    extras=dict(d.extras),
+                    metadata=dict(d.metadata),
+                )
+            )
+        return DemoSet(self.task, list(self.state_names), list(self.control_names), target, out)
+
     @property
     def successes(self) -> list[Demonstration]:
         """The demonstrations labelled successful."""

@@ -8,6 +8,8 @@
   environment.
 """
 
+# Built-in tasks beyond the pendulum register themselves on import.
+from compskill.learning import nunchaku_task as _nunchaku_task  # noqa: F401
 from compskill.learning.learner import (
     Learner,
     LearnerConfig,

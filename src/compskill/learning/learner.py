@@ -213,7 +213,10 @@ class Learner:
                 f"demos.state_names: expected the skill's {list(skill.state_names)}, "
                 f"got {list(demos.state_names)}"
             )
-        if list(demos.transition_names) != list(skill.net.transitions):
+        if sorted(demos.transition_names) == sorted(skill.net.transitions):
+            # the same transitions listed in another order: index them as the skill does
+            demos = demos.relabel(skill.net.transitions)
+        else:
             raise ValueError(
                 f"demos.transition_names: expected the skill's "
                 f"{list(skill.net.transitions)}, got {list(demos.transition_names)}"

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from compskill.data import Demonstration, DemoSet
+from compskill.data import DemoSet
 from compskill.envs.nunchaku import OBSERVATION_NAMES
 from compskill.learning.tasks import TaskSpec, register_task
 from compskill.runtime.safety import SafetyLimits
@@ -186,39 +186,7 @@ def align_demos(demos: DemoSet, transition_names: Sequence[str]) -> DemoSet:
     ValueError
         If the two name lists are not permutations of each other.
     """
-    target = [str(t) for t in transition_names]
-    if sorted(target) != sorted(demos.transition_names):
-        raise ValueError(
-            f"transition_names: expected a permutation of the demonstrations' "
-            f"{demos.transition_names}, got {target}"
-        )
-    lut = np.array([target.index(t) for t in demos.transition_names], dtype=np.int16)
-    out = []
-    for d in demos:
-        tr = np.asarray(d.transition)
-        new = np.where(tr >= 0, lut[np.clip(tr, 0, None)], -1).astype(np.int16)
-        out.append(
-            Demonstration(
-                times=d.times,
-                states=d.states,
-                controls=d.controls,
-                transition=new,
-                success=d.success,
-                score=d.score,
-                style=d.style,
-                seed=d.seed,
-                transition_scores=dict(d.transition_scores),
-                extras=dict(d.extras),
-                metadata=dict(d.metadata),
-            )
-        )
-    return DemoSet(
-        task=demos.task,
-        state_names=list(demos.state_names),
-        control_names=list(demos.control_names),
-        transition_names=target,
-        demos=out,
-    )
+    return demos.relabel(transition_names)
 
 
 register_task(NUNCHAKU)

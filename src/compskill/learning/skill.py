@@ -156,6 +156,7 @@ class LearnedSkill:
         env = spec.make_env() if env is None else env
         safety = SafetyLayer(spec.safety(env), self.net.state_names, float(env.dt))
         kwargs.setdefault("max_seconds", spec.max_seconds)
+        kwargs.setdefault("idle_control", spec.idle_control)
         kwargs.setdefault("judge", spec.judge())
         return SkillExecutor(
             self.net, self.runtime_policies(), env, spec.observation_names, safety=safety, **kwargs

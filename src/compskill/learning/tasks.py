@@ -109,6 +109,9 @@ class TaskSpec:
         Trial length limit.
     record : str
         ``"module:function"`` recording demonstrations for the task.
+    idle_control : tuple of float, optional
+        The control while the net waits in a place with no action running (default zeros;
+        a hand that must keep holding needs its closure here).
     """
 
     name: str
@@ -121,6 +124,7 @@ class TaskSpec:
     judge: Callable[[], Any]
     max_seconds: float = 30.0
     record: str = ""
+    idle_control: tuple[float, ...] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     def make_env(self, **overrides: Any) -> gym.Env:

@@ -54,6 +54,7 @@ def run_trial(
     runtime = {name: pm.runtime(net.state_names) for name, pm in policies.items()}
     kwargs = dict(kwargs)
     kwargs.setdefault("max_seconds", spec.max_seconds)
+    kwargs.setdefault("idle_control", spec.idle_control)
     ex = SkillExecutor(
         net,
         runtime,
