@@ -32,6 +32,11 @@ job needs, once inside every job and once as ``shared=`` (sent to each worker on
 checks that its results equal ``local1``'s. The load average (``os.getloadavg``) is recorded
 before and after each case, since other work on the machine slows every case.
 
+A batch's wall time is set by its longest jobs, and trials differ in length (a demonstration
+runs until its swing-up and catch are done), so the default batch of 48 trials keeps that tail
+small against the batch; with 16 a batch the tail alone costs about 0.1 of the speedup (measured
+on an idle 2-core machine: 1.65x with 16 trials a batch, 1.82x with 48).
+
 Run: ``python benchmarks/bench_scaling.py [--quick] [--json OUT] [--trials N] [--repeats R]``.
 """
 
@@ -132,14 +137,14 @@ def _time(fn: Callable[[], Any]) -> tuple[float, Any, float, float]:
 
 def main(argv: list[str] | None = None) -> int:
     parser = make_parser(__doc__.split("\n\n")[0])
-    parser.add_argument("--trials", type=int, default=None, help="trials per batch (default 16)")
+    parser.add_argument("--trials", type=int, default=None, help="trials per batch (default 48)")
     parser.add_argument("--repeats", type=int, default=None, help="repeats (default 3)")
     parser.add_argument("--jobs", type=int, default=None, help="trivial jobs per batch (400)")
     parser.add_argument(
         "--trial", choices=("demo", "skill"), default="demo", help="what a trial is (see above)"
     )
     args = parser.parse_args(argv)
-    n_trials = args.trials or (4 if args.quick else 16)
+    n_trials = args.trials or (4 if args.quick else 48)
     repeats = args.repeats or (1 if args.quick else 3)
     n_noop = args.jobs or (50 if args.quick else 400)
     n_payload = 20 if args.quick else 100
