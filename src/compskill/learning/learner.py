@@ -524,11 +524,10 @@ class Learner:
                 workers=cfg.workers,
                 decision_period=cfg.decision_period,
             )
-            changed = False
             for k, (seed, trial) in enumerate(zip(batch, results, strict=True)):
-                changed |= self._learn_from_trial(start + k, seed, trial, human, progress)
-            if changed:
-                self.skill.policies = self._fit_policies(self.skill.net)
+                self._learn_from_trial(start + k, seed, trial, human, progress)
+            # the demonstration weights (and the trial data) moved: refit, hyperparameters kept
+            self.skill.policies = self._fit_policies(self.skill.net)
             self.skill.demo_weights = self.demo_weights.copy()
             if after_batch is not None:
                 after_batch(self)
@@ -536,7 +535,8 @@ class Learner:
                 break
         return self.skill
 
-    def _learn_from_trial(self, index, seed, trial, human, progress) -> bool:
+    def _learn_from_trial(self, index, seed, trial, human, progress) -> None:
+        """Grade one trial (steps 5-6), credit the demonstrations, adapt or keep its data."""
         t0 = time.perf_counter()
         ev = self.skill.critic.evaluate(trial)
         graded_by = "critic"
@@ -589,7 +589,6 @@ class Learner:
         self.records.append(rec)
         if progress is not None:
             progress(rec)
-        return True
 
     def learned(self) -> bool:
         """Step 12: the graded success rate over the last ``window`` trials reached ``target``."""
