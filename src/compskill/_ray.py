@@ -182,7 +182,8 @@ class RayExecutor:
             If Ray is not installed.
         Exception
             The first exception raised by a job (Ray's error is also an instance of the job's
-            exception class); the jobs not yet finished are cancelled.
+            exception class); the jobs not yet submitted are dropped, those in flight are let
+            finish.
         """
         jobs = list(jobs)
         if not jobs:
@@ -225,8 +226,11 @@ class RayExecutor:
                         progress(i, value)
                 submit_until_full()
         except BaseException:
-            for ref in pending:
-                ray.cancel(ref)
+            # Let the few tasks in flight finish instead of cancelling them: with Ray 2.60 a
+            # cancel racing a task's completion aborted the driver ("Tried to complete task that
+            # was not pending"), seen once in this test suite. Jobs not yet submitted never are.
+            if pending:
+                ray.wait(list(pending), num_returns=len(pending))
             raise
         return results
 
