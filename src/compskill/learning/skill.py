@@ -30,7 +30,7 @@ from compskill.runtime.executor import SkillExecutor
 from compskill.runtime.policy import ContextualPolicy, ReactivePolicy, TransitionPolicy
 from compskill.runtime.safety import SafetyLayer
 
-__all__ = ["SKILL_FORMAT_VERSION", "LearnedSkill", "PolicyModel"]
+__all__ = ["SKILL_FORMAT_VERSION", "LearnedSkill", "PolicyModel", "build_executor"]
 
 SKILL_FORMAT_VERSION = 1
 
@@ -94,6 +94,27 @@ class PolicyModel:
         return out / total if total > 0 else out
 
 
+def build_executor(
+    task: str, net: Any, policies: dict[str, PolicyModel], env: Any | None = None, **kwargs: Any
+) -> SkillExecutor:
+    """A :class:`SkillExecutor` of ``net`` and ``policies`` on ``task``'s robot.
+
+    The task supplies the observation names, the safety limits, the ground-truth judge, the
+    trial length and the idle control; ``kwargs`` override the last three and pass the rest
+    (``decision_period``, ...) to the executor. ``env`` defaults to the task's environment.
+    """
+    from compskill.learning.tasks import get_task
+
+    spec = get_task(task)
+    env = spec.make_env() if env is None else env
+    runtime = {name: pm.runtime(net.state_names) for name, pm in policies.items()}
+    kwargs.setdefault("max_seconds", spec.max_seconds)
+    kwargs.setdefault("idle_control", spec.idle_control)
+    kwargs.setdefault("judge", spec.judge())
+    safety = SafetyLayer(spec.safety(env), net.state_names, float(env.dt))
+    return SkillExecutor(net, runtime, env, spec.observation_names, safety=safety, **kwargs)
+
+
 class LearnedSkill:
     """The adapted net, its fitted policies and the critic.
 
@@ -150,17 +171,7 @@ class LearnedSkill:
         **kwargs
             Passed to :class:`SkillExecutor` (``decision_period``, ``max_seconds``, ...).
         """
-        from compskill.learning.tasks import get_task
-
-        spec = get_task(self.task)
-        env = spec.make_env() if env is None else env
-        safety = SafetyLayer(spec.safety(env), self.net.state_names, float(env.dt))
-        kwargs.setdefault("max_seconds", spec.max_seconds)
-        kwargs.setdefault("idle_control", spec.idle_control)
-        kwargs.setdefault("judge", spec.judge())
-        return SkillExecutor(
-            self.net, self.runtime_policies(), env, spec.observation_names, safety=safety, **kwargs
-        )
+        return build_executor(self.task, self.net, self.policies, env, **kwargs)
 
     def weight_by_style(self) -> dict[str, float]:
         """Mean demonstration weight per style."""

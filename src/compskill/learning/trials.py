@@ -16,8 +16,7 @@ import numpy as np
 
 from compskill.learning.tasks import get_task
 from compskill.parallel import map_jobs
-from compskill.runtime.executor import SkillExecutor, TrialResult
-from compskill.runtime.safety import SafetyLayer
+from compskill.runtime.executor import TrialResult
 
 __all__ = ["run_trials", "trial_seeds"]
 
@@ -44,27 +43,11 @@ def run_trial(
     payload: dict[str, Any], job: tuple[str, dict[str, Any], int, dict[str, Any]]
 ) -> TrialResult:
     """Run one trial job (module-level so that worker processes can call it)."""
-    from compskill.learning.skill import LearnedSkill
+    from compskill.learning.skill import LearnedSkill, build_executor
 
     task, overrides, seed, kwargs = job
     skill, policies = LearnedSkill.from_payload(payload)
-    spec = get_task(task)
-    env = _env(task, overrides)
-    net = skill.net
-    runtime = {name: pm.runtime(net.state_names) for name, pm in policies.items()}
-    kwargs = dict(kwargs)
-    kwargs.setdefault("max_seconds", spec.max_seconds)
-    kwargs.setdefault("idle_control", spec.idle_control)
-    ex = SkillExecutor(
-        net,
-        runtime,
-        env,
-        spec.observation_names,
-        safety=SafetyLayer(spec.safety(env), net.state_names, float(env.dt)),
-        judge=spec.judge(),
-        **kwargs,
-    )
-    return ex.run(seed)
+    return build_executor(task, skill.net, policies, _env(task, overrides), **kwargs).run(seed)
 
 
 def run_trials(
