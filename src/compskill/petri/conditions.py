@@ -198,16 +198,25 @@ class Between(Condition):
 
 
 @dataclass(frozen=True)
-class PlaceElapsed(Condition):
-    """Time since the enabling token entered its place is at least ``seconds``."""
+class _TimeLimit(Condition):
+    """Shared part of the time-limit conditions: a limit of ``seconds`` >= 0."""
 
     seconds: float
-    kind: ClassVar[str] = "place_elapsed"
 
     def __post_init__(self) -> None:
         object.__setattr__(
             self, "seconds", _check_number(self.seconds, f"{self.kind}.seconds", low=0.0)
         )
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"kind": self.kind, "seconds": self.seconds}
+
+
+@dataclass(frozen=True)
+class PlaceElapsed(_TimeLimit):
+    """Time since the enabling token entered its place is at least ``seconds``."""
+
+    kind: ClassVar[str] = "place_elapsed"
 
     def evaluate(
         self, state: Mapping[str, float], place_elapsed: float = 0.0, skill_elapsed: float = 0.0
@@ -218,24 +227,15 @@ class PlaceElapsed(Condition):
         s = self.seconds
         return lambda x, pe, se: pe >= s
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"kind": self.kind, "seconds": self.seconds}
-
     def describe(self) -> str:
         return f"place time >= {fmt_value(self.seconds)} s"
 
 
 @dataclass(frozen=True)
-class SkillElapsed(Condition):
+class SkillElapsed(_TimeLimit):
     """Time since the skill started is at least ``seconds``."""
 
-    seconds: float
     kind: ClassVar[str] = "skill_elapsed"
-
-    def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "seconds", _check_number(self.seconds, f"{self.kind}.seconds", low=0.0)
-        )
 
     def evaluate(
         self, state: Mapping[str, float], place_elapsed: float = 0.0, skill_elapsed: float = 0.0
@@ -245,9 +245,6 @@ class SkillElapsed(Condition):
     def compile(self, state_names: Sequence[str]) -> CompiledCondition:
         s = self.seconds
         return lambda x, pe, se: se >= s
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"kind": self.kind, "seconds": self.seconds}
 
     def describe(self) -> str:
         return f"skill time >= {fmt_value(self.seconds)} s"
