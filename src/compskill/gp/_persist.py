@@ -83,6 +83,7 @@ def save_policy(policy: Any, path: str | os.PathLike[str]) -> None:
             "max_rho": None if np.isnan(sub.max_rho) else sub.max_rho,
             "converged": sub.converged,
             "exhausted": sub.exhausted,
+            "n_filled": sub.n_filled,
         },
     }
     arrays = {
@@ -172,6 +173,7 @@ def load_policy(path: str | os.PathLike[str]) -> Any:
             max_rho=float("nan") if sub["max_rho"] is None else sub["max_rho"],
             converged=sub["converged"],
             exhausted=sub["exhausted"],
+            n_filled=sub.get("n_filled", 0),
         )
     )
     return pol

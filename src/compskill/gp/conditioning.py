@@ -48,6 +48,15 @@ Choices where the paper is silent
   stops first). The selection stops early, with ``exhausted=True``, when every remaining point's
   residual variance is below ``1e-12`` of the prior: the data hold no more numerically distinct
   points (repeated or near-repeated states, common in 1 kHz recordings).
+* **Filling beyond the numerical rank.** With ``fill``, an exhausted selection of ``r < m``
+  points is completed to ``m``: the ``r`` points stay as selected (for strong RRQR they keep
+  Eq. (10) as a selection of ``r``), and the other ``m - r`` are drawn at random from the rest
+  (``fill="random"``, the data's density: test states of a policy follow the states it is run
+  in, not the extremes) or continue the greedy pivoting on the noisy covariance
+  (``fill="greedy"``, the points of largest posterior variance). Beyond the rank the kernel
+  columns of the added points lie in the span of the ``r`` points' columns, so no rule can
+  improve the conditioning of Eq. (10); the added points only add observations. Measured in
+  ``benchmarks/bench_conditioning.py`` (``docs/benchmarks/gp.md``).
 * **Kernel.** Selection depends on the length scale and, through ``jitter``, on the noise
   relative to ``sigma``; the caller passes states in the kernel's coordinates.
   :class:`~compskill.gp.GPPolicy` standardises the inputs, fits the hyperparameters on a random
@@ -71,7 +80,7 @@ Choices where the paper is silent
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -87,9 +96,10 @@ from compskill._validation import (
 )
 from compskill.gp.kernels import _check_length_scale
 
-__all__ = ["METHODS", "SubsetResult", "select_subset"]
+__all__ = ["FILLS", "METHODS", "SubsetResult", "select_subset"]
 
 METHODS = ("rrqr", "pivoted_cholesky", "random")
+FILLS = (None, "random", "greedy")
 _EXHAUSTED = 1e-12
 
 
@@ -116,6 +126,9 @@ class SubsetResult:
         ``max_swaps`` stopped the loop. ``True`` for the other methods.
     exhausted : bool
         The selection stopped before the target because no numerically distinct point was left.
+    n_filled : int
+        Points added by ``fill`` after the selection was exhausted: the last ``n_filled``
+        entries of ``indices`` (0 without ``fill``).
     """
 
     indices: np.ndarray
@@ -125,6 +138,7 @@ class SubsetResult:
     max_rho: float
     converged: bool
     exhausted: bool
+    n_filled: int = 0
 
     @property
     def m(self) -> int:
@@ -135,7 +149,7 @@ class SubsetResult:
         return (
             f"SubsetResult(m={self.m}, method={self.method!r}, residual={self.residual:.3g}, "
             f"n_swaps={self.n_swaps}, max_rho={self.max_rho:.3g}, converged={self.converged}, "
-            f"exhausted={self.exhausted})"
+            f"exhausted={self.exhausted}, n_filled={self.n_filled})"
         )
 
 
@@ -179,9 +193,11 @@ def _pivoted_cholesky(
     tol: float | None,
     order: np.ndarray | None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
-    """Greedy (``order is None``) or fixed-order pivoted Cholesky of the weighted kernel.
+    """Pivoted Cholesky of the weighted kernel: the pivots of ``order`` first, then greedy.
 
-    Returns the factor rows ``F`` of shape (m, n) (``K ~= F.T @ F``), the pivots, the residual
+    With ``order is None`` every pivot is greedy; with ``len(order) >= m_max`` none is (a
+    repeated point of ``order`` is skipped). Returns the factor rows ``F`` of shape (m, n)
+    (``K ~= F.T @ F``), the pivots, the residual
     diagonal and whether the data were exhausted.
     """
     n = kc.Xs.shape[0]
@@ -194,13 +210,11 @@ def _pivoted_cholesky(
     for j in range(m_max):
         if tol is not None and float(d.sum()) <= tol * trace:
             break
-        if order is None:
-            p = int(np.argmax(d))
-        else:
-            p = int(order[j])
+        greedy = order is None or j >= order.shape[0]
+        p = int(np.argmax(d)) if greedy else int(order[j])
         dp = float(d[p])
         if dp <= floor:
-            if order is None:
+            if greedy:
                 exhausted = True
                 break
             continue  # fixed order: a repeated point adds nothing; skip it
@@ -306,6 +320,8 @@ def select_subset(
     f: float = 2.0,
     max_swaps: int | None = None,
     jitter: float = 0.0,
+    fill: str | None = None,
+    fill_jitter: float = 0.0,
     rng: np.random.Generator | int | None = None,
 ) -> SubsetResult:
     """Select a well-conditioned subset of states for a GP policy, Eq. (9)-(10).
@@ -341,8 +357,24 @@ def select_subset(
         noisy observations the GP conditions on; greedy pivots are then the points of largest
         posterior variance, which stay meaningful beyond the noise-free kernel's numerical rank
         (the selection is never ``exhausted``). ``residual`` refers to this matrix.
+    fill : {None, "random", "greedy"}, default None
+        What to do when the selection is exhausted (the numerical rank ``r`` of the selection
+        matrix is reached) before ``m`` points; needs ``m``. ``None``: stop with ``r`` points.
+        ``"random"``: add ``m - r`` of the unselected states drawn uniformly without
+        replacement (``rng``; the weights are not used), i.e. following the density of the
+        data. ``"greedy"``: continue the greedy pivoted Cholesky from the ``r`` points on
+        ``W^1/2 K W^1/2 + fill_jitter I``, each added point having the largest posterior
+        variance under noise ``fill_jitter`` given the points before it. Either way the first
+        ``r`` indices are those of ``fill=None`` (for ``"rrqr"`` they satisfy the strong-RRQR
+        condition and Eq. (10) as a selection of ``r`` points); the filled points lie in their
+        numerical span and carry no such guarantee. ``residual`` is that of the ``r`` points
+        (filling can only lower it, by less than the exhaustion floor of ``1e-12`` per point).
+        Ignored by ``method="random"``.
+    fill_jitter : float, default 0.0
+        The noise ``fill="greedy"`` selects with, relative to the kernel amplitude (e.g.
+        ``noise**2 / (sigma**2 max(w))``); must be positive for ``"greedy"``.
     rng : numpy.random.Generator or int, optional
-        Randomness for ``"random"``.
+        Randomness for ``"random"`` and ``fill="random"``.
 
     Returns
     -------
@@ -353,7 +385,9 @@ def select_subset(
     ValueError
         If ``X`` is not a finite 2-D array, ``m`` is not in ``[1, n]``, neither ``m`` nor
         ``tol`` is given, ``method="random"`` is asked without ``m``, the weights are not
-        positive and finite with one per state, or ``f <= 1``.
+        positive and finite with one per state, ``f <= 1``, ``fill`` is not one of
+        :data:`FILLS` or is given without ``m``, or ``fill="greedy"`` has no positive
+        ``fill_jitter``.
     """
     Xa = as_float_array(X, "X", ndim=2)
     n = Xa.shape[0]
@@ -376,6 +410,15 @@ def select_subset(
         max_swaps = 100 * m_max
     max_swaps = check_int(max_swaps, "max_swaps", low=0)
     jitter = check_real(jitter, "jitter", low=0.0)
+    fill = check_choice(fill, "fill", FILLS)
+    fill_jitter = check_real(fill_jitter, "fill_jitter", low=0.0)
+    if fill is not None and m is None:
+        raise ValueError(f"m: fill={fill!r} fills up to a target size m, got None")
+    if fill == "greedy" and fill_jitter == 0.0:
+        raise ValueError(
+            "fill_jitter: fill='greedy' needs a positive noise to select with beyond the "
+            "numerical rank (e.g. noise**2 / sigma**2), got 0.0"
+        )
     ls = _check_length_scale(length_scale, Xa.shape[1])
     if sample_weight is None:
         sqrt_w = np.ones(n)
@@ -386,12 +429,15 @@ def select_subset(
                 f"sample_weight: expected positive weights, got minimum {float(w.min())!r}"
             )
         sqrt_w = np.sqrt(w / w.max())
-    gen = as_generator(rng, "rng") if method == "random" else None
+    gen = as_generator(rng, "rng") if "random" in (method, fill) else None
     kc = _KernelColumns(Xa / ls, sqrt_w, jitter)
     # The work is matrix-vector products, memory-bound: BLAS threads gain little and lose 10x
     # on a loaded machine (measured on 2 cores: 0.06 s single-threaded against 0.6-1.0 s).
     with threadpool_limits(limits=1, user_api="blas"):
-        return _select(kc, m_max, tol, method, f, max_swaps, gen)
+        res = _select(kc, m_max, tol, method, f, max_swaps, gen)
+        if fill is None or method == "random" or not res.exhausted:
+            return res
+        return _fill(kc, res, m_max, fill, fill_jitter, gen)
 
 
 def _select(
@@ -405,7 +451,8 @@ def _select(
 ) -> SubsetResult:
     n = kc.Xs.shape[0]
     trace = float(kc.diag.sum())
-    if gen is not None:
+    if method == "random":
+        assert gen is not None  # select_subset makes one for method="random"
         idx = np.sort(gen.choice(n, size=m_max, replace=False))
         _, _, d, _ = _pivoted_cholesky(kc, m_max, None, order=idx)
         return SubsetResult(idx, float(d.sum()) / trace, 0, method, float("nan"), True, False)
@@ -416,3 +463,27 @@ def _select(
     return SubsetResult(
         S, float(dN.sum()) / trace, n_swaps, method, max_rho, max_rho <= f, exhausted
     )
+
+
+def _fill(
+    kc: _KernelColumns,
+    res: SubsetResult,
+    m: int,
+    fill: str,
+    fill_jitter: float,
+    gen: np.random.Generator | None,
+) -> SubsetResult:
+    """Complete an exhausted selection of ``r`` points to ``m`` (``fill`` of select_subset)."""
+    n = kc.Xs.shape[0]
+    S = res.indices
+    unselected = np.ones(n, dtype=bool)
+    unselected[S] = False
+    if fill == "random":
+        assert gen is not None  # select_subset makes one for fill="random"
+        added = gen.choice(np.flatnonzero(unselected), size=m - S.shape[0], replace=False)
+    else:
+        noisy = _KernelColumns(kc.Xs, kc.sqrt_w, kc.jitter + fill_jitter)
+        _, piv, _, _ = _pivoted_cholesky(noisy, m, None, order=S)
+        added = piv[unselected[piv]]  # the greedy pivots after the forced ones
+    added = np.asarray(added, dtype=np.intp)
+    return replace(res, indices=np.concatenate([S, added]), n_filled=int(added.shape[0]))

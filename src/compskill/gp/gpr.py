@@ -52,7 +52,7 @@ from compskill._validation import (
     check_real,
 )
 from compskill.gp._likelihood import fit_hyperparameters, log_marginal_likelihood
-from compskill.gp.conditioning import SubsetResult, select_subset
+from compskill.gp.conditioning import FILLS, SubsetResult, select_subset
 from compskill.gp.kernels import _check_length_scale, se_kernel
 
 __all__ = ["CONDITIONING", "GPPolicy"]
@@ -104,6 +104,12 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         Select on the covariance of the noisy observations (step 2 of the fit); ``False``
         selects on the noise-free kernel, as the paper's RRQR of the state stack does (the
         selection may then stop below ``n_subset`` at the kernel's numerical rank).
+    subset_fill : {None, "random", "greedy"}, default None
+        When the selection stops at the numerical rank below ``n_subset`` (only possible with
+        ``noisy_selection=False``), complete it to ``n_subset`` points: ``"random"`` draws the
+        rest uniformly from the unselected samples, ``"greedy"`` continues the pivoting on the
+        noisy covariance (``fill`` of :func:`~compskill.gp.select_subset`, with
+        ``fill_jitter = (noise / sigma)**2 / max(w)``); ``None`` keeps the smaller subset.
     noise_bounds : (float, float), default (1e-4, 10.0)
         Search range of ``noise`` (scaled output units). The lower end is a floor against
         numerically singular covariances on densely sampled (1 kHz) data; lower it for data
@@ -177,6 +183,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         conditioning: str = "rrqr",
         rrqr_f: float = 2.0,
         noisy_selection: bool = True,
+        subset_fill: str | None = None,
         max_fit_points: int = 500,
         normalize_X: bool = True,
         normalize_y: bool = True,
@@ -194,6 +201,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         self.conditioning = conditioning
         self.rrqr_f = rrqr_f
         self.noisy_selection = noisy_selection
+        self.subset_fill = subset_fill
         self.max_fit_points = max_fit_points
         self.normalize_X = normalize_X
         self.normalize_y = normalize_y
@@ -224,6 +232,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         p["noise_bounds"] = (float(nb[0]), float(nb[1]))
         p["max_fit_points"] = check_int(self.max_fit_points, "max_fit_points", low=2)
         p["conditioning"] = check_choice(self.conditioning, "conditioning", CONDITIONING)
+        p["subset_fill"] = check_choice(self.subset_fill, "subset_fill", FILLS)
         p["rrqr_f"] = check_real(self.rrqr_f, "rrqr_f", low=1.0, low_open=True)
         m = self.n_subset
         if m is not None:
@@ -240,6 +249,10 @@ class GPPolicy(RegressorMixin, BaseEstimator):
             )
         if p["conditioning"] == "random" and m is None and tol is not None:
             raise ValueError("n_subset: conditioning='random' needs n_subset, got None")
+        if p["subset_fill"] is not None and m is None and p["conditioning"] != "none":
+            raise ValueError(
+                f"n_subset: subset_fill={p['subset_fill']!r} fills up to n_subset, got None"
+            )
         p["n_subset"], p["subset_tol"] = m, tol
         return p
 
@@ -330,6 +343,8 @@ class GPPolicy(RegressorMixin, BaseEstimator):
                 method=p["conditioning"],
                 f=p["rrqr_f"],
                 jitter=selection_jitter,
+                fill=p["subset_fill"],
+                fill_jitter=rel_noise / float(w.max()),
                 rng=rng,
             )
             S = subset.indices
