@@ -85,6 +85,64 @@ def test_update_condition_with_reset_value_and_explicit_vars(pendulum):
         update_condition(pendulum, "t0", states, [1, 1], reason="r", vars=["nope"])
 
 
+@pytest.fixture
+def nunchaku() -> AdaptivePetriNet:
+    return load_skill(builtin_skill("nunchaku_flip")).net
+
+
+def _touch_back_states(net: AdaptivePetriNet, values) -> np.ndarray:
+    states = np.zeros((len(values), len(net.state_names)))
+    states[:, net.state_names.index("touch_back")] = values
+    return states
+
+
+def test_eq4_rebuild_keeps_the_time_limits_of_a_conjunction(nunchaku):
+    # t4: (place time >= 0.3 s) and (touch_back < 1); the firing states say nothing of the wait
+    states = _touch_back_states(nunchaku, [0.0, 0.2, 0.4])
+    proto = update_condition(nunchaku, "t4", states, [1, 1, 1], reason="r")
+    assert proto.vars == ("touch_back",)
+    cond = nunchaku.condition("t4")
+    assert cond.to_dict()["kind"] == "all"
+    assert cond.to_dict()["of"][0] == {"kind": "place_elapsed", "seconds": 0.3}
+    x = np.zeros(len(nunchaku.state_names))
+    j = nunchaku.transition_index("t4")
+    assert not cond.compile(nunchaku.state_names)(x, 0.1, 5.0)  # the wait still holds it back
+    assert cond.compile(nunchaku.state_names)(x, 0.4, 5.0)
+    assert nunchaku.audit[-2].new == cond.to_dict()
+    # a second rebuild replaces the prototype and keeps the same timer once
+    update_condition(nunchaku, "t4", states + 0.1, [1, 1, 1], reason="r")
+    parts = nunchaku.condition(j).to_dict()["of"]
+    assert [p["kind"] for p in parts] == ["place_elapsed", "prototype"]
+
+
+def test_eq4_rebuild_can_drop_the_time_limits(nunchaku):
+    states = _touch_back_states(nunchaku, [0.0, 0.2, 0.4])
+    proto = update_condition(nunchaku, "t4", states, [1, 1, 1], reason="r", keep_time_limits=False)
+    assert nunchaku.condition("t4") == proto
+    with pytest.raises(TypeError, match="keep_time_limits: expected a bool"):
+        update_condition(nunchaku, "t4", states, [1, 1, 1], reason="r", keep_time_limits="yes")
+
+
+def test_adapt_transition_keeps_the_time_limits_when_it_rebuilds(nunchaku):
+    states = _touch_back_states(nunchaku, [0.0, 0.2, 0.4])
+    out = adapt_transition(
+        nunchaku, "t4", kappa=0.5, floor=0.9, states=states, weights=[1, 1, 1], reason="r"
+    )
+    assert out.condition_updated
+    assert [p["kind"] for p in out.condition.to_dict()["of"]] == ["place_elapsed", "prototype"]
+    out = adapt_transition(
+        nunchaku,
+        "t4",
+        kappa=0.5,
+        floor=0.9,
+        states=states,
+        weights=[1, 1, 1],
+        reason="r",
+        keep_time_limits=False,
+    )
+    assert out.condition.to_dict()["kind"] == "prototype"
+
+
 def test_recovery_transition_from_fall_back_to_swinging(pendulum):
     add_transition(
         pendulum,

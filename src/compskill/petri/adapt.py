@@ -32,7 +32,7 @@ from compskill._validation import as_float_array, check_int, check_real
 from compskill.petri._audit import AdaptationRecord
 from compskill.petri._serial import place_to_dict, transition_to_dict
 from compskill.petri.apn import AdaptivePetriNet
-from compskill.petri.conditions import Always, Condition, PrototypeCondition
+from compskill.petri.conditions import AllOf, Always, Condition, PrototypeCondition, _TimeLimit
 from compskill.petri.net import PlaceInfo, TransitionInfo
 
 __all__ = [
@@ -130,6 +130,7 @@ def update_condition(
     min_tolerance: float | Sequence[float] = 1e-3,
     rel_tolerance: float = 0.05,
     reset_to: float | None = None,
+    keep_time_limits: bool = True,
 ) -> PrototypeCondition:
     """Rebuild the condition of ``transition`` from recorded firing states, Eq. (4).
 
@@ -137,6 +138,12 @@ def update_condition(
     `PrototypeCondition.from_states`); lambda then resets to its initial value (the mentor's)
     or to ``reset_to``. Two audit records are appended (``update_condition``,
     ``reset_fire_prob``).
+
+    Eq. (4) learns where in state space a transition fires; it says nothing about timers. A
+    condition that is a conjunction (``all``) of time limits (``place_elapsed``,
+    ``skill_elapsed``) and state tests keeps its time limits by default: the net receives
+    ``all(time limits..., prototype)``, so a "wait at least 0.3 s in the place" rule survives the
+    rebuild (the firing states cannot express it: they were all recorded after the wait).
 
     Parameters
     ----------
@@ -157,11 +164,14 @@ def update_condition(
         Tolerance settings, see `PrototypeCondition.from_states`.
     reset_to : float in [0, 1], optional
         Reset value of lambda; default the initial value.
+    keep_time_limits : bool, default True
+        Keep the time limits of a conjunctive condition (see above); False replaces the whole
+        condition by the prototype.
 
     Returns
     -------
     PrototypeCondition
-        The new condition.
+        The new prototype (the net's condition is it, or it joined to the kept time limits).
 
     Raises
     ------
@@ -171,10 +181,20 @@ def update_condition(
     net = _check_net(net)
     j = net.transition_index(transition)
     reason, trial = _reason(reason), _trial(trial)
+    if not isinstance(keep_time_limits, bool):
+        raise TypeError(f"keep_time_limits: expected a bool, got {keep_time_limits!r}")
     cond = _build_prototype(net, j, states, weights, vars, n_std, min_tolerance, rel_tolerance)
     new_lam = _reset_value(net, j, reset_to)
-    _apply_prototype(net, j, cond, new_lam, reason, trial)
+    timers = _time_limits(net.condition(j)) if keep_time_limits else ()
+    _apply_prototype(net, j, AllOf((*timers, cond)) if timers else cond, new_lam, reason, trial)
     return cond
+
+
+def _time_limits(cond: Condition) -> tuple[Condition, ...]:
+    """The time limits joined by a top-level ``all`` (none for any other condition)."""
+    if isinstance(cond, AllOf):
+        return tuple(c for c in cond.conditions if isinstance(c, _TimeLimit))
+    return ()
 
 
 def _build_prototype(
@@ -214,7 +234,7 @@ def _reset_value(net: AdaptivePetriNet, j: int, reset_to: float | None) -> float
 def _apply_prototype(
     net: AdaptivePetriNet,
     j: int,
-    cond: PrototypeCondition,
+    cond: Condition,
     new_lam: float,
     reason: str,
     trial: int | None,
@@ -259,8 +279,8 @@ def adapt_transition(
         As for `update_condition`; only used (and then required to be non-empty) when the
         condition is rebuilt.
     **prototype
-        ``vars``, ``n_std``, ``min_tolerance``, ``rel_tolerance``, ``reset_to`` for
-        `update_condition`.
+        ``vars``, ``n_std``, ``min_tolerance``, ``rel_tolerance``, ``reset_to``,
+        ``keep_time_limits`` for `update_condition`.
 
     Returns
     -------
@@ -279,6 +299,9 @@ def adapt_transition(
     unknown = sorted(set(prototype) - _PROTOTYPE_KW)
     if unknown:
         raise TypeError(f"adapt_transition: unexpected keyword arguments {unknown}")
+    keep = prototype.get("keep_time_limits", True)
+    if not isinstance(keep, bool):
+        raise TypeError(f"keep_time_limits: expected a bool, got {keep!r}")
     rebuild = kappa * net.fire_prob(j) < floor
     cond = new_lam = None
     if rebuild:
@@ -300,13 +323,18 @@ def adapt_transition(
             prototype.get("rel_tolerance", 0.05),
         )
         new_lam = _reset_value(net, j, prototype.get("reset_to"))
+        timers = _time_limits(net.condition(j)) if keep else ()
+        if timers:
+            cond = AllOf((*timers, cond))
     decay_fire_prob(net, transition, kappa, reason=reason, trial=trial)
     if cond is not None:
         _apply_prototype(net, j, cond, new_lam, reason, trial)
     return AdaptationOutcome(net.fire_prob(j), rebuild, net.condition(j))
 
 
-_PROTOTYPE_KW = frozenset({"vars", "n_std", "min_tolerance", "rel_tolerance", "reset_to"})
+_PROTOTYPE_KW = frozenset(
+    {"vars", "n_std", "min_tolerance", "rel_tolerance", "reset_to", "keep_time_limits"}
+)
 
 
 def set_fire_prob(
