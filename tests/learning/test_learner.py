@@ -127,3 +127,19 @@ def test_task_idle_control_reaches_the_executor():
     register_task(spec)
     ex = skill.executor()
     assert ex._idle(None, 0.0).tolist() == [0.25]
+
+
+def test_task_condition_inputs_name_the_variables_of_eq4():
+    from compskill.learning.tasks import TaskSpec
+
+    base = Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(max_fit_points=80))
+    learned = base.learn_from_demonstrations().skill.net.condition("t1")
+    assert learned.to_dict() == {"kind": "always"}  # no variables: nothing for Eq. (4) to learn
+    spec = TaskSpec(**{**toy.TASK.__dict__, "condition_inputs": {"t1": ("pos", "vel")}})
+    learner = Learner(toy.skill(), toy.demos(), spec, LearnerConfig(max_fit_points=80))
+    cond = learner.learn_from_demonstrations().skill.net.condition("t1").to_dict()
+    assert cond["kind"] == "prototype" and cond["vars"] == ["pos", "vel"]
+    for bad, match in [({"t9": ("pos",)}, "names transitions"), ({"t2": ("nope",)}, "t2")]:
+        spec = TaskSpec(**{**toy.TASK.__dict__, "condition_inputs": bad})
+        with pytest.raises(ValueError, match=match):
+            Learner(toy.skill(), toy.demos(), spec)

@@ -50,7 +50,13 @@ from compskill.learning.adaptation import (
 from compskill.learning.evaluate import demo_weight_by_style, evaluate_skill
 from compskill.learning.policy_data import PolicyData, contextual_rows, reactive_rows, segments
 from compskill.learning.skill import LearnedSkill, PolicyModel
-from compskill.learning.tasks import TaskSpec, get_task, input_index, policy_input_names
+from compskill.learning.tasks import (
+    TaskSpec,
+    condition_input_names,
+    get_task,
+    input_index,
+    policy_input_names,
+)
 from compskill.learning.trials import run_trials, trial_seeds
 from compskill.petri import SkillDefinition, adapt_transition, update_condition
 from compskill.runtime.executor import TrialResult
@@ -226,6 +232,14 @@ class Learner:
                 "demos: at least one successful demonstration is needed to learn "
                 "the policies (step 3)"
             )
+        unknown = sorted(set(self.spec.condition_inputs) - set(skill.net.transitions))
+        if unknown:
+            raise ValueError(
+                f"task {self.spec.name!r}: condition_inputs names transitions {unknown} that the "
+                f"skill does not have ({list(skill.net.transitions)})"
+            )
+        for name in self.spec.condition_inputs:
+            condition_input_names(self.spec, name, skill.state_names)
         self.definition = skill.copy()
         self.demos = demos
         self.demo_weights = np.ones(len(demos))
@@ -264,6 +278,10 @@ class Learner:
             weights.append(w)
             sources.append(len(self.demos) + k)
         return recs, weights, sources, indices
+
+    def _condition_vars(self, net, j: int) -> tuple[str, ...] | None:
+        """Variables of transition ``j``'s learned condition (the task's, else the condition's)."""
+        return condition_input_names(self.spec, net.transitions[j], net.state_names)
 
     def _inputs(self, policy: str) -> str:
         """The policy whose input variables ``policy`` uses (a recovery: its source's)."""
@@ -367,7 +385,7 @@ class Learner:
         net = skill.net
         if self.config.learn_conditions:
             for j in switching_transitions(net):
-                if not net.condition(j).variables():
+                if not net.condition(j).variables() and self._condition_vars(net, j) is None:
                     continue
                 states, weights = [], []
                 for i, demo in enumerate(self.demos.successes):
@@ -380,6 +398,7 @@ class Learner:
                         net.transitions[j],
                         np.array(states),
                         np.array(weights),
+                        vars=self._condition_vars(net, j),
                         n_std=self.config.condition_n_std,
                         reason=f"learned from the firing states of {len(states)} successful "
                         "demonstrations (Eq. (4))",
@@ -464,6 +483,7 @@ class Learner:
                 floor=floor,
                 states=states,
                 weights=weights,
+                vars=self._condition_vars(net, net.transition_index(weakest)),
                 n_std=self.config.condition_n_std,
                 reason=f"trial {index} graded a failure (p={ev.success_prob:.2f}); {weakest} "
                 f"scored lowest ({scored[weakest]:.2f})",

@@ -22,6 +22,7 @@ __all__ = [
     "PENDULUM",
     "HoldJudge",
     "TaskSpec",
+    "condition_input_names",
     "get_task",
     "input_index",
     "policy_input_names",
@@ -112,6 +113,12 @@ class TaskSpec:
     idle_control : tuple of float, optional
         The control while the net waits in a place with no action running (default zeros;
         a hand that must keep holding needs its closure here).
+    condition_inputs : dict of str to tuple of str, optional
+        State variables of the condition that Eq. (4) learns for a transition, by transition
+        name (default: the variables its current condition reads). Name them where the
+        mentor's signal does not mark the moment to switch (for the nunchaku's release, the
+        wrist force alone is above its threshold at rest; the arm's angles and speeds and the
+        in-plane wrist load together mark the swing's phase).
     """
 
     name: str
@@ -125,6 +132,7 @@ class TaskSpec:
     max_seconds: float = 30.0
     record: str = ""
     idle_control: tuple[float, ...] | None = None
+    condition_inputs: dict[str, tuple[str, ...]] = field(default_factory=dict)
     extra: dict[str, Any] = field(default_factory=dict)
 
     def make_env(self, **overrides: Any) -> gym.Env:
@@ -204,6 +212,28 @@ def policy_input_names(spec: TaskSpec, policy: str) -> tuple[str, ...]:
     names = spec.policy_inputs.get(policy, spec.policy_inputs.get("default"))
     if names is None:
         raise ValueError(f"policy_inputs: no entry for policy {policy!r} and no 'default'")
+    return tuple(names)
+
+
+def condition_input_names(
+    spec: TaskSpec, transition: str, state_names: Sequence[str]
+) -> tuple[str, ...] | None:
+    """The variables Eq. (4) learns ``transition``'s condition on (None: the condition's own).
+
+    Raises
+    ------
+    ValueError
+        If the task names variables that are not state variables of the skill.
+    """
+    names = spec.condition_inputs.get(transition)
+    if names is None:
+        return None
+    missing = [v for v in names if v not in state_names]
+    if missing or not names:
+        raise ValueError(
+            f"condition_inputs.{transition}: expected state variables of the skill "
+            f"({list(state_names)}), got {list(names)}"
+        )
     return tuple(names)
 
 
