@@ -9,7 +9,7 @@ from compskill.data import Demonstration, DemoSet
 from compskill.envs.nunchaku import ACTION_NAMES, OBSERVATION_NAMES
 from compskill.learning import get_task, resolve_task
 from compskill.learning.nunchaku_task import NUNCHAKU, NunchakuJudge, align_demos
-from compskill.learning.tasks import policy_input_names
+from compskill.learning.tasks import condition_input_names, policy_input_names
 from compskill.mentors.nunchaku import TRANSITION_NAMES
 from compskill.petri.definition import builtin_skill, load_skill
 from compskill.runtime.executor import SkillExecutor
@@ -49,6 +49,13 @@ def test_policy_inputs_are_sensed_and_leave_out_efforts(skill):
         assert not [s for s in inputs if s.startswith("tau")], name
         # J1 and J5 are held by the planar model
         assert not {"q1", "q5", "dq1", "dq5"} & set(inputs), name
+
+
+def test_release_condition_is_learned_on_the_swing_phase_not_the_force_alone(skill):
+    names = condition_input_names(NUNCHAKU, "t2", skill.state_names)
+    assert "wrist_force" in names and {"q2", "dq2", "wrist_fx", "wrist_fz"} <= set(names)
+    assert not {"q1", "q5", "dq1", "dq5"} & set(names)
+    assert set(NUNCHAKU.condition_inputs) <= set(skill.net.transitions)
 
 
 def test_safety_limits_follow_the_robot_body(env, skill):

@@ -20,6 +20,11 @@ Safety
     of the mentor (:data:`compskill.mentors._nunchaku_plan.WORKSPACE`) is not a bound here: the
     fist's position is not a state variable (it is a function of the sensed joint angles, which
     :class:`~compskill.runtime.safety.SafetyLimits` cannot express).
+Release trigger
+    Eq. (4) learns the release's (t2's) condition on the angles and speeds of J2-J4 and the
+    in-plane wrist load (``condition_inputs``), not on ``wrist_force`` alone, which the skill
+    file's threshold reads: that force exceeds 20 N in the first millisecond of motion and is
+    inside its learned band at rest (``docs/nunchaku_lfd.md``).
 Transition order
     The mentor labels its demonstrations with the transition names ``t0..t8`` in numerical
     order, while the skill file lists its transitions in the order of Fig. 5 (``t0, t1, t2, t6,
@@ -58,6 +63,14 @@ _JOINT_RANGE = 3.05
 _ARM = (*(f"q{j}" for j in _MOVING), *(f"dq{j}" for j in _MOVING))
 _WRIST_PLANE = ("wrist_fx", "wrist_fz", "wrist_ty", "wrist_force")
 _TOUCH = ("touch_fingers", "touch_palm", "touch_back")
+#: Variables of the release's learned condition (Eq. (4)): the wrist force alone is above the
+#: skill file's threshold at rest and at every swing, while the moving joints' angles and speeds
+#: with the in-plane wrist load mark the phase at which the mentor released.
+_RELEASE_TRIGGER = (
+    *(f"q{j}" for j in _MOVING[:3]),
+    *(f"dq{j}" for j in _MOVING[:3]),
+    *_WRIST_PLANE,
+)
 
 
 class NunchakuJudge:
@@ -161,6 +174,7 @@ NUNCHAKU = TaskSpec(
     judge=_nunchaku_judge,
     max_seconds=5.0,
     record="compskill.mentors.nunchaku:record_demos",
+    condition_inputs={"t2": _RELEASE_TRIGGER},
 )
 
 
