@@ -12,7 +12,16 @@ Two data sets of ``n`` candidate (state, control) pairs with 12-D states:
   initial states are recorded at 1 kHz: consecutive states are nearly equal, as in real
   demonstrations. ``wide``: initial joint offsets up to 1.2 rad from the target; ``narrow``:
   up to 0.4 rad (demonstrations that vary little). Test states: every 10th state of other
-  trajectories from the same distribution.
+  trajectories from the same distribution. These recordings stop after 1 s, before the arm
+  has settled (``frac_held``: the share of states within 0.01 rad and 0.05 rad/s of the
+  set-point, 0-1 %; settling takes 0.9-1.9 s);
+* ``arm6_hold_wide`` and ``arm6_hold_narrow``: the same arm, controller and initial states,
+  but each demonstration is recorded until the arm has stayed within 0.01 rad and 0.05 rad/s
+  of the set-point for 1.5 s, the hold the project's pendulum mentor records before it counts
+  a success (``compskill.mentors.pendulum.HOLD_SECONDS``), as real demonstrations of a
+  feedback controller include the settling and holding phase. Demonstrations are recorded
+  until ``n`` states are reached (the last one cut there); test states: every 10th state of
+  other demonstrations recorded the same way.
 
 For each, with ``m`` selected points:
 
@@ -34,6 +43,21 @@ For each, with ``m`` selected points:
 When the data hold fewer numerically distinct points than ``m`` at the fitted length scale, the
 RRQR selection stops early (``m_selected < m``, see :mod:`compskill.gp.conditioning`);
 ``rmse_random_same_m`` then compares against random subsets of ``m_selected`` points.
+
+Variants of the selection (each a :class:`compskill.gp.GPPolicy`, ``random_state=0``):
+
+* ``rmse_rank``: strong RRQR on the noise-free kernel (``noisy_selection=False``, the paper's
+  RRQR and the learner's setting), which stops at the numerical rank, ``m_rank <= m`` points;
+  ``rmse_random_rank``: random subsets of ``m_rank`` points (median over the seeds);
+* ``rmse_fill_random`` / ``rmse_fill_greedy``: the same ``m_rank`` points completed to ``m``
+  (``subset_fill="random"`` / ``"greedy"``).
+
+``rmse_span_ls`` bounds what ``m`` points can do: the least-squares fit, on all ``n``
+training pairs, of a combination of the ``m`` RRQR points' kernel columns (the RRQR policy's
+length scale). A subset GP's mean is such a combination, fitted on ``m`` pairs only; if this
+fit is far from ``rmse_full``, no GP on those ``m`` points can reach the full data.
+``rmse_span_oracle`` (where there are at least ``4 m`` test states) fits the combination on the
+test pairs themselves: a strict lower bound on the test error of any predictor in that span.
 
 Run: ``python benchmarks/bench_conditioning.py [--quick] [--json OUT]``.
 """
@@ -131,6 +155,53 @@ def simulate_arm(
     return X, U
 
 
+HOLD_TOL_Q, HOLD_TOL_V = 0.01, 0.05  # rad, rad/s: "at the set-point"
+HOLD_S = 1.5  # the pendulum mentor's HOLD_SECONDS
+
+
+def _held(X: np.ndarray) -> np.ndarray:
+    """Which states (rows of ``X``, ``(q, qdot)``) are at the set-point."""
+    near_q = np.abs(X[:, :6] - Q_TARGET).max(axis=1) < HOLD_TOL_Q
+    return near_q & (np.abs(X[:, 6:]).max(axis=1) < HOLD_TOL_V)
+
+
+def record_until_held(
+    n: int, rng: np.random.Generator, spread: float, vel: float, cap_s: float = 8.0
+) -> tuple:
+    """Record demonstrations until each has been held at the set-point for ``HOLD_S``.
+
+    Initial states as in :func:`simulate_arm`; demonstrations are recorded until ``n`` states
+    (the last one cut there). Returns states (n, 12), controls (n, 6) and the lengths.
+    """
+    model = mujoco.MjModel.from_xml_string(ARM_XML)
+    data = mujoco.MjData(model)
+    hold_steps = round(HOLD_S / model.opt.timestep)
+    cap = round(cap_s / model.opt.timestep)
+    X = np.empty((n, 12))
+    U = np.empty((n, 6))
+    row, lengths = 0, []
+    while row < n:
+        mujoco.mj_resetData(model, data)
+        data.qpos[:] = Q_TARGET + rng.uniform(-spread, spread, 6)
+        data.qvel[:] = rng.normal(0.0, vel, 6)
+        start, held = row, 0
+        for _ in range(cap):
+            mujoco.mj_forward(model, data)
+            q, qd = data.qpos.copy(), data.qvel.copy()
+            u = data.qfrc_bias + KP * np.tanh(Q_TARGET - q) - KD * qd
+            X[row, :6], X[row, 6:], U[row] = q, qd, u
+            row += 1
+            held = held + 1 if _held(X[row - 1 : row])[0] else 0
+            if held >= hold_steps or row == n:
+                break
+            data.ctrl[:] = u
+            mujoco.mj_step(model, data)
+        lengths.append(row - start)
+        if data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
+            raise RuntimeError("simulation diverged (bad qacc)")
+    return X, U, lengths
+
+
 def smooth12(n: int, rng: np.random.Generator) -> tuple:
     """Independent states in [-2, 2]^12 and three smooth outputs."""
     W = rng.normal(size=(12, 3, 3)) / np.sqrt(12)
@@ -154,7 +225,25 @@ def _nrmse(pred: np.ndarray, truth: np.ndarray) -> float:
     return float(np.sqrt(np.mean(((pred - truth) / truth.std(axis=0)) ** 2)))
 
 
-def run_dataset(name, X, U, Xt, Ut, m, seeds, full: bool) -> dict:
+def _span_fits(pol: GPPolicy, X, U, Xt, Ut, m: int) -> tuple[float, float | None]:
+    """Least-squares fits in the span of the policy's kernel columns (see the module doc)."""
+    P = pol.X_train_
+
+    def design(A: np.ndarray) -> np.ndarray:
+        return se_kernel((A - pol.X_mean_) / pol.X_scale_, P, length_scale=pol.length_scale_)
+
+    Phi, Phit = design(X), design(Xt)
+    G = Phi.T @ Phi
+    G[np.diag_indices_from(G)] += 1e-10 * np.trace(G) / G.shape[0]
+    c = scipy.linalg.solve(G, Phi.T @ U, assume_a="pos")
+    oracle = None
+    if Xt.shape[0] >= 4 * m:
+        c_t = np.linalg.lstsq(Phit, Ut, rcond=1e-12)[0]
+        oracle = _nrmse(Phit @ c_t, Ut)
+    return _nrmse(Phit @ c, Ut), oracle
+
+
+def run_dataset(name, X, U, Xt, Ut, m, seeds, full: bool, arm: bool) -> dict:
     """Fit and score the three policies on one data set; return its record."""
     n = X.shape[0]
     print(f"[{name}] n={n}, m={m}: fitting the RRQR policy", flush=True)
@@ -184,6 +273,17 @@ def run_dataset(name, X, U, Xt, Ut, m, seeds, full: bool) -> dict:
     rec["exhausted"] = res.exhausted
     rec["cond_subset"], rec["cond_subset_noisy"] = _conds(rrqr.X_train_, rrqr)
     rec["rmse_rrqr"] = _nrmse(rrqr.predict(Xt), Ut)
+    rec["frac_held"] = float(_held(X).mean()) if arm else None
+    rec["rmse_span_ls"], rec["rmse_span_oracle"] = _span_fits(rrqr, X, U, Xt, Ut, m)
+
+    print(f"[{name}] noise-free RRQR (to the numerical rank) and its fills", flush=True)
+    free = dict(n_subset=m, conditioning="rrqr", noisy_selection=False, random_state=0)
+    rank = GPPolicy(**free).fit(X, U)
+    rec["m_rank"] = int(rank.subset_indices_.shape[0])
+    rec["rmse_rank"] = _nrmse(rank.predict(Xt), Ut)
+    for fill in ("random", "greedy"):
+        pol = GPPolicy(**free, subset_fill=fill).fit(X, U)
+        rec[f"rmse_fill_{fill}"] = _nrmse(pol.predict(Xt), Ut)
 
     def random_subsets(size: int) -> tuple[list[float], list[float]]:
         rmse_r, cond_r = [], []
@@ -202,6 +302,10 @@ def run_dataset(name, X, U, Xt, Ut, m, seeds, full: bool) -> dict:
     if res.m < m:  # the data held fewer numerically distinct points: compare at that size too
         print(f"[{name}] RRQR stopped at {res.m} points; random subsets of that size", flush=True)
         rec["rmse_random_same_m"] = float(np.median(random_subsets(res.m)[0]))
+    rec["rmse_random_rank"] = rec["rmse_random"]
+    if rec["m_rank"] < m:
+        print(f"[{name}] random subsets of {rec['m_rank']} points", flush=True)
+        rec["rmse_random_rank"] = float(np.median(random_subsets(rec["m_rank"])[0]))
 
     print(f"[{name}] condition number of the full {n} x {n} kernel matrix", flush=True)
     rec["cond_full"], rec["cond_full_noisy"] = _conds(Z, rrqr)
@@ -212,11 +316,16 @@ def run_dataset(name, X, U, Xt, Ut, m, seeds, full: bool) -> dict:
         pf = GPPolicy(conditioning="none", random_state=0).fit(X, U)
         rec["full_fit_s"] = time.perf_counter() - t0
         rec["rmse_full"] = _nrmse(pf.predict(Xt), Ut)
-    rec["rrqr_over_random"] = rec["rmse_rrqr"] / rec["rmse_random"]
     rec["rrqr_over_random_same_m"] = rec["rmse_rrqr"] / rec["rmse_random_same_m"]
-    rec["rrqr_over_full"] = (
-        None if rec["rmse_full"] is None else rec["rmse_rrqr"] / rec["rmse_full"]
-    )
+    rec["rank_over_random_rank"] = rec["rmse_rank"] / rec["rmse_random_rank"]
+    for key in ("rrqr", "rank", "fill_random", "fill_greedy"):
+        rec[f"{key}_over_random"] = rec[f"rmse_{key}"] / rec["rmse_random"]
+        rec[f"{key}_over_full"] = (
+            None if rec["rmse_full"] is None else rec[f"rmse_{key}"] / rec["rmse_full"]
+        )
+        rec[f"target_met_{key}"] = rec[f"{key}_over_random"] <= 0.8 and (
+            rec[f"{key}_over_full"] is not None and rec[f"{key}_over_full"] <= 1.2
+        )
     return rec
 
 
@@ -232,14 +341,20 @@ def main(argv: list[str] | None = None) -> list[dict]:
     f, X = smooth12(n + 2000, rng)
     U = f(X)
     U_noisy = U + 0.01 * U.std(axis=0) * rng.normal(size=U.shape)
-    records.append(run_dataset("smooth12", X[:n], U_noisy[:n], X[n:], U[n:], m, seeds, True))
+    records.append(run_dataset("smooth12", X[:n], U_noisy[:n], X[n:], U[n:], m, seeds, True, False))
 
     keep = slice(None, None, 10)  # test every 10th state of the held-out trajectories
     for label, spread, vel in (("wide", 1.2, 0.5), ("narrow", 0.4, 0.2)):
         X, U = simulate_arm(n_traj, 1.0, rng, spread, vel)
         Xt, Ut = simulate_arm(n_test_traj, 1.0, rng, spread, vel)
         name = f"arm6_1khz_{label}"
-        records.append(run_dataset(name, X, U, Xt[keep], Ut[keep], m, seeds, True))
+        records.append(run_dataset(name, X, U, Xt[keep], Ut[keep], m, seeds, True, True))
+    for label, spread, vel in (("wide", 1.2, 0.5), ("narrow", 0.4, 0.2)):
+        X, U, lengths = record_until_held(n, rng, spread, vel)
+        Xt, Ut, _ = record_until_held(n_test_traj * 1000, rng, spread, vel)
+        name = f"arm6_hold_{label}"
+        print(f"[{name}] demonstration lengths {lengths} (ms)", flush=True)
+        records.append(run_dataset(name, X, U, Xt[keep], Ut[keep], m, seeds, True, True))
 
     print_table(
         records,
@@ -278,6 +393,31 @@ def main(argv: list[str] | None = None) -> list[dict]:
             "full_fit_s",
         ],
         title="Details",
+    )
+    print_table(
+        records,
+        [
+            "name",
+            "frac_held",
+            "m_rank",
+            "rmse_rank",
+            "rmse_random_rank",
+            "rank_over_random_rank",
+            "rank_over_random",
+            "rank_over_full",
+            "fill_random_over_random",
+            "fill_random_over_full",
+            "fill_greedy_over_random",
+            "fill_greedy_over_full",
+            "rmse_span_ls",
+            "rmse_span_oracle",
+        ],
+        title="Noise-free RRQR to the numerical rank, filled to m; the span of the m RRQR points",
+    )
+    print_table(
+        records,
+        ["name", *(f"target_met_{k}" for k in ("rrqr", "rank", "fill_random", "fill_greedy"))],
+        title="Target (<= 0.8x random and <= 1.2x full) met?",
     )
     if args.json:
         out = [{k: r[k] for k in r} for r in records]
