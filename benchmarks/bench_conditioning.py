@@ -57,7 +57,9 @@ training pairs, of a combination of the ``m`` RRQR points' kernel columns (the R
 length scale). A subset GP's mean is such a combination, fitted on ``m`` pairs only; if this
 fit is far from ``rmse_full``, no GP on those ``m`` points can reach the full data.
 ``rmse_span_oracle`` (where there are at least ``4 m`` test states) fits the combination on the
-test pairs themselves: a strict lower bound on the test error of any predictor in that span.
+test pairs themselves: a strict lower bound on the test error of any predictor in that span;
+``rmse_span_oracle_best`` is the lowest such bound over the RRQR points and one random subset
+of ``m`` points, each with 0.5, 1 and 2 times the length scale.
 
 Run: ``python benchmarks/bench_conditioning.py [--quick] [--json OUT]``.
 """
@@ -225,22 +227,30 @@ def _nrmse(pred: np.ndarray, truth: np.ndarray) -> float:
     return float(np.sqrt(np.mean(((pred - truth) / truth.std(axis=0)) ** 2)))
 
 
-def _span_fits(pol: GPPolicy, X, U, Xt, Ut, m: int) -> tuple[float, float | None]:
-    """Least-squares fits in the span of the policy's kernel columns (see the module doc)."""
-    P = pol.X_train_
-
-    def design(A: np.ndarray) -> np.ndarray:
-        return se_kernel((A - pol.X_mean_) / pol.X_scale_, P, length_scale=pol.length_scale_)
-
-    Phi, Phit = design(X), design(Xt)
+def _span_fits(pol: GPPolicy, X, U, Xt, Ut, m: int) -> dict:
+    """Least-squares fits in the span of ``m`` kernel columns (see the module docstring)."""
+    Z, Zt = ((A - pol.X_mean_) / pol.X_scale_ for A in (X, Xt))
+    ls = pol.length_scale_
+    Phi, Phit = (
+        se_kernel(Z, pol.X_train_, length_scale=ls),
+        se_kernel(Zt, pol.X_train_, length_scale=ls),
+    )
     G = Phi.T @ Phi
     G[np.diag_indices_from(G)] += 1e-10 * np.trace(G) / G.shape[0]
     c = scipy.linalg.solve(G, Phi.T @ U, assume_a="pos")
-    oracle = None
+    out = {"rmse_span_ls": _nrmse(Phit @ c, Ut), "rmse_span_oracle": None}
+    out["rmse_span_oracle_best"] = None
     if Xt.shape[0] >= 4 * m:
-        c_t = np.linalg.lstsq(Phit, Ut, rcond=1e-12)[0]
-        oracle = _nrmse(Phit @ c_t, Ut)
-    return _nrmse(Phit @ c, Ut), oracle
+        random_P = Z[np.random.default_rng(0).choice(Z.shape[0], size=m, replace=False)]
+        oracles = {}
+        for label, P in (("rrqr", pol.X_train_), ("random", random_P)):
+            for factor in (0.5, 1.0, 2.0):
+                Phit = se_kernel(Zt, P, length_scale=factor * ls)
+                c_t = np.linalg.lstsq(Phit, Ut, rcond=1e-12)[0]
+                oracles[label, factor] = _nrmse(Phit @ c_t, Ut)
+        out["rmse_span_oracle"] = oracles["rrqr", 1.0]
+        out["rmse_span_oracle_best"] = min(oracles.values())
+    return out
 
 
 def run_dataset(name, X, U, Xt, Ut, m, seeds, full: bool, arm: bool) -> dict:
@@ -274,7 +284,7 @@ def run_dataset(name, X, U, Xt, Ut, m, seeds, full: bool, arm: bool) -> dict:
     rec["cond_subset"], rec["cond_subset_noisy"] = _conds(rrqr.X_train_, rrqr)
     rec["rmse_rrqr"] = _nrmse(rrqr.predict(Xt), Ut)
     rec["frac_held"] = float(_held(X).mean()) if arm else None
-    rec["rmse_span_ls"], rec["rmse_span_oracle"] = _span_fits(rrqr, X, U, Xt, Ut, m)
+    rec.update(_span_fits(rrqr, X, U, Xt, Ut, m))
 
     print(f"[{name}] noise-free RRQR (to the numerical rank) and its fills", flush=True)
     free = dict(n_subset=m, conditioning="rrqr", noisy_selection=False, random_state=0)
@@ -411,6 +421,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
             "fill_greedy_over_full",
             "rmse_span_ls",
             "rmse_span_oracle",
+            "rmse_span_oracle_best",
         ],
         title="Noise-free RRQR to the numerical rank, filled to m; the span of the m RRQR points",
     )
