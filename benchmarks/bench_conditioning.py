@@ -13,8 +13,8 @@ Two data sets of ``n`` candidate (state, control) pairs with 12-D states:
   demonstrations. ``wide``: initial joint offsets up to 1.2 rad from the target; ``narrow``:
   up to 0.4 rad (demonstrations that vary little). Test states: every 10th state of other
   trajectories from the same distribution. These recordings stop after 1 s, before the arm
-  has settled (``frac_held``: the share of states within 0.01 rad and 0.05 rad/s of the
-  set-point, 0-1 %; settling takes 0.9-1.9 s);
+  has settled (``frac_held``, the share of states within 0.01 rad and 0.05 rad/s of the
+  set-point, is small; the hold recordings below show how long settling takes);
 * ``arm6_hold_wide`` and ``arm6_hold_narrow``: the same arm, controller and initial states,
   but each demonstration is recorded until the arm has stayed within 0.01 rad and 0.05 rad/s
   of the set-point for 1.5 s, the hold the project's pendulum mentor records before it counts
