@@ -58,6 +58,13 @@ def test_release_condition_is_learned_on_the_swing_phase_not_the_force_alone(ski
     assert set(NUNCHAKU.condition_inputs) <= set(skill.net.transitions)
 
 
+def test_waiting_keeps_the_hand_closed(env):
+    idle = np.asarray(NUNCHAKU.idle_control)
+    assert idle.shape == env.action_space.shape
+    assert idle[ACTION_NAMES.index("hand_cmd")] == 1.0
+    assert not idle[:6].any()
+
+
 def test_safety_limits_follow_the_robot_body(env, skill):
     limits = NUNCHAKU.safety(env)
     np.testing.assert_allclose(limits.control_low, env.action_space.low)

@@ -20,6 +20,12 @@ Safety
     of the mentor (:data:`compskill.mentors._nunchaku_plan.WORKSPACE`) is not a bound here: the
     fist's position is not a state variable (it is a function of the sensed joint angles, which
     :class:`~compskill.runtime.safety.SafetyLimits` cannot express).
+Waiting
+    While the net waits in a place with no action running, the robot holds its joints still and
+    keeps the hand closed (``idle_control``): with the default zeros, a wait in P1 (the swing's
+    termination fired and neither t1 nor t2 holds) opened the hand and dropped the stick within
+    60 ms. A wait in P2 (the stick in flight) then closes the hand, which the post-release
+    policies must override.
 Release trigger
     Eq. (4) learns the release's (t2's) condition on the angles and speeds of J2-J4 and the
     in-plane wrist load (``condition_inputs``), not on ``wrist_force`` alone, which the skill
@@ -175,6 +181,7 @@ NUNCHAKU = TaskSpec(
     max_seconds=5.0,
     record="compskill.mentors.nunchaku:record_demos",
     condition_inputs={"t2": _RELEASE_TRIGGER},
+    idle_control=(0.0,) * 6 + (1.0,),
 )
 
 
