@@ -38,6 +38,10 @@ Three diagnostics on one set of labelled demonstrations (recorded, or loaded wit
 ``practice``
     Trial and keep from the best plan of ``coverage``: a contextual GP on the successful
     trials' (state, plan) pairs, Gaussian exploration; then its mean alone on fresh starts.
+``robust_search`` (with ``--robust-search ITERS``)
+    Offline, on ground truth: hill climbing in plan space from the best demonstrated plan over
+    ``--robust-train`` of the robot's own trigger states (the mode where a demonstrated plan
+    covers most), then the plan on 30 unseen ones: how far one open-loop plan can carry.
 ``transfer``
     The mentor's plans (:class:`compskill.mentors._nunchaku_plan.Plan`: release delay, close
     delay and fist-pose knots) moved between the robot states at the trigger of the
@@ -97,6 +101,7 @@ PHASE_COLUMNS: dict[str, tuple[str, ...]] = {
     "timing": ("success",),
     "coverage": ("best_plan", "median_plan", "plans_over_half"),
     "practice": ("success",),
+    "robust_search": ("train", "test"),
 }
 
 
@@ -560,6 +565,56 @@ def practice_study(
     return records
 
 
+def robust_search_study(
+    bf: list, mode: list, n_train: int, iters: int, seed: int
+) -> list[dict[str, Any]]:
+    """Is there one plan for most of the robot's own trigger states? Hill climbing (ground
+    truth, offline) from the demonstrated plan that catches on most of ``n_train`` training
+    states: Gaussian steps of 10 % of the plans' spread (close delay kept: closing early is
+    harmless), accepted when they catch on at least as many; then 30 unseen states."""
+    plans = np.array([d.extras["plan_params"][int(d.metadata["trigger_step"])] for d in bf])
+    spread = plans.std(axis=0)
+    lo, hi = plan_bounds()
+    lo[1], hi[1] = 0.0, 1.5
+    ss = np.random.SeedSequence([seed, 13])
+    train_seeds, test_seeds = (
+        [int(x) for x in c.generate_state(k)]
+        for c, k in zip(ss.spawn(2), (n_train, 30), strict=True)
+    )
+    train, test = _mode_starts(mode, train_seeds), _mode_starts(mode, test_seeds)
+
+    def catches(theta: np.ndarray, starts: list[tuple]) -> int:
+        return sum(_plan_success(st, theta) for st in starts)
+
+    start_wins = [catches(p, train) for p in plans]
+    best = plans[int(np.argmax(start_wins))].copy()
+    best_wins = max(start_wins)
+    start_test = catches(best, test)
+    rng = np.random.default_rng(seed)
+    for _ in range(iters):
+        cand = np.clip(best + 0.1 * spread * rng.standard_normal(len(spread)), lo, hi)
+        cand[1] = best[1]
+        wins = catches(cand, train)
+        if wins >= best_wins:
+            best, best_wins = cand, wins
+    return [
+        {
+            "phase": "robust_search",
+            "case": f"best demonstrated plan ({n_train} training states)",
+            "n": 30,
+            "train": max(start_wins),
+            "test": start_test,
+        },
+        {
+            "phase": "robust_search",
+            "case": f"after {iters} hill-climbing steps",
+            "n": 30,
+            "train": best_wins,
+            "test": catches(best, test),
+        },
+    ]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = make_parser(__doc__.splitlines()[0])
     parser.add_argument("--demos", type=int, default=16, help="demonstrations to record")
@@ -574,6 +629,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--trials", type=int, default=120, help="practice trials")
     parser.add_argument("--explore", type=float, default=0.05, help="practice exploration")
     parser.add_argument("--eval-starts", type=int, default=40, help="fresh starts after practice")
+    parser.add_argument(
+        "--robust-search",
+        type=int,
+        default=0,
+        metavar="ITERS",
+        help="hill-climbing steps of the robust-plan search on the best mode (0: skip)",
+    )
+    parser.add_argument("--robust-train", type=int, default=30, help="its training states")
     args = parser.parse_args(argv)
     if args.quick:
         args.demos, args.swing, args.swing_seconds = min(args.demos, 6), 2, 2.0
@@ -593,10 +656,12 @@ def main(argv: list[str] | None = None) -> int:
     modes = swing_modes(bf)
     records += open_loop_study(bf, modes, others)
     records += timing_study(bf, starts)
+    covered: dict[int, int] = {}  # mode -> states its best demonstrated plan catches on
     for i, mode in enumerate(modes):
         if len(mode) < 3 and not args.quick:
             continue
         coverage, best = coverage_study(bf, mode, others)
+        covered[i] = coverage[0]["best_plan"]
         for r in coverage:
             r["case"] = f"mode {i}: {r['case']}"
         records += coverage
@@ -606,6 +671,11 @@ def main(argv: list[str] | None = None) -> int:
         for r in practice:
             r["case"] = f"mode {i}: {r['case']}"
         records += practice
+    if args.robust_search:
+        i = max(covered, key=covered.get)
+        records += robust_search_study(
+            bf, modes[i], args.robust_train, args.robust_search, args.seed
+        )
     for phase, cols in PHASE_COLUMNS.items():
         rows = [r for r in records if r["phase"] == phase]
         print_table(rows, ["case", "n", *cols], title=f"nunchaku phases: {phase}")
