@@ -26,8 +26,8 @@ Three diagnostics on one set of labelled demonstrations (recorded, or loaded wit
     Open-loop swing-ups on the robot from other starts: each demonstration's swing-up
     commands (does stick 2 reach the trigger, and how far from the demonstration's trigger
     time), the mean swing-up of all demonstrations and of each *mode* (demonstrations whose
-    triggers lie within 150 ms of each other: the same number of pumping strokes), and each
-    demonstration's whole commands (flip and catch included) from other starts.
+    triggers lie within 150 ms of each other, presumably the same number of pumping strokes),
+    and each demonstration's whole commands (flip and catch included) from other starts.
 ``timing``
     Each demonstration's own plan from its own trigger state with the cupping of the hand or
     the release moved by a few milliseconds: which timing the catch is sensitive to.
@@ -359,8 +359,9 @@ def _swing_commands(demos: list) -> np.ndarray:
 
 
 def swing_modes(bf: list, gap_ms: int = 150) -> list[list]:
-    """Groups of demonstrations whose triggers lie close in time (the same number of pumping
-    strokes): sorted by trigger step, split where consecutive triggers are ``gap_ms`` apart."""
+    """Groups of demonstrations whose triggers lie close in time (presumably the same number of
+    pumping strokes): sorted by trigger step, split where consecutive triggers are ``gap_ms``
+    apart."""
     order = sorted(bf, key=lambda d: int(d.metadata["trigger_step"]))
     modes = [[order[0]]]
     for d in order[1:]:
