@@ -143,3 +143,19 @@ def test_task_condition_inputs_name_the_variables_of_eq4():
         spec = TaskSpec(**{**toy.TASK.__dict__, "condition_inputs": bad})
         with pytest.raises(ValueError, match=match):
             Learner(toy.skill(), toy.demos(), spec)
+
+
+def test_knots_per_contextual_policy():
+    from compskill.petri import skill_from_dict
+
+    d = toy.skill().to_dict()
+    d["transitions"]["t1"]["form"] = "contextual"
+    contextual = skill_from_dict(d)
+    for n_knots, expected in [(6, 6), ({"drive": 7}, 7), ({"default": 5}, 5), ({"x": 3}, 10)]:
+        cfg = LearnerConfig(max_fit_points=80, n_knots=n_knots)
+        skill = Learner(contextual, toy.demos(), toy.TASK, cfg).learn_from_demonstrations()
+        assert len(skill.policies["drive"].knot_times) == expected, n_knots
+    with pytest.raises(ValueError, match=r"n_knots\['drive'\]"):
+        LearnerConfig(n_knots={"drive": 1})
+    with pytest.raises(TypeError, match="n_knots: expected policy names"):
+        LearnerConfig(n_knots={3: 4})

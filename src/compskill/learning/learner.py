@@ -78,8 +78,10 @@ class LearnerConfig:
         One length scale per input (beyond the isotropic Eq. (5)).
     stride : int
         Keep every ``stride``-th recorded step as a candidate (before RRQR).
-    n_knots : int
-        Knots of a contextual policy's motion.
+    n_knots : int or dict of str to int
+        Knots of a contextual policy's motion; a dict gives them per policy name, its key
+        ``"default"`` (else 10) serving the other policies (a 1.5 s swing-up needs hundreds
+        of knots where a 0.15 s release needs ten).
     kappa, floor : float
         Eq. (3) decay factor and the lambda level below which Eq. (4) rebuilds a condition.
     condition_n_std : float
@@ -111,7 +113,7 @@ class LearnerConfig:
     max_fit_points: int = 400
     ard: bool = False
     stride: int = 10
-    n_knots: int = 10
+    n_knots: int | dict[str, int] = 10
     gp_noise: float = 0.1
     kappa: float = 0.7
     floor: float = 0.3
@@ -135,7 +137,13 @@ class LearnerConfig:
         check_int(self.n_subset, "n_subset", low=1)
         check_int(self.max_fit_points, "max_fit_points", low=2)
         check_int(self.stride, "stride", low=1)
-        check_int(self.n_knots, "n_knots", low=2)
+        if isinstance(self.n_knots, dict):
+            for name, k in self.n_knots.items():
+                if not isinstance(name, str):
+                    raise TypeError(f"n_knots: expected policy names as keys, got {name!r}")
+                check_int(k, f"n_knots[{name!r}]", low=2)
+        else:
+            check_int(self.n_knots, "n_knots", low=2)
         check_real(self.gp_noise, "gp_noise", low=0.0, low_open=True)
         check_real(self.kappa, "kappa", low=0.0, high=1.0, low_open=True, high_open=True)
         check_real(self.floor, "floor", low=0.0, high=1.0)
@@ -346,7 +354,13 @@ class Learner:
             base.update(optimize=False, **self._hyper[name])
         return GPPolicy(**base)
 
-    def _knot_times(self, net, indices: Sequence[int]) -> np.ndarray:
+    def _n_knots(self, policy: str) -> int:
+        k = self.config.n_knots
+        if isinstance(k, dict):
+            return int(k.get(policy, k.get("default", 10)))
+        return int(k)
+
+    def _knot_times(self, net, indices: Sequence[int], policy: str) -> np.ndarray:
         durations = []
         for demo in self.demos.successes:
             durations += [
@@ -354,7 +368,7 @@ class Learner:
                 for s in segments(demo.transition, indices, 0)
             ]
         horizon = float(np.percentile(durations, 90)) if durations else 1.0
-        return np.linspace(0.0, horizon, self.config.n_knots)
+        return np.linspace(0.0, horizon, self._n_knots(policy))
 
     def _fit_policies(self, net) -> dict[str, PolicyModel]:
         policies: dict[str, PolicyModel] = {}
@@ -368,7 +382,7 @@ class Learner:
             knots = (
                 old.knot_times
                 if old is not None
-                else (self._knot_times(net, indices) if form == "contextual" else None)
+                else (self._knot_times(net, indices, name) if form == "contextual" else None)
             )
             policies[name] = self._fit_policy(name, net, form, knots)
         return policies
