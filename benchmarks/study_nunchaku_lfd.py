@@ -2,7 +2,7 @@
 
 Records labelled demonstrations with the simulated mentor (or loads them), learns LfD-only
 skills (:meth:`Learner.learn_from_demonstrations`: policies, Eq. (4) conditions, critic; no
-practice) from the skill file ``nunchaku_flip`` in two variants and measures them on fresh
+practice) from the skill file ``nunchaku_flip`` in three variants and measures them on fresh
 seeds with :func:`evaluate_skill`:
 
 ``skill_forms``
@@ -10,7 +10,13 @@ seeds with :func:`evaluate_skill`:
     contact, ``t4`` regrasp contextual (GP from the state when the transition fires to the
     control at ``n_knots`` knots);
 ``all_reactive``
-    every transition reactive (a per-step GP from the sensed state to the control).
+    every transition reactive (a per-step GP from the sensed state to the control);
+``swing_contextual``
+    a trajectory-level swing-up: t1 contextual (``--swing-knots`` knots), started once and run
+    for the demonstrations' swing duration, learned from the largest swing mode of the
+    successful ``back_and_forth`` demonstrations only (and every failure, for the critic); the
+    other transitions as in the skill file; reported with how many trials fired t2 and let go
+    of the stick (no handover diagnostic).
 
 Baselines and diagnostics:
 
@@ -91,6 +97,41 @@ def _demos(args) -> tuple[DemoSet, float]:
     if path is not None:
         demos.save(path)
     return demos, took
+
+
+def _swing_mode_set(demos: DemoSet) -> tuple[DemoSet, list]:
+    """The largest swing mode of the successful ``back_and_forth`` demonstrations (see
+    ``study_nunchaku_phases.swing_modes``) and every failed demonstration (for the critic)."""
+    from study_nunchaku_phases import swing_modes
+
+    bf = [d for d in demos.successes if d.style == "back_and_forth"]
+    mode = max(swing_modes(bf), key=len)
+    ids = {id(d) for d in mode}
+    keep = [d for d in demos if id(d) in ids or not d.success]
+    subset = DemoSet(
+        task=demos.task,
+        state_names=list(demos.state_names),
+        control_names=list(demos.control_names),
+        transition_names=list(demos.transition_names),
+        demos=keep,
+    )
+    return subset, mode
+
+
+def _swing_contextual_skill(mode: list):
+    """The skill file with a trajectory-level swing-up: t1 contextual (one motion from the state
+    at its start, the commands at ``n_knots`` knots), started once (while the place time is
+    below 0.3 s; the skill file's self-loop restarts it while ``wrist_force < 20``), without the
+    ``wrist_force > 20`` termination (true at the first millisecond of motion), and running for
+    the 90th percentile of the demonstrations' swing durations (the learner's knot horizon)."""
+    d = load_skill(builtin_skill(NUNCHAKU.skill)).to_dict()
+    t1 = d["transitions"]["t1"]
+    t1["form"] = "contextual"
+    t1["condition"] = {"kind": "not", "of": {"kind": "place_elapsed", "seconds": 0.3}}
+    t1.pop("termination", None)
+    steps = [int(x.metadata["trigger_step"]) - 1 for x in mode]  # t1 spans steps 1..trigger-1
+    t1["duration"] = float(np.percentile(steps, 90)) * 1e-3
+    return skill_from_dict(d, source=f"{NUNCHAKU.skill} (swing_contextual)")
 
 
 def _replay(demos: DemoSet) -> list[dict[str, Any]]:
@@ -296,6 +337,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=2026, help="experiment seed")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--demos-file", help="load the demonstrations from / save them to HDF5")
+    parser.add_argument(
+        "--swing-knots", type=int, default=300, help="knots of the contextual swing-up"
+    )
     args = parser.parse_args(argv)
     if args.quick:
         # the demonstrations stay: the critic needs a failed one, and the mentor fails rarely
@@ -394,11 +438,54 @@ def main(argv: list[str] | None = None) -> int:
         details[variant]["handover_in_sample"] = inside
         details[variant]["knot_error"] = knots
 
+    # a trajectory-level swing-up from one swing mode (study_nunchaku_phases: the mean command
+    # of one mode reaches the trigger from every start, the mean of all modes from none)
+    subset, mode = _swing_mode_set(demos)
+    if len(mode) < 2:
+        print(f"swing_contextual: skipped, the largest swing mode has {len(mode)} demonstration")
+    else:
+        skill_def = _swing_contextual_skill(mode)
+        swing_cfg = LearnerConfig(
+            workers=args.workers, seed=args.seed, n_knots={"swing": args.swing_knots, "default": 10}
+        )
+        t0 = time.perf_counter()
+        lfd = Learner(skill_def, subset, NUNCHAKU, swing_cfg).learn_from_demonstrations()
+        learn_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        ev = evaluate_skill(lfd, eval_seeds, workers=args.workers)
+        trials = [_trial_summary(r) for r in ev["results"]]
+        released = [r for r in ev["results"] if r.truth.get("t_release") is not None]
+        t2s = [r["t2_start_s"] for r in trials if r["t2_start_s"] is not None]
+        records.append(
+            {
+                "case": f"lfd swing_contextual ({len(mode)} demos of one mode)",
+                "success": f"{sum(r['success'] for r in trials)}/{len(trials)}",
+                "rate": ev["success_rate"],
+                "failures": ev["failures"],
+                "critic_accuracy": ev["critic_accuracy"],
+                "t2_start_median_s": float(np.median(t2s)) if t2s else None,
+                "t2_fired": len(t2s),
+                "released": len(released),
+                "max_flip_median_deg": float(np.median([r["max_flip_deg"] for r in trials])),
+                "learn_s": learn_s,
+                "seconds": time.perf_counter() - t0,
+            }
+        )
+        details["swing_contextual"] = {
+            "trials": trials,
+            "mode_trigger_steps": [int(d.metadata["trigger_step"]) for d in mode],
+            "t1_duration_s": skill_def.net.transition_info("t1").duration,
+            "conditions": {t: lfd.net.condition(t).describe() for t in lfd.net.transitions},
+        }
+
     cols = [
         "case",
         "success",
         "rate",
         "by_style",
+        "t2_fired",
+        "released",
+        "max_flip_median_deg",
         "failures",
         "critic_accuracy",
         "t2_start_median_s",
@@ -412,7 +499,7 @@ def main(argv: list[str] | None = None) -> int:
         "seconds",
     ]
     print_table(records, cols, title="nunchaku LfD-only, replay and handover")
-    for variant in VARIANTS:
+    for variant in [v for v in (*VARIANTS, "swing_contextual") if v in details]:
         print_table(
             details[variant]["trials"][:6],
             ["seed", "success", "failure", "outcome", "stop_reason", "t2_start_s", "fired"],
