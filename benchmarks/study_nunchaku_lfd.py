@@ -445,38 +445,45 @@ def main(argv: list[str] | None = None) -> int:
         print(f"swing_contextual: skipped, the largest swing mode has {len(mode)} demonstration")
     else:
         skill_def = _swing_contextual_skill(mode)
-        swing_cfg = LearnerConfig(
-            workers=args.workers, seed=args.seed, n_knots={"swing": args.swing_knots, "default": 10}
-        )
-        t0 = time.perf_counter()
-        lfd = Learner(skill_def, subset, NUNCHAKU, swing_cfg).learn_from_demonstrations()
-        learn_s = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        ev = evaluate_skill(lfd, eval_seeds, workers=args.workers)
-        trials = [_trial_summary(r) for r in ev["results"]]
-        released = [r for r in ev["results"] if r.truth.get("t_release") is not None]
-        t2s = [r["t2_start_s"] for r in trials if r["t2_start_s"] is not None]
-        records.append(
-            {
-                "case": f"lfd swing_contextual ({len(mode)} demos of one mode)",
-                "success": f"{sum(r['success'] for r in trials)}/{len(trials)}",
-                "rate": ev["success_rate"],
-                "failures": ev["failures"],
-                "critic_accuracy": ev["critic_accuracy"],
-                "t2_start_median_s": float(np.median(t2s)) if t2s else None,
-                "t2_fired": len(t2s),
-                "released": len(released),
-                "max_flip_median_deg": float(np.median([r["max_flip_deg"] for r in trials])),
-                "learn_s": learn_s,
-                "seconds": time.perf_counter() - t0,
+        # the Eq. (4) box from a handful of trigger states is narrow: also with a wider one
+        for n_std in (2.0, 3.0):
+            swing_cfg = LearnerConfig(
+                workers=args.workers,
+                seed=args.seed,
+                n_knots={"swing": args.swing_knots, "default": 10},
+                condition_n_std=n_std,
+            )
+            t0 = time.perf_counter()
+            lfd = Learner(skill_def, subset, NUNCHAKU, swing_cfg).learn_from_demonstrations()
+            learn_s = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            ev = evaluate_skill(lfd, eval_seeds, workers=args.workers)
+            trials = [_trial_summary(r) for r in ev["results"]]
+            released = [r for r in ev["results"] if r.truth.get("t_release") is not None]
+            t2s = [r["t2_start_s"] for r in trials if r["t2_start_s"] is not None]
+            records.append(
+                {
+                    "case": f"lfd swing_contextual ({len(mode)} demos of one mode, "
+                    f"Eq. (4) at {n_std:g} std)",
+                    "success": f"{sum(r['success'] for r in trials)}/{len(trials)}",
+                    "rate": ev["success_rate"],
+                    "failures": ev["failures"],
+                    "critic_accuracy": ev["critic_accuracy"],
+                    "t2_start_median_s": float(np.median(t2s)) if t2s else None,
+                    "t2_fired": len(t2s),
+                    "released": len(released),
+                    "max_flip_median_deg": float(np.median([r["max_flip_deg"] for r in trials])),
+                    "learn_s": learn_s,
+                    "seconds": time.perf_counter() - t0,
+                }
+            )
+            key = "swing_contextual" if n_std == 2.0 else f"swing_contextual_{n_std:g}std"
+            details[key] = {
+                "trials": trials,
+                "mode_trigger_steps": [int(d.metadata["trigger_step"]) for d in mode],
+                "t1_duration_s": skill_def.net.transition_info("t1").duration,
+                "conditions": {t: lfd.net.condition(t).describe() for t in lfd.net.transitions},
             }
-        )
-        details["swing_contextual"] = {
-            "trials": trials,
-            "mode_trigger_steps": [int(d.metadata["trigger_step"]) for d in mode],
-            "t1_duration_s": skill_def.net.transition_info("t1").duration,
-            "conditions": {t: lfd.net.condition(t).describe() for t in lfd.net.transitions},
-        }
 
     cols = [
         "case",
