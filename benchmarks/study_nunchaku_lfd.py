@@ -118,20 +118,68 @@ def _swing_mode_set(demos: DemoSet) -> tuple[DemoSet, list]:
     return subset, mode
 
 
-def _swing_contextual_skill(mode: list):
+def _swing_contextual_skill(mode: list, release_duration: float | None = None):
     """The skill file with a trajectory-level swing-up: t1 contextual (one motion from the state
     at its start, the commands at ``n_knots`` knots), started once (while the place time is
     below 0.3 s; the skill file's self-loop restarts it while ``wrist_force < 20``), without the
     ``wrist_force > 20`` termination (true at the first millisecond of motion), and running for
-    the 90th percentile of the demonstrations' swing durations (the learner's knot horizon)."""
+    the median of the demonstrations' swing durations (the knots cover the 90th percentile).
+    ``release_duration`` sets t2's (a planned release runs through the flight and the catch)."""
     d = load_skill(builtin_skill(NUNCHAKU.skill)).to_dict()
     t1 = d["transitions"]["t1"]
     t1["form"] = "contextual"
     t1["condition"] = {"kind": "not", "of": {"kind": "place_elapsed", "seconds": 0.3}}
     t1.pop("termination", None)
     steps = [int(x.metadata["trigger_step"]) - 1 for x in mode]  # t1 spans steps 1..trigger-1
-    t1["duration"] = float(np.percentile(steps, 90)) * 1e-3
+    t1["duration"] = float(np.median(steps)) * 1e-3
+    if release_duration is not None:
+        d["transitions"]["t2"]["duration"] = float(release_duration)
     return skill_from_dict(d, source=f"{NUNCHAKU.skill} (swing_contextual)")
+
+
+def _plan_release_rows(subset, mode, eval_seeds, args) -> tuple[list[dict[str, Any]], dict]:
+    """t2 as a planned release (``_nunchaku_plan_policy``): the GP from the state to the plan,
+    and each of the mode's demonstrated plans held fixed (what weighting one demonstration
+    up to the exclusion of the others would give)."""
+    from _nunchaku_plan_policy import FixedPlan, PlanPolicyModel, fit_plan_policy
+    from compskill.learning.tasks import policy_input_names
+
+    skill_def = _swing_contextual_skill(mode, release_duration=1.5)
+    cfg = LearnerConfig(
+        workers=args.workers,
+        seed=args.seed,
+        n_knots={"swing": args.swing_knots, "default": 10},
+        condition_n_std=3.0,
+    )
+    lfd = Learner(skill_def, subset, NUNCHAKU, cfg).learn_from_demonstrations()
+    caps = NUNCHAKU.make_env().physics.limits.velocity_caps * 0.95
+    inputs = policy_input_names(NUNCHAKU, "release")
+    cases = [("GP state -> plan", fit_plan_policy(mode, inputs, caps, args.seed))]
+    for d in mode:
+        theta = d.extras["plan_params"][int(d.metadata["trigger_step"])]
+        cases.append(
+            (f"demo {d.seed}'s plan", PlanPolicyModel("release", inputs, FixedPlan(theta), caps))
+        )
+    rows, details = [], {}
+    for label, model in cases:
+        lfd.policies["release"] = model
+        t0 = time.perf_counter()
+        ev = evaluate_skill(lfd, eval_seeds, workers=args.workers)
+        trials = [_trial_summary(r) for r in ev["results"]]
+        rows.append(
+            {
+                "case": f"lfd swing_contextual + planned release: {label}",
+                "success": f"{sum(r['success'] for r in trials)}/{len(trials)}",
+                "rate": ev["success_rate"],
+                "failures": ev["failures"],
+                "critic_accuracy": ev["critic_accuracy"],
+                "t2_fired": sum(r["t2_start_s"] is not None for r in trials),
+                "max_flip_median_deg": float(np.median([r["max_flip_deg"] for r in trials])),
+                "seconds": time.perf_counter() - t0,
+            }
+        )
+        details[label] = trials
+    return rows, details
 
 
 def _replay(demos: DemoSet) -> list[dict[str, Any]]:
@@ -484,6 +532,10 @@ def main(argv: list[str] | None = None) -> int:
                 "t1_duration_s": skill_def.net.transition_info("t1").duration,
                 "conditions": {t: lfd.net.condition(t).describe() for t in lfd.net.transitions},
             }
+
+        plan_rows, plan_details = _plan_release_rows(subset, mode, eval_seeds, args)
+        records += plan_rows
+        details["planned_release"] = plan_details
 
     cols = [
         "case",
