@@ -181,13 +181,17 @@ def update_condition(
     net = _check_net(net)
     j = net.transition_index(transition)
     reason, trial = _reason(reason), _trial(trial)
-    if not isinstance(keep_time_limits, bool):
-        raise TypeError(f"keep_time_limits: expected a bool, got {keep_time_limits!r}")
+    keep = _check_keep(keep_time_limits)
     cond = _build_prototype(net, j, states, weights, vars, n_std, min_tolerance, rel_tolerance)
     new_lam = _reset_value(net, j, reset_to)
-    timers = _time_limits(net.condition(j)) if keep_time_limits else ()
-    _apply_prototype(net, j, AllOf((*timers, cond)) if timers else cond, new_lam, reason, trial)
+    _apply_prototype(net, j, cond, new_lam, reason, trial, keep)
     return cond
+
+
+def _check_keep(keep_time_limits: Any) -> bool:
+    if not isinstance(keep_time_limits, bool):
+        raise TypeError(f"keep_time_limits: expected a bool, got {keep_time_limits!r}")
+    return keep_time_limits
 
 
 def _time_limits(cond: Condition) -> tuple[Condition, ...]:
@@ -234,12 +238,17 @@ def _reset_value(net: AdaptivePetriNet, j: int, reset_to: float | None) -> float
 def _apply_prototype(
     net: AdaptivePetriNet,
     j: int,
-    cond: Condition,
+    cond: PrototypeCondition,
     new_lam: float,
     reason: str,
     trial: int | None,
+    keep_time_limits: bool,
 ) -> None:
+    """Install the prototype (joined to the old condition's time limits when kept)."""
     name = net.transitions[j]
+    timers = _time_limits(net.condition(j)) if keep_time_limits else ()
+    if timers:
+        cond = AllOf((*timers, cond))
     old_cond, old_lam = net.condition(j).to_dict(), net.fire_prob(j)
     net._edit_transition(j, condition=cond, prob=new_lam)
     net._log(AdaptationRecord("update_condition", name, reason, old_cond, cond.to_dict(), trial))
@@ -299,9 +308,7 @@ def adapt_transition(
     unknown = sorted(set(prototype) - _PROTOTYPE_KW)
     if unknown:
         raise TypeError(f"adapt_transition: unexpected keyword arguments {unknown}")
-    keep = prototype.get("keep_time_limits", True)
-    if not isinstance(keep, bool):
-        raise TypeError(f"keep_time_limits: expected a bool, got {keep!r}")
+    keep = _check_keep(prototype.get("keep_time_limits", True))
     rebuild = kappa * net.fire_prob(j) < floor
     cond = new_lam = None
     if rebuild:
@@ -323,12 +330,9 @@ def adapt_transition(
             prototype.get("rel_tolerance", 0.05),
         )
         new_lam = _reset_value(net, j, prototype.get("reset_to"))
-        timers = _time_limits(net.condition(j)) if keep else ()
-        if timers:
-            cond = AllOf((*timers, cond))
     decay_fire_prob(net, transition, kappa, reason=reason, trial=trial)
     if cond is not None:
-        _apply_prototype(net, j, cond, new_lam, reason, trial)
+        _apply_prototype(net, j, cond, new_lam, reason, trial, keep)
     return AdaptationOutcome(net.fire_prob(j), rebuild, net.condition(j))
 
 
