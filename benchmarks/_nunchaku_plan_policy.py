@@ -26,7 +26,6 @@ from compskill.mentors._nunchaku_plan import READY, Plan
 
 #: Seconds from the cupping of the hand to the full grip.
 GRIP_AFTER = 0.45
-_KP = 30.0  # 1/s, the position loop of the mentor's tracking controller
 _DT = 1e-3
 _Q = [OBSERVATION_NAMES.index(f"q{j}") for j in range(1, 7)]
 _DQ = [OBSERVATION_NAMES.index(f"dq{j}") for j in range(1, 7)]
@@ -51,10 +50,7 @@ class PlanPolicy:
         self._plan = Plan(self.theta, x[_Q], x[_DQ])
 
     def __call__(self, x: np.ndarray, tau: float) -> np.ndarray:
-        plan = self._plan
-        k = min(round(tau / _DT), len(plan.q_ref) - 2)
-        cmd = (plan.q_ref[k + 1] - plan.q_ref[k]) / _DT + _KP * (plan.q_ref[k] - x[_Q])
-        self._out[:6] = np.clip(cmd, -self.caps, self.caps)
+        self._out[:6] = self._plan.command_at(x[_Q], round(tau / _DT), self.caps)
         release, close = float(self.theta[0]), float(self.theta[1])
         if tau < release:
             hand = 1.0

@@ -28,7 +28,7 @@ from scipy.interpolate import CubicSpline
 
 from compskill.envs._nunchaku_kinematics import hand_fk, hand_ik
 from compskill.envs._nunchaku_physics import NunchakuPhysics
-from compskill.mentors._nunchaku_swing import DT, track
+from compskill.mentors._nunchaku_swing import DT, track_angles
 
 __all__ = [
     "HORIZON",
@@ -97,10 +97,13 @@ class Plan:
 
     def command(self, ph: NunchakuPhysics, k: int, caps: np.ndarray) -> np.ndarray:
         """Joint velocity commands at step ``k`` after the trigger."""
-        i = min(k, len(self.q_ref) - 2)
+        return self.command_at(ph.data.qpos[ph._arm_qpos], k, caps)
+
+    def command_at(self, q: np.ndarray, k: int, caps: np.ndarray) -> np.ndarray:
+        """:meth:`command` from given joint angles ``q`` (e.g. the robot's sensed ones)."""
         if k >= len(self.q_ref) - 2:
-            return track(ph, self.q_ref[-1], self.q_ref[-1], caps)
-        return track(ph, self.q_ref[i], self.q_ref[i + 1], caps)
+            return track_angles(q, self.q_ref[-1], self.q_ref[-1], caps)
+        return track_angles(q, self.q_ref[k], self.q_ref[k + 1], caps)
 
 
 @dataclass

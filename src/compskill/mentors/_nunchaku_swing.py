@@ -26,7 +26,14 @@ import numpy as np
 from compskill.envs._nunchaku_kinematics import hand_ik
 from compskill.envs._nunchaku_physics import NunchakuPhysics
 
-__all__ = ["SwingParams", "SwingUp", "natural_frequency2", "swing_angle", "track"]
+__all__ = [
+    "SwingParams",
+    "SwingUp",
+    "natural_frequency2",
+    "swing_angle",
+    "track",
+    "track_angles",
+]
 
 DT = 0.001
 _KP = 30.0  # 1/s, joint position loop of the tracking controller
@@ -80,7 +87,14 @@ def track(
 ) -> np.ndarray:
     """Joint velocity commands that move from ``q_ref`` to ``q_next`` in one step, with a
     position loop on the measured joint angles, capped at ``caps`` (all of shape (6,))."""
-    cmd = (q_next - q_ref) / DT + _KP * (q_ref - ph.data.qpos[ph._arm_qpos])
+    return track_angles(ph.data.qpos[ph._arm_qpos], q_ref, q_next, caps)
+
+
+def track_angles(
+    q: np.ndarray, q_ref: np.ndarray, q_next: np.ndarray, caps: np.ndarray
+) -> np.ndarray:
+    """:func:`track` from given joint angles ``q`` (e.g. the robot's sensed ones)."""
+    cmd = (q_next - q_ref) / DT + _KP * (q_ref - q)
     return np.clip(cmd, -caps, caps)
 
 
