@@ -75,7 +75,7 @@ from compskill.envs.nunchaku import OBSERVATION_NAMES, NunchakuFlipEnv
 from compskill.gp import GPPolicy
 from compskill.learning.nunchaku_task import NUNCHAKU
 from compskill.learning.tasks import condition_input_names
-from compskill.mentors._nunchaku_plan import PLAN_NAMES, Plan, plan_bounds, rollout
+from compskill.mentors._nunchaku_plan import Plan, plan_bounds, rollout
 from compskill.mentors._nunchaku_swing import natural_frequency2, swing_angle
 from compskill.mentors.nunchaku import record_demos
 from compskill.petri import PrototypeCondition
@@ -135,15 +135,32 @@ def _swing_policy(demos: list, inputs: tuple[str, ...], seed: int) -> GPPolicy:
     return gp.fit(X, U)
 
 
+class _ReadyTest:
+    """The mentor's trigger test on ground truth, step by step: stick 2 rising past
+    ``_TRIGGER_ANGLE`` with the energy to reach ``_REACH_ANGLE``."""
+
+    def __init__(self, ph: NunchakuPhysics) -> None:
+        self.ph = ph
+        self.w2 = natural_frequency2(ph)
+        self.psi = swing_angle(ph)
+
+    def step(self) -> bool:
+        """Read the physics after a step: whether stick 2 is ready for the release now."""
+        psi = swing_angle(self.ph)
+        rate = ((psi - self.psi + np.pi) % (2 * np.pi) - np.pi) / self.ph.model.opt.timestep
+        self.psi = psi
+        energy = 0.5 * rate**2 >= self.w2 * (np.cos(psi) - np.cos(_REACH_ANGLE))
+        return bool(rate > 0 and psi >= _TRIGGER_ANGLE and energy)
+
+
 def _run_swing(gp: GPPolicy, inputs, seed: int, seconds: float, prefix=None) -> dict[str, Any]:
     """Drive the robot with ``gp`` (after ``prefix`` commands, if given) on ground truth."""
     cols = [_IDX[c] for c in inputs]
     f = gp.compile()
     env = NunchakuFlipEnv()
     obs, _ = env.reset(seed=seed)
-    ph = env.physics
-    w2 = natural_frequency2(ph)
-    psi_prev, max_psi, ready = swing_angle(ph), 0.0, None
+    test = _ReadyTest(env.physics)
+    max_psi, ready = test.psi, None
     start = _START_STEPS if prefix is None else len(prefix)
     for k in range(round(seconds / env.dt)):
         a = np.zeros(7)
@@ -153,11 +170,9 @@ def _run_swing(gp: GPPolicy, inputs, seed: int, seconds: float, prefix=None) -> 
         elif k >= start:
             a[:6] = f(obs[cols])
         obs, _, terminated, truncated, _ = env.step(a)
-        psi = swing_angle(ph)
-        rate = ((psi - psi_prev + np.pi) % (2 * np.pi) - np.pi) / env.dt
-        psi_prev, max_psi = psi, max(max_psi, psi)
-        energy = 0.5 * rate**2 >= w2 * (np.cos(psi) - np.cos(_REACH_ANGLE))
-        if ready is None and k >= start and rate > 0 and psi >= _TRIGGER_ANGLE and energy:
+        is_ready = test.step()
+        max_psi = max(max_psi, test.psi)
+        if ready is None and k >= start and is_ready:
             ready = k
         if terminated or truncated:
             break
@@ -232,17 +247,7 @@ def trigger_study(demos: DemoSet, n_std: float) -> list[dict[str, Any]]:
 
 
 def transfer_study(bf: list, starts: list[tuple]) -> tuple[list[dict[str, Any]], list[list[int]]]:
-    matrix = np.zeros((len(bf), len(bf)), dtype=int)
-    for i, (state, q0, dq0, ph, _) in enumerate(starts):
-        caps = ph.limits.velocity_caps * 0.95  # the mentor's plan follower within the robot's
-        copy = NunchakuPhysics(ph.params, ph.limits, ph.rule)
-        for j, dj in enumerate(bf):
-            theta = np.array([dj.metadata["plan"][n] for n in PLAN_NAMES])
-            close = int(dj.metadata["close_step"]) - int(dj.metadata["trigger_step"])
-            res = rollout(
-                copy, state, Plan(theta, q0, dq0), caps, close_step=close, hold=True, max_steps=2500
-            )
-            matrix[i, j] = int(res.success)
+    matrix = np.array([[_plan_success(st, _demo_plan(dj)) for dj in bf] for st in starts], int)
     n = len(bf)
     off = (matrix.sum() - np.trace(matrix)) / max(1, n * n - n)
     best = int(matrix.sum(axis=0).max()) if n else 0
@@ -257,34 +262,48 @@ def transfer_study(bf: list, starts: list[tuple]) -> tuple[list[dict[str, Any]],
     return [rec], matrix.tolist()
 
 
+def _start_after(seed: int, cmds: np.ndarray) -> tuple:
+    """The robot's state after playing ``cmds`` open loop (hand closed) from ``seed``'s start:
+    physics snapshot, joint angles and speeds, the physics, the last observation."""
+    env = NunchakuFlipEnv()
+    obs, _ = env.reset(seed=seed)
+    for a in cmds:
+        a = a.copy()
+        a[6] = 1.0
+        obs, *_ = env.step(a)
+    ph = env.physics
+    return ph.get_state(), ph.arm_q(), ph.arm_dq(), ph, obs
+
+
 def _trigger_starts(bf: list) -> list[tuple]:
-    """Each demonstration's swing-up replayed on the robot up to its trigger: physics states."""
-    starts = []
-    for d in bf:
-        env = NunchakuFlipEnv()
-        obs, _ = env.reset(seed=d.seed)
-        for a in d.controls[: int(d.metadata["trigger_step"])]:
-            obs, *_ = env.step(a)
-        ph = env.physics
-        starts.append((ph.get_state(), ph.arm_q(), ph.arm_dq(), ph, obs))
-    return starts
+    """Each demonstration's swing-up replayed on the robot up to its trigger."""
+    return [_start_after(d.seed, d.controls[: int(d.metadata["trigger_step"])]) for d in bf]
 
 
-def _plan_success(start: tuple, theta: np.ndarray) -> bool:
-    """Track plan ``theta`` (close delay in place of the close flip) from a trigger state."""
+def _plan_success(
+    start: tuple, theta: np.ndarray, close_shift: int = 0, release_shift: int = 0
+) -> bool:
+    """Track plan ``theta`` (close delay in place of the close flip) from a trigger state, the
+    cupping and the release moved by the given milliseconds."""
     state, q0, dq0, ph, _ = start
     copy = NunchakuPhysics(ph.params, ph.limits, ph.rule)
-    close = max(1, round(float(theta[1]) / 1e-3))
+    close = max(1, round(float(theta[1]) / 1e-3) + close_shift)
     res = rollout(
         copy,
         state,
         Plan(theta, q0, dq0),
-        ph.limits.velocity_caps * 0.95,
+        ph.limits.velocity_caps * 0.95,  # the mentor's plan follower within the robot's limits
         close_step=close,
+        release_shift=release_shift,
         hold=True,
         max_steps=2500,
     )
     return bool(res.success)
+
+
+def _demo_plan(d) -> np.ndarray:
+    """A demonstration's plan parameters (close delay in place of the close flip)."""
+    return d.extras["plan_params"][int(d.metadata["trigger_step"])]
 
 
 def plan_study(bf: list, starts: list[tuple], seed: int) -> list[dict[str, Any]]:
@@ -299,7 +318,7 @@ def plan_study(bf: list, starts: list[tuple], seed: int) -> list[dict[str, Any]]
     names = policy_input_names(NUNCHAKU, "release")
     cols = [_IDX[c] for c in names]
     X = np.array([s[4][cols] for s in starts])
-    Y = np.array([d.extras["plan_params"][int(d.metadata["trigger_step"])] for d in bf])
+    Y = np.array([_demo_plan(d) for d in bf])
     hits = {"contextual GP": 0, "training mean": 0, "nearest neighbour": 0, "own plan": 0}
     for i in range(len(bf)):
         rest = [j for j in range(len(bf)) if j != i]
@@ -325,18 +344,12 @@ def _ready_step(cmds: np.ndarray, seed: int, steps: int) -> int | None:
     step at which stick 2 is ready for the release (ground truth, the mentor's trigger test)."""
     env = NunchakuFlipEnv()
     env.reset(seed=seed)
-    ph = env.physics
-    w2 = natural_frequency2(ph)
-    prev = swing_angle(ph)
+    test = _ReadyTest(env.physics)
     for k in range(steps):
         a = cmds[min(k, len(cmds) - 1)].copy()
         a[6] = 1.0
         env.step(a)
-        psi = swing_angle(ph)
-        rate = ((psi - prev + np.pi) % (2 * np.pi) - np.pi) / env.dt
-        prev = psi
-        energy = 0.5 * rate**2 >= w2 * (np.cos(psi) - np.cos(_REACH_ANGLE))
-        if rate > 0 and psi >= _TRIGGER_ANGLE and energy:
+        if test.step():
             env.close()
             return k
     env.close()
@@ -439,21 +452,10 @@ def timing_study(bf: list, starts: list[tuple]) -> list[dict[str, Any]]:
     records = []
     for what, shifts in (("close", (-200, -100, -50, 0, 20, 50)), ("release", (-10, -5, 5, 10))):
         for shift in shifts:
-            wins = 0
-            for d, (state, q0, dq0, ph, _) in zip(bf, starts, strict=True):
-                theta = d.extras["plan_params"][int(d.metadata["trigger_step"])]
-                close = round(float(theta[1]) / 1e-3) + (shift if what == "close" else 0)
-                res = rollout(
-                    NunchakuPhysics(ph.params, ph.limits, ph.rule),
-                    state,
-                    Plan(theta, q0, dq0),
-                    ph.limits.velocity_caps * 0.95,
-                    close_step=max(1, close),
-                    release_shift=shift if what == "release" else 0,
-                    hold=True,
-                    max_steps=2500,
-                )
-                wins += bool(res.success)
+            moved = {"close_shift": shift} if what == "close" else {"release_shift": shift}
+            wins = sum(
+                _plan_success(st, _demo_plan(d), **moved) for d, st in zip(bf, starts, strict=True)
+            )
             records.append(
                 {
                     "phase": "timing",
@@ -467,19 +469,8 @@ def timing_study(bf: list, starts: list[tuple]) -> list[dict[str, Any]]:
 
 def _mode_starts(mode: list, seeds: list[int]) -> list[tuple]:
     """Trigger states of the robot after a mode's mean swing-up, released at its mean trigger."""
-    cmds = _swing_commands(mode)
-    t = _mean_trigger(mode)
-    starts = []
-    for s in seeds:
-        env = NunchakuFlipEnv()
-        obs, _ = env.reset(seed=s)
-        for k in range(t):
-            a = cmds[k].copy()
-            a[6] = 1.0
-            obs, *_ = env.step(a)
-        ph = env.physics
-        starts.append((ph.get_state(), ph.arm_q(), ph.arm_dq(), ph, obs))
-    return starts
+    cmds = _swing_commands(mode)[: _mean_trigger(mode)]
+    return [_start_after(s, cmds) for s in seeds]
 
 
 def coverage_study(bf: list, mode: list, seeds: list[int]) -> tuple[list[dict[str, Any]], int]:
@@ -487,7 +478,7 @@ def coverage_study(bf: list, mode: list, seeds: list[int]) -> tuple[list[dict[st
     starts = _mode_starts(mode, seeds)
     wins = []
     for d in bf:
-        theta = d.extras["plan_params"][int(d.metadata["trigger_step"])]
+        theta = _demo_plan(d)
         wins.append(sum(_plan_success(st, theta) for st in starts))
     best = int(np.argmax(wins))
     record = {
@@ -514,7 +505,7 @@ def practice_study(
     from compskill.learning.tasks import policy_input_names
 
     cols = [_IDX[c] for c in policy_input_names(NUNCHAKU, "release")]
-    plans = np.array([d.extras["plan_params"][int(d.metadata["trigger_step"])] for d in bf])
+    plans = np.array([_demo_plan(d) for d in bf])
     spread = plans.std(axis=0)
     lo, hi = plan_bounds()
     lo[1], hi[1] = 0.0, 1.5  # the close delay (s) in place of the close flip
@@ -573,7 +564,7 @@ def robust_search_study(
     truth, offline) from the demonstrated plan that catches on most of ``n_train`` training
     states: Gaussian steps of 10 % of the plans' spread (close delay kept: closing early is
     harmless), accepted when they catch on at least as many; then 30 unseen states."""
-    plans = np.array([d.extras["plan_params"][int(d.metadata["trigger_step"])] for d in bf])
+    plans = np.array([_demo_plan(d) for d in bf])
     spread = plans.std(axis=0)
     lo, hi = plan_bounds()
     lo[1], hi[1] = 0.0, 1.5
@@ -679,6 +670,8 @@ def main(argv: list[str] | None = None) -> int:
         )
     for phase, cols in PHASE_COLUMNS.items():
         rows = [r for r in records if r["phase"] == phase]
+        if not rows:  # e.g. robust_search without --robust-search
+            continue
         print_table(rows, ["case", "n", *cols], title=f"nunchaku phases: {phase}")
     print("transfer matrix (row: trigger state, column: plan):")
     for row in matrix:
