@@ -143,43 +143,55 @@ def _plan_release_rows(subset, mode, eval_seeds, args) -> tuple[list[dict[str, A
     up to the exclusion of the others would give)."""
     from _nunchaku_plan_policy import FixedPlan, PlanPolicyModel, fit_plan_policy
     from compskill.learning.tasks import policy_input_names
+    from study_nunchaku_phases import _demo_plan
 
     skill_def = _swing_contextual_skill(mode, release_duration=1.5)
-    cfg = LearnerConfig(
-        workers=args.workers,
-        seed=args.seed,
-        n_knots={"swing": args.swing_knots, "default": 10},
-        condition_n_std=3.0,
-    )
-    lfd = Learner(skill_def, subset, NUNCHAKU, cfg).learn_from_demonstrations()
+    lfd = Learner(skill_def, subset, NUNCHAKU, _swing_config(args, 3.0)).learn_from_demonstrations()
     caps = NUNCHAKU.make_env().physics.limits.velocity_caps * 0.95
     inputs = policy_input_names(NUNCHAKU, "release")
     cases = [("GP state -> plan", fit_plan_policy(mode, inputs, caps, args.seed))]
     for d in mode:
-        theta = d.extras["plan_params"][int(d.metadata["trigger_step"])]
-        cases.append(
-            (f"demo {d.seed}'s plan", PlanPolicyModel("release", inputs, FixedPlan(theta), caps))
-        )
+        fixed = PlanPolicyModel("release", inputs, FixedPlan(_demo_plan(d)), caps)
+        cases.append((f"demo {d.seed}'s plan", fixed))
     rows, details = [], {}
     for label, model in cases:
         lfd.policies["release"] = model
-        t0 = time.perf_counter()
-        ev = evaluate_skill(lfd, eval_seeds, workers=args.workers)
-        trials = [_trial_summary(r) for r in ev["results"]]
-        rows.append(
-            {
-                "case": f"lfd swing_contextual + planned release: {label}",
-                "success": f"{sum(r['success'] for r in trials)}/{len(trials)}",
-                "rate": ev["success_rate"],
-                "failures": ev["failures"],
-                "critic_accuracy": ev["critic_accuracy"],
-                "t2_fired": sum(r["t2_start_s"] is not None for r in trials),
-                "max_flip_median_deg": float(np.median([r["max_flip_deg"] for r in trials])),
-                "seconds": time.perf_counter() - t0,
-            }
-        )
-        details[label] = trials
+        case = f"lfd swing_contextual + planned release: {label}"
+        record, details[label] = _evaluate(case, lfd, eval_seeds, args.workers)
+        rows.append(record)
     return rows, details
+
+
+def _evaluate(case: str, lfd, eval_seeds, workers: int, learn_s: float | None = None):
+    """Evaluate an LfD-only skill on ``eval_seeds``: the table's record and the trials."""
+    t0 = time.perf_counter()
+    ev = evaluate_skill(lfd, eval_seeds, workers=workers)
+    trials = [_trial_summary(r) for r in ev["results"]]
+    t2s = [r["t2_start_s"] for r in trials if r["t2_start_s"] is not None]
+    record = {
+        "case": case,
+        "success": f"{sum(r['success'] for r in trials)}/{len(trials)}",
+        "rate": ev["success_rate"],
+        "failures": ev["failures"],
+        "critic_accuracy": ev["critic_accuracy"],
+        "t2_start_median_s": float(np.median(t2s)) if t2s else None,
+        "t2_fired": len(t2s),
+        "released": sum(r["t_release"] is not None for r in trials),
+        "max_flip_median_deg": float(np.median([r["max_flip_deg"] for r in trials])),
+        "learn_s": learn_s,
+        "seconds": time.perf_counter() - t0,
+    }
+    return record, trials
+
+
+def _swing_config(args, n_std: float) -> LearnerConfig:
+    """The learner's settings of the contextual swing-up variants."""
+    return LearnerConfig(
+        workers=args.workers,
+        seed=args.seed,
+        n_knots={"swing": args.swing_knots, "default": 10},
+        condition_n_std=n_std,
+    )
 
 
 def _replay(demos: DemoSet) -> list[dict[str, Any]]:
@@ -211,6 +223,7 @@ def _trial_summary(res) -> dict[str, Any]:
         "duration_s": res.duration,
         "t2_start_s": float(t2[0]) if len(t2) else None,
         "max_flip_deg": res.truth.get("max_flip_deg"),
+        "t_release": res.truth.get("t_release"),
         "fired": " ".join(dict.fromkeys(fired)),
     }
 
@@ -437,26 +450,10 @@ def main(argv: list[str] | None = None) -> int:
     for variant in VARIANTS:
         skill_def = _skill(variant)
         t0 = time.perf_counter()
-        learner = Learner(skill_def, demos, NUNCHAKU, cfg)
-        lfd = learner.learn_from_demonstrations()
+        lfd = Learner(skill_def, demos, NUNCHAKU, cfg).learn_from_demonstrations()
         learn_s = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        ev = evaluate_skill(lfd, eval_seeds, workers=args.workers)
-        eval_s = time.perf_counter() - t0
-        trials = [_trial_summary(r) for r in ev["results"]]
-        t2s = [r["t2_start_s"] for r in trials if r["t2_start_s"] is not None]
-        records.append(
-            {
-                "case": f"lfd {variant}",
-                "success": f"{sum(r['success'] for r in trials)}/{len(trials)}",
-                "rate": ev["success_rate"],
-                "failures": ev["failures"],
-                "critic_accuracy": ev["critic_accuracy"],
-                "t2_start_median_s": float(np.median(t2s)) if t2s else None,
-                "learn_s": learn_s,
-                "seconds": eval_s,
-            }
-        )
+        record, trials = _evaluate(f"lfd {variant}", lfd, eval_seeds, args.workers, learn_s)
+        records.append(record)
         details[variant] = {
             "trials": trials,
             "conditions": {t: lfd.net.condition(t).describe() for t in lfd.net.transitions},
@@ -495,36 +492,13 @@ def main(argv: list[str] | None = None) -> int:
         skill_def = _swing_contextual_skill(mode)
         # the Eq. (4) box from a handful of trigger states is narrow: also with a wider one
         for n_std in (2.0, 3.0):
-            swing_cfg = LearnerConfig(
-                workers=args.workers,
-                seed=args.seed,
-                n_knots={"swing": args.swing_knots, "default": 10},
-                condition_n_std=n_std,
-            )
             t0 = time.perf_counter()
-            lfd = Learner(skill_def, subset, NUNCHAKU, swing_cfg).learn_from_demonstrations()
+            learner = Learner(skill_def, subset, NUNCHAKU, _swing_config(args, n_std))
+            lfd = learner.learn_from_demonstrations()
             learn_s = time.perf_counter() - t0
-            t0 = time.perf_counter()
-            ev = evaluate_skill(lfd, eval_seeds, workers=args.workers)
-            trials = [_trial_summary(r) for r in ev["results"]]
-            released = [r for r in ev["results"] if r.truth.get("t_release") is not None]
-            t2s = [r["t2_start_s"] for r in trials if r["t2_start_s"] is not None]
-            records.append(
-                {
-                    "case": f"lfd swing_contextual ({len(mode)} demos of one mode, "
-                    f"Eq. (4) at {n_std:g} std)",
-                    "success": f"{sum(r['success'] for r in trials)}/{len(trials)}",
-                    "rate": ev["success_rate"],
-                    "failures": ev["failures"],
-                    "critic_accuracy": ev["critic_accuracy"],
-                    "t2_start_median_s": float(np.median(t2s)) if t2s else None,
-                    "t2_fired": len(t2s),
-                    "released": len(released),
-                    "max_flip_median_deg": float(np.median([r["max_flip_deg"] for r in trials])),
-                    "learn_s": learn_s,
-                    "seconds": time.perf_counter() - t0,
-                }
-            )
+            case = f"lfd swing_contextual ({len(mode)} demos of one mode, Eq. (4) at {n_std:g} std)"
+            record, trials = _evaluate(case, lfd, eval_seeds, args.workers, learn_s)
+            records.append(record)
             key = "swing_contextual" if n_std == 2.0 else f"swing_contextual_{n_std:g}std"
             details[key] = {
                 "trials": trials,
