@@ -119,3 +119,25 @@ def test_cli_resume_continues_the_run(tmp_path, reference, capsys):
     assert _records(tmp_path) == _records(reference)
     assert main(["learn", "--resume", str(tmp_path / "nope"), "--no-progress"]) == 2
     assert "not a run folder" in capsys.readouterr().err
+
+
+def test_saved_trial_data_keep_the_parameters_a_primitive_chose(tmp_path):
+    import numpy as np
+
+    from compskill.learning.checkpoint import _load_trial, _save_trial
+    from compskill.learning.learner import Learner, evaluate_skill
+    from compskill.learning.trials import trial_seeds
+
+    learner = Learner(
+        toy.contextual_skill(),
+        toy.primitive_demos(),
+        toy.PRIMITIVE,
+        LearnerConfig(max_fit_points=80),
+    )
+    trial = evaluate_skill(learner.learn_from_demonstrations(), trial_seeds(1, 1), workers=1)[
+        "results"
+    ][0]
+    _save_trial(tmp_path / "t.npz", trial, 0.7)
+    again, weight = _load_trial(tmp_path / "t.npz")
+    assert weight == 0.7 and list(again.extras) == ["gain"]
+    np.testing.assert_array_equal(again.extras["gain"], trial.extras["gain"])

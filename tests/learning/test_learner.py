@@ -159,3 +159,65 @@ def test_knots_per_contextual_policy():
         LearnerConfig(n_knots={"drive": 1})
     with pytest.raises(TypeError, match="n_knots: expected policy names"):
         LearnerConfig(n_knots={3: 4})
+
+
+def _gain_learner(**kw):
+    cfg = dict(max_trials=8, batch_size=4, workers=1, window=4, max_fit_points=80)
+    cfg.update(kw)
+    return Learner(
+        toy.contextual_skill(), toy.primitive_demos(), toy.PRIMITIVE, LearnerConfig(**cfg)
+    )
+
+
+def test_contextual_policy_predicts_a_primitives_parameters(tmp_path):
+    learner = _gain_learner()
+    skill = learner.learn_from_demonstrations()
+    pm = skill.policies["drive"]
+    assert pm.primitive == "toy_gain" and pm.knot_times is None
+    # trained on the successful (gain 12) demonstrations: the predicted gain is theirs
+    assert pm.gp.predict(np.array([[0.0, 0.0]]))[0, 0] == pytest.approx(12.0, abs=0.5)
+    seeds = trial_seeds(5, 4)
+    result = evaluate_skill(skill, seeds, workers=1)
+    assert result["success_rate"] == 1.0
+    trial = result["results"][0]
+    chosen = trial.extras["gain"]
+    assert chosen.shape == (len(trial.times), 1)
+    start = int(np.flatnonzero(trial.transition == 1)[0])
+    assert np.isfinite(chosen[start, 0]) and np.isnan(np.delete(chosen[:, 0], start)).all()
+    skill.save(tmp_path / "skill")
+    again = LearnedSkill.load(tmp_path / "skill")
+    assert again.policies["drive"].primitive == "toy_gain"
+    rerun = evaluate_skill(again, seeds, workers=1)["results"]
+    assert [r.states.tolist() for r in rerun] == [r.states.tolist() for r in result["results"]]
+
+
+def test_successful_trials_join_a_primitives_data():
+    learner = _gain_learner(add_trial_data=True)
+    learner.learn_from_demonstrations()
+    n_demo_rows = len(learner.skill.policies["drive"].gp.X_train_)
+    learner.practise()
+    assert sum(r.graded_success for r in learner.records) >= 1
+    assert len(learner.skill.policies["drive"].gp.X_train_) > n_demo_rows
+
+
+def test_primitive_needs_its_parameters_in_the_demonstrations():
+    import dataclasses
+
+    from compskill.data import DemoSet
+
+    demos = toy.primitive_demos()
+    bare = DemoSet(
+        demos.task,
+        demos.state_names,
+        demos.control_names,
+        demos.transition_names,
+        [dataclasses.replace(d, extras={}) for d in demos],
+    )
+    learner = Learner(toy.contextual_skill(), bare, toy.PRIMITIVE, LearnerConfig(max_fit_points=80))
+    with pytest.raises(ValueError, match=r"extras\['gain'\]: expected an array of shape \(T, 1\)"):
+        learner.learn_from_demonstrations()
+    from compskill.learning.tasks import TaskSpec
+
+    spec = TaskSpec(**{**toy.TASK.__dict__, "primitives": {"drive": "no_such_primitive"}})
+    with pytest.raises(ValueError, match="unknown motion primitive 'no_such_primitive'"):
+        Learner(toy.contextual_skill(), demos, spec)

@@ -146,3 +146,27 @@ def test_short_run_of_a_hand_made_skill(skill, env):
     assert not res.success and res.truth["failure"] == "not_released"
     assert np.all(res.controls[:, -1] == 1.0)
     assert np.isfinite(res.states).all()
+
+
+def test_release_policy_tracks_the_mentors_plan(env, skill):
+    from compskill.learning.nunchaku_primitive import GRIP_AFTER, NunchakuPlanPrimitive
+    from compskill.mentors._nunchaku_library import PLAN_LIBRARY
+    from compskill.mentors._nunchaku_plan import READY
+    from compskill.runtime.primitives import get_primitive
+
+    assert NUNCHAKU.primitives == {"release": "nunchaku_plan"}
+    prim = get_primitive("nunchaku_plan")
+    assert isinstance(prim, NunchakuPlanPrimitive) and prim.extras_key == "plan_params"
+    theta = np.array(PLAN_LIBRARY[0], dtype=float)
+    theta[0], theta[1] = 0.1, 0.3  # release after 0.1 s, cup after 0.3 s
+    x, _ = env.reset(seed=3)
+    motion = prim.start(theta, x, skill.state_names)
+    hands = {tau: motion(x, tau)[6] for tau in (0.0, 0.099, 0.1, 0.299, 0.3, 0.3 + GRIP_AFTER)}
+    assert list(hands.values()) == [1.0, 1.0, 0.0, 0.0, READY, 1.0]
+    caps = env.physics.limits.velocity_caps
+    for tau in np.linspace(0.0, 1.0, 11):
+        assert np.all(np.abs(motion(x, tau)[:6]) <= 0.95 * caps + 1e-12)
+    with pytest.raises(ValueError, match=r"q1\.\.q6"):
+        prim.start(theta, x[:6], [f"dq{j}" for j in range(1, 7)])
+    with pytest.raises(ValueError, match="expected 14 parameters"):
+        prim.start(theta[:3], x, skill.state_names)

@@ -3,7 +3,13 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from compskill.learning.policy_data import PolicyData, contextual_rows, reactive_rows, segments
+from compskill.learning.policy_data import (
+    PolicyData,
+    contextual_rows,
+    primitive_rows,
+    reactive_rows,
+    segments,
+)
 
 
 def _rec(tr):
@@ -44,3 +50,21 @@ def test_contextual_rows_state_at_start_and_held_knots():
 def test_concat_rejects_empty():
     with pytest.raises(ValueError, match="at least one non-empty"):
         PolicyData.concat([])
+
+
+def test_primitive_rows_take_the_parameters_at_each_start_and_skip_missing_ones():
+    rec = _rec([-1, 1, 1, -1, 1, 1, 1])
+    params = np.full((7, 2), np.nan)
+    params[1] = [1.0, 2.0]  # the first execution's parameters; the second has none
+    rec.extras = {"p": params}
+    other = _rec([1, 1, -1])
+    other.extras = {"p": np.array([[5.0, 6.0]] * 3)}
+    data = primitive_rows([rec, other], [2.0, 1.0], [1], np.array([0, 1]), "p", 2, sources=[4, 9])
+    assert data.X.tolist() == [[2.0, 3.0], [0.0, 1.0]]
+    assert data.U.tolist() == [[1.0, 2.0], [5.0, 6.0]]
+    assert data.weight.tolist() == [2.0, 1.0] and data.source.tolist() == [4, 9]
+    rec.extras = {"p": np.zeros((7, 3))}
+    with pytest.raises(ValueError, match=r"extras\['p'\]: expected an array of shape \(T, 2\)"):
+        primitive_rows([rec], [1.0], [1], np.array([0]), "p", 2)
+    unused = _rec([0, 0])  # never ran the transitions: needs no parameters
+    assert len(primitive_rows([unused], [1.0], [1], np.array([0]), "p", 2)) == 0

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import gymnasium as gym
 import numpy as np
 from gymnasium.envs.registration import register, registry
@@ -9,6 +11,7 @@ from gymnasium.envs.registration import register, registry
 from compskill.data import Demonstration, DemoSet
 from compskill.learning.tasks import HoldJudge, TaskSpec, register_task
 from compskill.petri import loads_skill
+from compskill.runtime.primitives import MotionPrimitive, register_primitive
 from compskill.runtime.safety import SafetyLimits
 
 SKILL = """
@@ -126,3 +129,50 @@ def demos(n: int = 12) -> DemoSet:
 # short, trials end through the stop motion t3 from P2, and practice keeps adapting.
 WEAK = TaskSpec(**{**TASK.__dict__, "name": "reach-weak", "env_kwargs": {"limit": 0.8}})
 register_task(WEAK)
+
+
+class GainPrimitive(MotionPrimitive):
+    """The mentor's PD reach as a one-parameter motion: ``push = gain (1 - pos) - 2 vel``."""
+
+    name = "toy_gain"
+    param_names = ("gain",)
+    extras_key = "gain"
+    n_controls = 1
+
+    def start(self, theta, x, state_names):
+        gain = float(theta[0])
+        pos, vel = list(state_names).index("pos"), list(state_names).index("vel")
+
+        def motion(x, tau):
+            return np.array([gain * (1.0 - x[pos]) - 2.0 * x[vel]])
+
+        return motion
+
+
+register_primitive(GainPrimitive())
+
+
+def primitive_demos(n: int = 12) -> DemoSet:
+    """:func:`demos` with each one's gain in ``extras["gain"]`` at its start (NaN elsewhere)."""
+    out = []
+    for i in range(n):
+        gain = 12.0 if i % 3 else 1.0
+        d = demonstrate(i, gain, "strong" if i % 3 else "weak")
+        extras = np.full((len(d.times), 1), np.nan)
+        extras[0] = gain
+        out.append(dataclasses.replace(d, extras={"gain": extras}))
+    return DemoSet("reach", ["pos", "vel"], ["push"], ["t0", "t1", "t2", "t3"], out)
+
+
+#: The reach task whose contextual ``drive`` policy predicts the gain of :class:`GainPrimitive`.
+PRIMITIVE = TaskSpec(**{**TASK.__dict__, "name": "reach-gain", "primitives": {"drive": "toy_gain"}})
+register_task(PRIMITIVE)
+
+
+def contextual_skill():
+    """:func:`skill` with t1 (the ``drive`` policy) contextual."""
+    from compskill.petri import skill_from_dict
+
+    d = skill().to_dict()
+    d["transitions"]["t1"]["form"] = "contextual"
+    return skill_from_dict(d)

@@ -50,6 +50,8 @@ def _save_trial(path: Path, trial: TrialResult, weight: float) -> None:
             transition=trial.transition,
             weight=np.array(weight),
             trace=np.array(trial.trace.to_jsonl()),
+            extras_keys=np.array(sorted(trial.extras), dtype=str),
+            **{f"extras_{i}": trial.extras[k] for i, k in enumerate(sorted(trial.extras))},
             meta=np.array(
                 json.dumps(
                     {
@@ -76,6 +78,10 @@ def _load_trial(path: Path) -> tuple[TrialResult, float]:
             stop_reason=meta["stop_reason"],
             truth=meta["truth"],
             seed=int(meta["seed"]),
+            extras={
+                str(k): z[f"extras_{i}"]
+                for i, k in enumerate(z["extras_keys"] if "extras_keys" in z else [])
+            },
         )
         return trial, float(z["weight"])
 

@@ -48,7 +48,13 @@ from compskill.learning.adaptation import (
     update_demo_weights,
 )
 from compskill.learning.evaluate import demo_weight_by_style, evaluate_skill
-from compskill.learning.policy_data import PolicyData, contextual_rows, reactive_rows, segments
+from compskill.learning.policy_data import (
+    PolicyData,
+    contextual_rows,
+    primitive_rows,
+    reactive_rows,
+    segments,
+)
 from compskill.learning.skill import LearnedSkill, PolicyModel
 from compskill.learning.tasks import (
     TaskSpec,
@@ -60,6 +66,7 @@ from compskill.learning.tasks import (
 from compskill.learning.trials import run_trials, trial_seeds
 from compskill.petri import SkillDefinition, adapt_transition, update_condition
 from compskill.runtime.executor import TrialResult
+from compskill.runtime.primitives import MotionPrimitive, get_primitive
 
 __all__ = ["Learner", "LearnerConfig", "TrialRecord", "demo_weight_by_style", "evaluate_skill"]
 
@@ -248,6 +255,8 @@ class Learner:
             )
         for name in self.spec.condition_inputs:
             condition_input_names(self.spec, name, skill.state_names)
+        for primitive in self.spec.primitives.values():
+            get_primitive(primitive)  # registered (a clear error otherwise)
         self.definition = skill.copy()
         self.demos = demos
         self.demo_weights = np.ones(len(demos))
@@ -299,10 +308,27 @@ class Learner:
         """State columns ``policy`` reads."""
         return input_index(self.spec, self._inputs(policy), state_names)
 
+    def _primitive(self, policy: str) -> MotionPrimitive | None:
+        """The motion primitive ``policy`` predicts the parameters of (a recovery: its
+        source's), or None."""
+        name = self.spec.primitives.get(self._inputs(policy))
+        return None if name is None else get_primitive(name)
+
     def _fit_policy(self, name: str, net, form: str, knot_times: np.ndarray | None) -> PolicyModel:
         recs, weights, sources, indices = self._records_for(name, net)
         idx = self._input_index(name, net.state_names)
-        if form == "contextual":
+        primitive = self._primitive(name) if form == "contextual" else None
+        if primitive is not None:
+            data = primitive_rows(
+                recs,
+                weights,
+                indices,
+                idx,
+                primitive.extras_key,
+                primitive.n_params,
+                sources=sources,
+            )
+        elif form == "contextual":
             data = contextual_rows(recs, weights, indices, idx, knot_times, sources=sources)
         else:
             data = reactive_rows(
@@ -330,8 +356,9 @@ class Learner:
             policy_input_names(self.spec, self._inputs(name)),
             gp,
             k,
-            None if knot_times is None else np.asarray(knot_times),
+            None if knot_times is None or primitive is not None else np.asarray(knot_times),
             data.source[gp.subset_indices_],
+            None if primitive is None else primitive.name,
         )
 
     def _make_gp(self, name: str, data: PolicyData, form: str) -> GPPolicy:
@@ -382,7 +409,11 @@ class Learner:
             knots = (
                 old.knot_times
                 if old is not None
-                else (self._knot_times(net, indices, name) if form == "contextual" else None)
+                else (
+                    self._knot_times(net, indices, name)
+                    if form == "contextual" and self._primitive(name) is None
+                    else None
+                )
             )
             policies[name] = self._fit_policy(name, net, form, knots)
         return policies

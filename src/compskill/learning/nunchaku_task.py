@@ -31,6 +31,10 @@ Release trigger
     in-plane wrist load (``condition_inputs``), not on ``wrist_force`` alone, which the skill
     file's threshold reads: that force exceeds 20 N in the first millisecond of motion and is
     inside its learned band at rest (``docs/nunchaku_lfd.md``).
+Release motion
+    The contextual release policy predicts the mentor's plan parameters (release and close
+    delays, fist-pose knots: :class:`~compskill.learning.nunchaku_primitive.NunchakuPlanPrimitive`)
+    and tracks them on the sensed joint angles, in place of controls at knots.
 Transition order
     The mentor labels its demonstrations with the transition names ``t0..t8`` in numerical
     order, while the skill file lists its transitions in the order of Fig. 5 (``t0, t1, t2, t6,
@@ -47,6 +51,7 @@ import numpy as np
 
 from compskill.data import DemoSet
 from compskill.envs.nunchaku import OBSERVATION_NAMES
+from compskill.learning.nunchaku_primitive import NunchakuPlanPrimitive
 from compskill.learning.tasks import TaskSpec, register_task
 from compskill.runtime.safety import SafetyLimits
 
@@ -181,6 +186,7 @@ NUNCHAKU = TaskSpec(
     max_seconds=5.0,
     record="compskill.mentors.nunchaku:record_demos",
     condition_inputs={"t2": _RELEASE_TRIGGER},
+    primitives={"release": NunchakuPlanPrimitive.name},
     idle_control=(0.0,) * 6 + (1.0,),
 )
 

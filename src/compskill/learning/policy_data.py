@@ -10,7 +10,10 @@ training set, with one weight per row:
   keeps the candidate set within the selection's budget);
 * **contextual** form: one row per *execution* of such a transition: the state at the moment it
   fired and the control at ``n_knots`` knots over the action's horizon, the motion that
-  followed (held at its last value when the action ended earlier).
+  followed (held at its last value when the action ended earlier);
+* **contextual** form with a motion primitive (:mod:`compskill.runtime.primitives`): one row per
+  execution, the state at the moment it fired and the parameters the record's
+  ``extras[key]`` holds at that step (executions without finite parameters there are left out).
 
 A row's weight is its source's weight (the demonstration weight that learning from evaluation
 adapts, times the mentor's score; or the critic's score of a successful trial), so that
@@ -27,7 +30,14 @@ import numpy as np
 
 from compskill._validation import check_int, check_real
 
-__all__ = ["PolicyData", "Segment", "contextual_rows", "reactive_rows", "segments"]
+__all__ = [
+    "PolicyData",
+    "Segment",
+    "contextual_rows",
+    "primitive_rows",
+    "reactive_rows",
+    "segments",
+]
 
 
 @dataclass(frozen=True)
@@ -153,6 +163,49 @@ def contextual_rows(
             knots = np.stack([np.interp(knot_times, t, u[:, c]) for c in range(u.shape[1])], axis=1)
             X.append(rec.states[seg.start, input_index][None, :])
             U.append(knots.reshape(1, -1))
+            W.append([w])
+            S.append([src])
+    return _stack(X, U, W, S, len(input_index))
+
+
+def primitive_rows(
+    records: Sequence,
+    weights: Sequence[float],
+    indices: Sequence[int],
+    input_index: np.ndarray,
+    key: str,
+    n_params: int,
+    *,
+    sources: Sequence[int] | None = None,
+) -> PolicyData:
+    """Rows ``(x_fire, extras[key][fire])``: one per execution with finite parameters.
+
+    Raises
+    ------
+    ValueError
+        If a record that ran one of the transitions has no ``extras[key]`` of ``n_params``
+        columns.
+    """
+    sources = list(range(len(records))) if sources is None else list(sources)
+    X, U, W, S = [], [], [], []
+    for rec, w, src in zip(records, weights, sources, strict=True):
+        w = check_real(w, "weights", low=0.0, low_open=True)
+        segs = segments(rec.transition, indices, src)
+        if not segs:
+            continue
+        params = getattr(rec, "extras", {}).get(key)
+        if params is None or params.ndim != 2 or params.shape[1] != n_params:
+            shape = None if params is None else params.shape
+            raise ValueError(
+                f"extras[{key!r}]: expected an array of shape (T, {n_params}) in every record "
+                f"that ran transitions {list(indices)}, got {shape} (record {src})"
+            )
+        for seg in segs:
+            theta = params[seg.start]
+            if not np.all(np.isfinite(theta)):
+                continue
+            X.append(rec.states[seg.start, input_index][None, :])
+            U.append(theta[None, :])
             W.append([w])
             S.append([src])
     return _stack(X, U, W, S, len(input_index))

@@ -28,6 +28,7 @@ from compskill.gp import GPPolicy, se_kernel
 from compskill.petri import SkillDefinition, load_skill, save_skill, skill_from_dict
 from compskill.runtime.executor import SkillExecutor
 from compskill.runtime.policy import ContextualPolicy, ReactivePolicy, TransitionPolicy
+from compskill.runtime.primitives import PrimitivePolicy, get_primitive
 from compskill.runtime.safety import SafetyLayer
 
 __all__ = ["SKILL_FORMAT_VERSION", "LearnedSkill", "PolicyModel", "build_executor"]
@@ -54,6 +55,9 @@ class PolicyModel:
     subset_sources : ndarray of int, shape (m,)
         Which record each conditioned point came from (demonstration ids first, then trials);
         used to attribute trials to demonstrations.
+    primitive : str or None
+        For the contextual form: the registered motion primitive whose parameters the GP
+        predicts (:mod:`compskill.runtime.primitives`); None for controls at knots.
     """
 
     name: str
@@ -63,12 +67,15 @@ class PolicyModel:
     n_controls: int
     knot_times: np.ndarray | None = None
     subset_sources: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    primitive: str | None = None
 
     def runtime(self, state_names: Sequence[str]) -> TransitionPolicy:
         """The executor-facing policy reading the named state vector."""
         names = list(state_names)
         idx = [names.index(s) for s in self.inputs]
         compiled = self.gp.compile()
+        if self.primitive is not None:
+            return PrimitivePolicy(compiled, get_primitive(self.primitive), names, idx)
         if self.form == "contextual":
             return ContextualPolicy(compiled, self.knot_times, self.n_controls, idx)
         return ReactivePolicy(compiled, self.n_controls, idx)
@@ -212,6 +219,7 @@ class LearnedSkill:
                         "n_controls": pm.n_controls,
                         "knot_times": None if pm.knot_times is None else pm.knot_times.tolist(),
                         "subset_sources": pm.subset_sources.tolist(),
+                        "primitive": pm.primitive,
                     }
                     for name, pm in self.policies.items()
                 },
@@ -256,6 +264,7 @@ class LearnedSkill:
                 n_controls=int(p["n_controls"]),
                 knot_times=None if p["knot_times"] is None else np.array(p["knot_times"]),
                 subset_sources=np.array(p["subset_sources"], dtype=np.int64),
+                primitive=p.get("primitive"),
             )
         return cls(
             skill,

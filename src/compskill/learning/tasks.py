@@ -119,6 +119,11 @@ class TaskSpec:
         mentor's signal does not mark the moment to switch (for the nunchaku's release, the
         wrist force alone is above its threshold at rest; the arm's angles and speeds and the
         in-plane wrist load together mark the swing's phase).
+    primitives : dict of str to str, optional
+        The motion primitive (a name registered with
+        :func:`compskill.runtime.primitives.register_primitive`) whose parameters a contextual
+        policy predicts, by policy name, where the skill makes that policy contextual; the
+        other contextual policies predict their controls at knots.
     """
 
     name: str
@@ -133,6 +138,7 @@ class TaskSpec:
     record: str = ""
     idle_control: tuple[float, ...] | None = None
     condition_inputs: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    primitives: dict[str, str] = field(default_factory=dict)
     extra: dict[str, Any] = field(default_factory=dict)
 
     def make_env(self, **overrides: Any) -> gym.Env:

@@ -83,6 +83,10 @@ class TrialResult:
         Executor time per tick excluding the environment step (when profiled).
     frames : list of ndarray
         Rendered frames (when asked for).
+    extras : dict of str to ndarray
+        Parameters that motion-primitive policies chose (:mod:`compskill.runtime.primitives`),
+        by the primitive's ``extras_key``: shape (T, p), the parameters at the tick where the
+        policy started and NaN elsewhere (the layout of ``Demonstration.extras``).
     """
 
     times: np.ndarray
@@ -96,6 +100,7 @@ class TrialResult:
     seed: int
     overhead_s: np.ndarray | None = None
     frames: list[np.ndarray] = field(default_factory=list)
+    extras: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def success(self) -> bool:
@@ -225,6 +230,7 @@ class SkillExecutor:
         active_tr = np.full(n_max, -1, dtype=np.int16)
         overhead = np.empty(n_max) if profile else None
         frames: list[np.ndarray] = []
+        chosen_params: dict[str, np.ndarray] = {}
         trace = FiringTrace.for_net(net)
         marking = np.array(net.initial_marking, dtype=np.int64)
         entered = np.zeros(net.n_places)
@@ -283,6 +289,13 @@ class SkillExecutor:
                 active, t_start = j, t
                 policy = self._policy_of(j)
                 policy.start(x, t)
+                key = getattr(policy, "extras_key", None)
+                if key is not None:
+                    params = np.asarray(policy.params, dtype=float)
+                    rows = chosen_params.get(key)
+                    if rows is None:
+                        rows = chosen_params[key] = np.full((n_max, len(params)), np.nan)
+                    rows[n] = params
             if outcome is not None:
                 break
             if self.safety is not None:
@@ -330,4 +343,5 @@ class SkillExecutor:
             seed=int(seed),
             overhead_s=None if overhead is None else overhead[:n].copy(),
             frames=frames,
+            extras={key: rows[:n].copy() for key, rows in chosen_params.items()},
         )

@@ -1,0 +1,182 @@
+"""Motion primitives: contextual policies whose transition parameters drive a motion.
+
+A contextual policy (paper Section II-B) maps the state at which its transition fires to the
+transition's parameters ``theta``, once, and then executes the motion they describe. The
+default form, :class:`~compskill.runtime.policy.ContextualPolicy`, takes ``theta`` to be the
+controls at fixed knots and interpolates them in time. A :class:`MotionPrimitive` gives
+``theta`` another meaning: the parameters of a motion that a controller tracks on the sensed
+state, such as the nunchaku mentor's release plan (release and close delays and fist-pose
+knots, :mod:`compskill.learning.nunchaku_primitive`). The knots form cannot carry a motion
+whose timing must be exact to a millisecond, because it interpolates the hand command between
+knots 30-40 ms apart (``docs/nunchaku_lfd.md``).
+
+The demonstrations must record the parameters they used: a demonstration's
+``extras[primitive.extras_key]`` holds them at the step where the transition started (the
+learner's training rows), and the executor writes the parameters a policy chose into the
+trial's ``extras`` under the same key, so that successful trials can join the data.
+
+Primitives register by name (:func:`register_primitive`); a learned skill stores the name.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from compskill._validation import check_int
+
+__all__ = [
+    "Motion",
+    "MotionPrimitive",
+    "PrimitivePolicy",
+    "get_primitive",
+    "primitive_names",
+    "register_primitive",
+]
+
+#: ``motion(x, tau) -> control``: a started motion, called every tick.
+Motion = Callable[[np.ndarray, float], np.ndarray]
+
+
+class MotionPrimitive(ABC):
+    """A motion family of fixed parameter names.
+
+    Subclasses set :attr:`name`, :attr:`param_names`, :attr:`extras_key` and
+    :attr:`n_controls` and implement :meth:`start`.
+    """
+
+    #: Registry name (stored in a learned skill).
+    name: str = ""
+    #: Names of the parameters, in order.
+    param_names: tuple[str, ...] = ()
+    #: Key of ``Demonstration.extras`` / ``TrialResult.extras`` that carries the parameters.
+    extras_key: str = ""
+    #: Length of the control vector the motion returns.
+    n_controls: int = 0
+
+    @property
+    def n_params(self) -> int:
+        """Number of parameters."""
+        return len(self.param_names)
+
+    def check_params(self, theta: np.ndarray) -> np.ndarray:
+        """``theta`` as a float vector of :attr:`n_params` finite numbers.
+
+        Raises
+        ------
+        ValueError
+            If its shape is wrong or a value is not finite.
+        """
+        theta = np.asarray(theta, dtype=float).reshape(-1)
+        if theta.shape != (self.n_params,):
+            raise ValueError(
+                f"theta: expected {self.n_params} parameters of primitive {self.name!r} "
+                f"({list(self.param_names)}), got shape {theta.shape}"
+            )
+        if not np.all(np.isfinite(theta)):
+            raise ValueError(f"theta: expected finite parameters of primitive {self.name!r}")
+        return theta
+
+    @abstractmethod
+    def start(self, theta: np.ndarray, x: np.ndarray, state_names: Sequence[str]) -> Motion:
+        """The motion of parameters ``theta`` started from the full sensed state ``x``."""
+
+
+_PRIMITIVES: dict[str, MotionPrimitive] = {}
+
+
+def register_primitive(primitive: MotionPrimitive) -> None:
+    """Make ``primitive`` available to :func:`get_primitive` by its name.
+
+    Raises
+    ------
+    TypeError
+        If it is not a :class:`MotionPrimitive`.
+    ValueError
+        If its name, parameter names, extras key or control count is missing.
+    """
+    if not isinstance(primitive, MotionPrimitive):
+        raise TypeError(f"primitive: expected a MotionPrimitive, got {type(primitive).__name__}")
+    if not primitive.name or not primitive.extras_key or not primitive.param_names:
+        raise ValueError(
+            "primitive: expected a non-empty name, extras_key and param_names, got "
+            f"{primitive.name!r}, {primitive.extras_key!r}, {primitive.param_names!r}"
+        )
+    check_int(primitive.n_controls, "primitive.n_controls", low=1)
+    _PRIMITIVES[primitive.name] = primitive
+
+
+def primitive_names() -> list[str]:
+    """Names of the registered primitives."""
+    return sorted(_PRIMITIVES)
+
+
+def get_primitive(name: str) -> MotionPrimitive:
+    """The registered primitive ``name``.
+
+    Raises
+    ------
+    ValueError
+        If none of that name is registered.
+    """
+    if name not in _PRIMITIVES:
+        raise ValueError(
+            f"primitive: unknown motion primitive {name!r}; known: {primitive_names()}"
+        )
+    return _PRIMITIVES[name]
+
+
+class PrimitivePolicy:
+    """At the start, ``theta = g(x_start)``; then the primitive's motion from that state.
+
+    Parameters
+    ----------
+    g : callable
+        Maps the (selected) state at the start, shape (m,), to the primitive's parameters.
+    primitive : MotionPrimitive
+    state_names : sequence of str
+        Names of the full state vector the executor passes (the motion may read any of them).
+    input_index : sequence of int, optional
+        Columns of the state ``g`` reads (default: all).
+
+    Attributes
+    ----------
+    params : ndarray or None
+        The parameters chosen at the last start (the executor records them in the trial's
+        ``extras[primitive.extras_key]``).
+    """
+
+    form = "contextual"
+
+    def __init__(
+        self,
+        g: Callable[[np.ndarray], np.ndarray],
+        primitive: MotionPrimitive,
+        state_names: Sequence[str],
+        input_index: Sequence[int] | None = None,
+    ) -> None:
+        if not isinstance(primitive, MotionPrimitive):
+            raise TypeError(
+                f"primitive: expected a MotionPrimitive, got {type(primitive).__name__}"
+            )
+        self.g = g
+        self.primitive = primitive
+        self.extras_key = primitive.extras_key
+        self.n_controls = primitive.n_controls
+        self.state_names = tuple(state_names)
+        self.input_index = None if input_index is None else np.asarray(input_index, dtype=np.intp)
+        self.params: np.ndarray | None = None
+        self._motion: Motion | None = None
+
+    def start(self, x: np.ndarray, t: float) -> None:
+        """Choose the parameters from the state at which the transition fired."""
+        theta = self.g(x if self.input_index is None else x[self.input_index])
+        self.params = self.primitive.check_params(theta)
+        self._motion = self.primitive.start(self.params, x, self.state_names)
+
+    def __call__(self, x: np.ndarray, tau: float) -> np.ndarray:
+        if self._motion is None:
+            raise RuntimeError("PrimitivePolicy: call start() before the first control")
+        return self._motion(x, tau)
