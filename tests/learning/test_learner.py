@@ -221,3 +221,70 @@ def test_primitive_needs_its_parameters_in_the_demonstrations():
     spec = TaskSpec(**{**toy.TASK.__dict__, "primitives": {"drive": "no_such_primitive"}})
     with pytest.raises(ValueError, match="unknown motion primitive 'no_such_primitive'"):
         Learner(toy.contextual_skill(), demos, spec)
+
+
+def _mixed_gain_demos():
+    """Successful demonstrations of two gains: 12 reaches the goal on the robot, 2.5 does not
+    (the mentor's body was quicker), and failed ones of gain 1 for the critic."""
+    import dataclasses
+
+    from compskill.data import DemoSet
+
+    base = toy.primitive_demos(12)
+    out = []
+    for i, d in enumerate(base):
+        if i % 3 == 0:  # the weak, failed demonstrations
+            out.append(d)
+            continue
+        gain = 12.0 if i % 3 == 1 else 2.5
+        extras = np.full((len(d.times), 1), np.nan)
+        extras[0] = gain
+        style = "strong" if gain == 12.0 else "soft"
+        out.append(dataclasses.replace(d, extras={"gain": extras}, style=style))
+    return DemoSet(base.task, base.state_names, base.control_names, base.transition_names, out)
+
+
+def test_exploring_primitive_draws_exemplars_and_credits_the_one_it_drew():
+    demos = _mixed_gain_demos()
+    cfg = LearnerConfig(
+        max_trials=24,
+        batch_size=4,
+        workers=1,
+        window=30,
+        max_fit_points=80,
+        explore=("drive",),
+    )
+    learner = Learner(toy.contextual_skill(), demos, toy.PRIMITIVE, cfg)
+    lfd = learner.learn_from_demonstrations()
+    assert lfd.runtime_policies()["drive"].exemplars is None  # the LfD skill predicts
+    learner.practise(human=_truth_grade)
+    soft = [i for i, d in enumerate(demos) if d.style == "soft"]
+    strong = [i for i, d in enumerate(demos) if d.style == "strong"]
+    assert learner.demo_weights[soft].max() < 0.5 < 1.5 < learner.demo_weights[strong].min()
+    # the successes joined the exemplars: the gain that works is drawn more and more
+    ex = learner._exploration["drive"]
+    assert ex["probs"][ex["exemplars"][:, 0] == 12.0].sum() > 0.8
+    again = Learner(toy.contextual_skill(), demos, toy.PRIMITIVE, cfg)
+    again.practise(human=_truth_grade)
+    assert [r.to_dict()["fired"] for r in again.records] == [
+        r.to_dict()["fired"] for r in learner.records
+    ]
+    assert np.array_equal(again.demo_weights, learner.demo_weights)
+
+
+def _truth_grade(index, trial, ev):
+    from compskill.evaluation import Evaluation
+
+    return Evaluation(
+        success=trial.success,
+        success_prob=float(trial.success),
+        score=1.0 if trial.success else 0.0,
+        transition_scores=dict(ev.transition_scores),
+    )
+
+
+def test_explore_is_validated():
+    with pytest.raises(TypeError, match="explore: expected a tuple of policy names"):
+        LearnerConfig(explore="drive")
+    with pytest.raises(ValueError, match=r"explore: \['drive'\] are not motion-primitive"):
+        Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(explore=("drive",)))

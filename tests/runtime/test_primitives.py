@@ -71,3 +71,33 @@ def test_bad_parameters_are_refused_with_the_primitive_named(theta, match):
 def test_policy_needs_a_primitive():
     with pytest.raises(TypeError, match="primitive: expected a MotionPrimitive"):
         PrimitivePolicy(lambda z: z, "test_ramp", ["a"])
+
+
+def test_exploring_policy_draws_exemplars_from_the_trials_generator():
+    ex = np.array([[1.0, 0.0], [3.0, 0.0]])
+    pol = PrimitivePolicy(lambda z: np.zeros(2), Ramp(), ["a"], exemplars=ex, probs=[0.0, 1.0])
+    with pytest.raises(RuntimeError, match="reset"):
+        pol.start(np.zeros(1), 0.0)
+    pol.reset(np.random.default_rng(1))
+    pol.start(np.zeros(1), 0.0)
+    assert pol.exemplar == 1 and pol.params.tolist() == [3.0, 0.0]
+    noisy = PrimitivePolicy(lambda z: np.zeros(2), Ramp(), ["a"], exemplars=ex, noise=[0.5, 0.0])
+    draws = []
+    for _ in range(2):
+        noisy.reset(np.random.default_rng(7))
+        noisy.start(np.zeros(1), 0.0)
+        draws.append((noisy.exemplar, *noisy.params.tolist()))
+    assert draws[0] == draws[1] and draws[0][2] == 0.0 and draws[0][1] != ex[draws[0][0], 0]
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"exemplars": np.zeros((2, 3))}, r"exemplars: expected shape \(E >= 1, 2\)"),
+        ({"exemplars": np.zeros((2, 2)), "probs": [0.5, 0.6]}, "summing to 1"),
+        ({"exemplars": np.zeros((1, 2)), "noise": [-1.0, 0.0]}, "non-negative deviations"),
+    ],
+)
+def test_bad_exploration_is_refused(kw, match):
+    with pytest.raises(ValueError, match=match):
+        PrimitivePolicy(lambda z: z, Ramp(), ["a"], **kw)

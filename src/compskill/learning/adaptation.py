@@ -21,6 +21,7 @@ from compskill.learning.policy_data import segments
 from compskill.learning.skill import LearnedSkill
 from compskill.petri import add_transition
 from compskill.runtime.executor import TrialResult
+from compskill.runtime.primitives import get_primitive
 
 __all__ = [
     "add_recovery",
@@ -59,13 +60,17 @@ def attribute(
     trial: TrialResult,
     n_demos: int,
     input_index: Callable[[str, Sequence[str]], np.ndarray],
+    *,
+    exploration: dict[str, dict[str, np.ndarray]] | None = None,
 ) -> np.ndarray:
     """Share of each demonstration in shaping ``trial``, shape (n_demos,).
 
     The share is that of each demonstration's conditioned points in the GP kernel weights at
     up to about 50 states of each policy's executions (for a contextual policy: the states at
-    which it started), each state counting once. Sums to 1, or is all zeros when no policy
-    ran.
+    which it started), each state counting once. A policy that explored by drawing exemplars
+    (``exploration``, see ``LearnerConfig.explore``) credits each of its starts to the
+    demonstration whose parameters it drew (nothing when it drew a trial's). Sums to 1, or is
+    all zeros when no policy ran.
     """
     net = skill.net
     total = np.zeros(n_demos)
@@ -76,6 +81,15 @@ def attribute(
             continue
         if pm.form == "contextual":
             steps = np.array([s.start for s in segments(trial.transition, by_policy[name], 0)])
+        ex = (exploration or {}).get(name)
+        if ex is not None and pm.primitive is not None:
+            drawn = trial.extras.get(f"{get_primitive(pm.primitive).extras_key}_exemplar")
+            if drawn is not None:
+                for j in drawn[steps, 0]:
+                    src = int(ex["sources"][int(j)]) if np.isfinite(j) else n_demos
+                    if src < n_demos:
+                        total[src] += 1.0
+                continue
         steps = steps[:: max(1, len(steps) // 50)]
         idx = input_index(name, net.state_names)
         total += pm.shares(trial.states[steps][:, idx], n_demos) * len(steps)

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -108,6 +108,18 @@ class LearnerConfig:
         Failures through the same dead end before a recovery transition is added.
     learn_conditions : bool
         Learn the switching conditions from the demonstrations (step 3).
+    add_trial_data : bool
+        Successful trials join the policies' data (step 10-11).
+    explore : tuple of str
+        Motion-primitive policies (:attr:`TaskSpec.primitives`) that explore in practice: each
+        practice trial executes, in place of the GP's prediction, the parameters of one of the
+        policy's training rows (a demonstration's, or a successful trial's), drawn with
+        probability proportional to the row's weight, so that a successful trial adds a copy
+        of what succeeded and the draws concentrate on it; the trial is credited to the
+        demonstration it drew. The LfD-only and the learned skill predict with the GP.
+    explore_noise : float
+        Gaussian noise on the drawn parameters, as a fraction of each parameter's standard
+        deviation over the rows.
     decision_period : float
         Seconds between decision epochs while waiting in a place.
     workers : int or None
@@ -136,6 +148,8 @@ class LearnerConfig:
     recovery_after: int = 2
     learn_conditions: bool = True
     add_trial_data: bool = True
+    explore: tuple[str, ...] = ()
+    explore_noise: float = 0.0
     decision_period: float = 0.01
     workers: int | None = None
     seed: int = 0
@@ -164,6 +178,10 @@ class LearnerConfig:
         check_real(self.min_demo_weight, "min_demo_weight", low=0.0, low_open=True)
         check_real(self.max_demo_weight, "max_demo_weight", low=self.min_demo_weight)
         check_int(self.recovery_after, "recovery_after", low=1)
+        if isinstance(self.explore, str) or not all(isinstance(p, str) for p in self.explore):
+            raise TypeError(f"explore: expected a tuple of policy names, got {self.explore!r}")
+        self.explore = tuple(self.explore)
+        check_real(self.explore_noise, "explore_noise", low=0.0)
         check_real(self.decision_period, "decision_period", low=0.0, low_open=True)
         if self.workers is not None:
             check_int(self.workers, "workers", low=1)
@@ -257,6 +275,14 @@ class Learner:
             condition_input_names(self.spec, name, skill.state_names)
         for primitive in self.spec.primitives.values():
             get_primitive(primitive)  # registered (a clear error otherwise)
+        bad = [p for p in self.config.explore if p not in self.spec.primitives]
+        if bad:
+            raise ValueError(
+                f"explore: {bad} are not motion-primitive policies of task {self.spec.name!r} "
+                f"(its primitives: {sorted(self.spec.primitives)})"
+            )
+        # practice-time exploration of the primitive policies in config.explore, by policy
+        self._exploration: dict[str, dict[str, np.ndarray]] = {}
         self.definition = skill.copy()
         self.demos = demos
         self.demo_weights = np.ones(len(demos))
@@ -341,6 +367,13 @@ class Learner:
             )
         gp = self._make_gp(name, data, form)
         gp.fit(data.X, data.U, sample_weight=data.weight)
+        if primitive is not None and name in self.config.explore:
+            self._exploration[name] = {
+                "exemplars": data.U.copy(),
+                "probs": data.weight / data.weight.sum(),
+                "noise": self.config.explore_noise * data.U.std(axis=0),
+                "sources": data.source.copy(),
+            }
         self._hyper.setdefault(
             name,
             {
@@ -583,7 +616,7 @@ class Learner:
             start = len(self.records)
             batch = seeds[start : start + cfg.batch_size]
             results = run_trials(
-                self.skill.payload(),
+                self._practice_payload(),
                 self.spec.name,
                 batch,
                 workers=cfg.workers,
@@ -600,6 +633,15 @@ class Learner:
                 break
         return self.skill
 
+    def _practice_payload(self) -> dict[str, Any]:
+        """The skill's payload with the exploring policies' exemplars attached."""
+        payload = self.skill.payload()
+        policies = dict(payload["policies"])
+        for name, ex in self._exploration.items():
+            if name in policies:
+                policies[name] = replace(policies[name], exploration=ex)
+        return {**payload, "policies": policies}
+
     def _learn_from_trial(self, index, seed, trial, human, progress) -> None:
         """Grade one trial (steps 5-6), credit the demonstrations, adapt or keep its data."""
         t0 = time.perf_counter()
@@ -609,7 +651,9 @@ class Learner:
             override = human(index, trial, ev)
             if override is not None:
                 ev, graded_by = override, "human"
-        share = attribute(self.skill, trial, len(self.demos), self._input_index)
+        share = attribute(
+            self.skill, trial, len(self.demos), self._input_index, exploration=self._exploration
+        )
         grade = float(ev.success) + ev.score
         b = self._baseline if self._baseline is not None else grade
         self._baseline = b + 0.1 * (grade - b)

@@ -58,6 +58,10 @@ class PolicyModel:
     primitive : str or None
         For the contextual form: the registered motion primitive whose parameters the GP
         predicts (:mod:`compskill.runtime.primitives`); None for controls at knots.
+    exploration : dict or None
+        Practice-time exploration of a primitive policy (``exemplars``, ``probs``, ``noise``
+        of :class:`~compskill.runtime.primitives.PrimitivePolicy`, and the exemplars'
+        ``sources``); not saved with the skill.
     """
 
     name: str
@@ -68,6 +72,7 @@ class PolicyModel:
     knot_times: np.ndarray | None = None
     subset_sources: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     primitive: str | None = None
+    exploration: dict[str, np.ndarray] | None = None
 
     def runtime(self, state_names: Sequence[str]) -> TransitionPolicy:
         """The executor-facing policy reading the named state vector."""
@@ -75,7 +80,16 @@ class PolicyModel:
         idx = [names.index(s) for s in self.inputs]
         compiled = self.gp.compile()
         if self.primitive is not None:
-            return PrimitivePolicy(compiled, get_primitive(self.primitive), names, idx)
+            ex = self.exploration or {}
+            return PrimitivePolicy(
+                compiled,
+                get_primitive(self.primitive),
+                names,
+                idx,
+                exemplars=ex.get("exemplars"),
+                probs=ex.get("probs"),
+                noise=ex.get("noise"),
+            )
         if self.form == "contextual":
             return ContextualPolicy(compiled, self.knot_times, self.n_controls, idx)
         return ReactivePolicy(compiled, self.n_controls, idx)

@@ -86,7 +86,8 @@ class TrialResult:
     extras : dict of str to ndarray
         Parameters that motion-primitive policies chose (:mod:`compskill.runtime.primitives`),
         by the primitive's ``extras_key``: shape (T, p), the parameters at the tick where the
-        policy started and NaN elsewhere (the layout of ``Demonstration.extras``).
+        policy started and NaN elsewhere (the layout of ``Demonstration.extras``); an exploring
+        policy's drawn exemplar under ``extras_key + "_exemplar"`` (shape (T, 1)).
     """
 
     times: np.ndarray
@@ -111,6 +112,18 @@ class TrialResult:
     def duration(self) -> float:
         """Length of the trial in seconds."""
         return float(self.times[-1]) if len(self.times) else 0.0
+
+
+_POLICY_STREAM = 0x5EED  # SeedSequence key of the exploring policies' stream
+
+
+def _record(extras: dict[str, np.ndarray], key: str, n: int, n_max: int, values: Any) -> None:
+    """Write ``values`` at tick ``n`` of ``extras[key]`` (NaN rows elsewhere)."""
+    values = np.asarray(values, dtype=float)
+    rows = extras.get(key)
+    if rows is None:
+        rows = extras[key] = np.full((n_max, len(values)), np.nan)
+    rows[n] = values
 
 
 class SkillExecutor:
@@ -215,10 +228,19 @@ class SkillExecutor:
             Keep ``env.render()`` every this many ticks (0: no frames).
         reset_options : mapping, optional
             Passed to ``env.reset(options=...)``.
+
+        Policies with a ``reset(rng)`` method (those that explore in practice) get, at the
+        start, a generator of their own seeded from ``seed``.
         """
         net, env, dt = self.net, self.env, self.dt
         gen = as_generator(seed if rng is None else rng)
         obs, info = env.reset(seed=int(seed), options=dict(reset_options or {}) or None)
+        # exploring policies draw from their own generator of the trial's seed (the net's
+        # Bernoulli draws stay those of ``rng``)
+        policy_rng = np.random.default_rng(np.random.SeedSequence([int(seed), _POLICY_STREAM]))
+        for pol in self.policies.values():
+            if hasattr(pol, "reset"):
+                pol.reset(policy_rng)
         if self.judge is not None:
             self.judge.reset()
         if self.safety is not None:
@@ -291,11 +313,9 @@ class SkillExecutor:
                 policy.start(x, t)
                 key = getattr(policy, "extras_key", None)
                 if key is not None:
-                    params = np.asarray(policy.params, dtype=float)
-                    rows = chosen_params.get(key)
-                    if rows is None:
-                        rows = chosen_params[key] = np.full((n_max, len(params)), np.nan)
-                    rows[n] = params
+                    _record(chosen_params, key, n, n_max, policy.params)
+                    if getattr(policy, "exemplar", None) is not None:
+                        _record(chosen_params, f"{key}_exemplar", n, n_max, [policy.exemplar])
             if outcome is not None:
                 break
             if self.safety is not None:

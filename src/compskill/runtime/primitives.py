@@ -140,12 +140,22 @@ class PrimitivePolicy:
         Names of the full state vector the executor passes (the motion may read any of them).
     input_index : sequence of int, optional
         Columns of the state ``g`` reads (default: all).
+    exemplars : array-like of shape (E, n_params), optional
+        Exploration in practice: each start draws one row (with probabilities ``probs``) in
+        place of ``g``'s prediction, plus Gaussian noise of standard deviation ``noise``;
+        the draws come from the generator given to :meth:`reset`.
+    probs : array-like of shape (E,), optional
+        Draw probabilities of the exemplars (default uniform).
+    noise : array-like of shape (n_params,), optional
+        Standard deviation of the noise on each parameter (default none).
 
     Attributes
     ----------
     params : ndarray or None
         The parameters chosen at the last start (the executor records them in the trial's
         ``extras[primitive.extras_key]``).
+    exemplar : int or None
+        The exemplar drawn at the last start (recorded in ``extras[extras_key + "_exemplar"]``).
     """
 
     form = "contextual"
@@ -156,6 +166,10 @@ class PrimitivePolicy:
         primitive: MotionPrimitive,
         state_names: Sequence[str],
         input_index: Sequence[int] | None = None,
+        *,
+        exemplars: np.ndarray | None = None,
+        probs: np.ndarray | None = None,
+        noise: np.ndarray | None = None,
     ) -> None:
         if not isinstance(primitive, MotionPrimitive):
             raise TypeError(
@@ -167,12 +181,44 @@ class PrimitivePolicy:
         self.n_controls = primitive.n_controls
         self.state_names = tuple(state_names)
         self.input_index = None if input_index is None else np.asarray(input_index, dtype=np.intp)
+        self.exemplars = self.probs = self.noise = None
+        if exemplars is not None:
+            ex = np.asarray(exemplars, dtype=float)
+            if ex.ndim != 2 or ex.shape[0] < 1 or ex.shape[1] != primitive.n_params:
+                raise ValueError(
+                    f"exemplars: expected shape (E >= 1, {primitive.n_params}), got {ex.shape}"
+                )
+            p = np.full(len(ex), 1.0 / len(ex)) if probs is None else np.asarray(probs, float)
+            if p.shape != (len(ex),) or np.any(p < 0) or not np.isclose(p.sum(), 1.0):
+                raise ValueError(
+                    f"probs: expected {len(ex)} non-negative probabilities summing to 1, got {p}"
+                )
+            sd = np.zeros(primitive.n_params) if noise is None else np.asarray(noise, float)
+            if sd.shape != (primitive.n_params,) or np.any(sd < 0):
+                raise ValueError(
+                    f"noise: expected {primitive.n_params} non-negative deviations, got {sd}"
+                )
+            self.exemplars, self.probs, self.noise = ex, p, sd
         self.params: np.ndarray | None = None
+        self.exemplar: int | None = None
+        self._rng: np.random.Generator | None = None
         self._motion: Motion | None = None
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Start a trial: the generator of this trial's exemplar draws."""
+        self._rng = rng
 
     def start(self, x: np.ndarray, t: float) -> None:
         """Choose the parameters from the state at which the transition fired."""
-        theta = self.g(x if self.input_index is None else x[self.input_index])
+        if self.exemplars is None:
+            theta = self.g(x if self.input_index is None else x[self.input_index])
+        else:
+            if self._rng is None:
+                raise RuntimeError("PrimitivePolicy: exploring needs reset(rng) before start()")
+            self.exemplar = int(self._rng.choice(len(self.exemplars), p=self.probs))
+            theta = self.exemplars[self.exemplar] + self.noise * self._rng.standard_normal(
+                len(self.noise)
+            )
         self.params = self.primitive.check_params(theta)
         self._motion = self.primitive.start(self.params, x, self.state_names)
 
