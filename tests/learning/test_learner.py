@@ -288,3 +288,36 @@ def test_explore_is_validated():
         LearnerConfig(explore="drive")
     with pytest.raises(ValueError, match=r"explore: \['drive'\] are not motion-primitive"):
         Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(explore=("drive",)))
+
+
+def test_one_rhythm_keeps_the_median_rhythm_and_its_duration():
+    import dataclasses
+
+    from compskill.data import DemoSet
+
+    base = toy.demos(12)
+    out = []
+    for i, d in enumerate(base):
+        steps = 60 if i in (1, 2) else (95 if i in (4, 5) else 100)  # 0.6 s, 0.95 s and 1 s
+        tr = d.transition.copy()
+        tr[steps:] = -1
+        out.append(dataclasses.replace(d, transition=tr))
+    demos = DemoSet(base.task, base.state_names, base.control_names, base.transition_names, out)
+    cfg = LearnerConfig(max_fit_points=80, n_knots=5, one_rhythm=("drive",))
+    learner = Learner(toy.contextual_skill(), demos, toy.TASK, cfg)
+    skill = learner.learn_from_demonstrations()
+    ok = {i for i, d in enumerate(demos) if d.success}
+    assert learner._rhythm_demos["drive"] == ok - {1, 2}
+    assert skill.net.transition_info("t1").duration == pytest.approx(1.0)
+    rec = skill.net.audit[-1]
+    assert rec.action == "set_duration" and "2 rhythms" in rec.reason
+    assert skill.policies["drive"].knot_times[-1] == pytest.approx(1.0)
+    assert set(skill.policies["drive"].subset_sources) <= ok - {1, 2}
+    with pytest.raises(ValueError, match="one_rhythm: 'drive' is not a contextual policy"):
+        Learner(toy.skill(), demos, toy.TASK, cfg).learn_from_demonstrations()
+    with pytest.raises(ValueError, match="motion primitive"):
+        Learner(
+            toy.contextual_skill(), toy.primitive_demos(), toy.PRIMITIVE, cfg
+        ).learn_from_demonstrations()
+    with pytest.raises(TypeError, match="one_rhythm: expected a tuple"):
+        LearnerConfig(one_rhythm="drive")

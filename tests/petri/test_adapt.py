@@ -22,6 +22,7 @@ from compskill.petri import (
     drop_transition,
     load_skill,
     set_condition,
+    set_duration,
     set_fire_prob,
     update_condition,
 )
@@ -235,3 +236,22 @@ def test_compiled_conditions_follow_an_edit(pendulum):
     assert pendulum.compiled_conditions()[j](x, 0.0, 0.0)  # 0.8 < 0.85
     set_condition(pendulum, "t1", Below("pole_cos", 0.5), reason="r")
     assert not pendulum.compiled_conditions()[j](x, 0.0, 0.0)
+
+
+def test_set_duration_is_logged_saved_and_validated(tmp_path):
+    from compskill.petri import save_skill
+
+    skill = load_skill(builtin_skill("pendulum_swingup"))
+    net = skill.net
+    old = net.transition_info("t1").duration
+    set_duration(net, "t1", 1.25, reason="the kept rhythm's median", trial=None)
+    assert net.transition_info("t1").duration == 1.25
+    (rec,) = net.audit
+    assert (rec.action, rec.target, rec.old, rec.new) == ("set_duration", "t1", old, 1.25)
+    save_skill(skill, tmp_path / "s.yaml")
+    again = load_skill(tmp_path / "s.yaml").net
+    assert again.transition_info("t1").duration == 1.25 and again.audit[-1].action == "set_duration"
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="seconds"):
+            set_duration(net, "t1", bad, reason="r")
+    assert net.transition_info("t1").duration == 1.25 and len(net.audit) == 1

@@ -29,6 +29,7 @@ of workers.
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
@@ -64,7 +65,7 @@ from compskill.learning.tasks import (
     policy_input_names,
 )
 from compskill.learning.trials import run_trials, trial_seeds
-from compskill.petri import SkillDefinition, adapt_transition, update_condition
+from compskill.petri import SkillDefinition, adapt_transition, set_duration, update_condition
 from compskill.runtime.executor import TrialResult
 from compskill.runtime.primitives import MotionPrimitive, get_primitive
 
@@ -120,6 +121,16 @@ class LearnerConfig:
     explore_noise : float
         Gaussian noise on the drawn parameters, as a fraction of each parameter's standard
         deviation over the rows.
+    one_rhythm : tuple of str
+        Contextual policies (controls at knots) learned from the demonstrations of one rhythm:
+        their executions are grouped by duration (split where consecutive durations differ by
+        more than ``rhythm_gap`` seconds), only the group holding the median duration trains
+        the policy, and its transitions run for that group's median duration (logged as
+        ``set_duration``). An average over rhythms is no rhythm: the nunchaku mentor's
+        swing-ups take one of three pumping rhythms, and the mean command of one reaches the
+        trigger from every start where the mean of all reaches it from none.
+    rhythm_gap : float
+        Seconds between consecutive execution durations that separate two rhythms.
     decision_period : float
         Seconds between decision epochs while waiting in a place.
     workers : int or None
@@ -150,6 +161,8 @@ class LearnerConfig:
     add_trial_data: bool = True
     explore: tuple[str, ...] = ()
     explore_noise: float = 0.0
+    one_rhythm: tuple[str, ...] = ()
+    rhythm_gap: float = 0.15
     decision_period: float = 0.01
     workers: int | None = None
     seed: int = 0
@@ -182,6 +195,12 @@ class LearnerConfig:
             raise TypeError(f"explore: expected a tuple of policy names, got {self.explore!r}")
         self.explore = tuple(self.explore)
         check_real(self.explore_noise, "explore_noise", low=0.0)
+        if isinstance(self.one_rhythm, str) or not all(isinstance(p, str) for p in self.one_rhythm):
+            raise TypeError(
+                f"one_rhythm: expected a tuple of policy names, got {self.one_rhythm!r}"
+            )
+        self.one_rhythm = tuple(self.one_rhythm)
+        check_real(self.rhythm_gap, "rhythm_gap", low=0.0, low_open=True)
         check_real(self.decision_period, "decision_period", low=0.0, low_open=True)
         if self.workers is not None:
             check_int(self.workers, "workers", low=1)
@@ -283,6 +302,8 @@ class Learner:
             )
         # practice-time exploration of the primitive policies in config.explore, by policy
         self._exploration: dict[str, dict[str, np.ndarray]] = {}
+        # demonstrations of the kept rhythm, by policy in config.one_rhythm
+        self._rhythm_demos: dict[str, set[int]] = {}
         self.definition = skill.copy()
         self.demos = demos
         self.demo_weights = np.ones(len(demos))
@@ -311,7 +332,10 @@ class Learner:
         """Records, weights and source ids training ``policy`` and its transitions' indices."""
         indices = self._training_indices(policy, net)
         recs, weights, sources = [], [], []
+        kept = self._rhythm_demos.get(policy)
         for i, demo in enumerate(self.demos):
+            if kept is not None and i not in kept:
+                continue
             if demo.success and self.demo_weights[i] * demo.score > 0:
                 recs.append(demo)
                 weights.append(float(self.demo_weights[i] * max(demo.score, 1e-3)))
@@ -422,13 +446,68 @@ class Learner:
 
     def _knot_times(self, net, indices: Sequence[int], policy: str) -> np.ndarray:
         durations = []
-        for demo in self.demos.successes:
+        kept = self._rhythm_demos.get(policy)
+        for i, demo in enumerate(self.demos):
+            if not demo.success or (kept is not None and i not in kept):
+                continue
             durations += [
                 (s.stop - s.start) * float(np.median(np.diff(demo.times)))
                 for s in segments(demo.transition, indices, 0)
             ]
         horizon = float(np.percentile(durations, 90)) if durations else 1.0
         return np.linspace(0.0, horizon, self._n_knots(policy))
+
+    def _keep_one_rhythm(self, net) -> None:
+        """``config.one_rhythm``: keep each named policy's demonstrations of the median
+        rhythm and run its transitions for that rhythm's median duration."""
+        by_policy = policy_transitions(net)
+        for policy in self.config.one_rhythm:
+            indices = by_policy.get(policy)
+            if not indices or {net.transition_info(j).form for j in indices} != {"contextual"}:
+                contextual = sorted(
+                    p
+                    for p, js in by_policy.items()
+                    if all(net.transition_info(j).form == "contextual" for j in js)
+                )
+                raise ValueError(
+                    f"one_rhythm: {policy!r} is not a contextual policy of the skill "
+                    f"(contextual ones: {contextual})"
+                )
+            if self._primitive(policy) is not None:
+                raise ValueError(
+                    f"one_rhythm: {policy!r} predicts a motion primitive's parameters; "
+                    "a rhythm is a property of controls at knots"
+                )
+            runs = []  # (duration s, demonstration index)
+            for i, demo in enumerate(self.demos):
+                if demo.success:
+                    dt = float(np.median(np.diff(demo.times)))
+                    runs += [
+                        ((s.stop - s.start) * dt, i) for s in segments(demo.transition, indices, i)
+                    ]
+            if not runs:
+                continue
+            runs.sort()
+            groups = [[runs[0]]]
+            for prev, cur in itertools.pairwise(runs):
+                if cur[0] - prev[0] > self.config.rhythm_gap:
+                    groups.append([])
+                groups[-1].append(cur)
+            median = float(np.median([d for d, _ in runs]))
+            # the rhythm whose durations span the median (else the nearest one)
+            group = min(groups, key=lambda g: max(g[0][0] - median, median - g[-1][0], 0.0))
+            self._rhythm_demos[policy] = {i for _, i in group}
+            seconds = float(np.median([d for d, _ in group]))
+            spans = ", ".join(f"{g[0][0]:.2f}-{g[-1][0]:.2f} s ({len(g)})" for g in groups)
+            for j in indices:
+                set_duration(
+                    net,
+                    net.transitions[j],
+                    seconds,
+                    reason=f"one rhythm of {policy!r}: the demonstrations' executions fall into "
+                    f"{len(groups)} rhythms by duration ({spans}); kept the {len(group)} of the "
+                    f"median duration, run for their median {seconds:.3f} s",
+                )
 
     def _fit_policies(self, net) -> dict[str, PolicyModel]:
         policies: dict[str, PolicyModel] = {}
@@ -484,6 +563,7 @@ class Learner:
         critic = Critic(skill.state_names, skill.control_names, net.transitions).fit(
             self.demos.demos
         )
+        self._keep_one_rhythm(net)
         self.skill = None
         policies = self._fit_policies(net)
         self.skill = LearnedSkill(

@@ -20,6 +20,7 @@ from compskill.petri.adapt import (
     drop_place,
     drop_transition,
     set_condition,
+    set_duration,
     set_fire_prob,
     update_condition,
 )
@@ -104,6 +105,7 @@ __all__ = [
     "read_pnml",
     "save_skill",
     "set_condition",
+    "set_duration",
     "set_fire_prob",
     "simulate",
     "skill_from_dict",

@@ -14,6 +14,7 @@ ACTIONS = (
     "reset_fire_prob",
     "set_fire_prob",
     "set_condition",
+    "set_duration",
     "add_place",
     "drop_place",
     "add_transition",

@@ -4,6 +4,7 @@ validates the caller's input, calls these and logs each change in the audit log.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -73,7 +74,10 @@ class NetEdits:
         prob: float | None = None,
         prob0: float | None = None,
         condition: Condition | None = None,
+        duration: float | None = None,
     ) -> None:
+        if duration is not None:
+            self._tinfo[j] = dataclasses.replace(self._tinfo[j], duration=duration)
         if condition is not None:
             self._conds[j] = self._check_condition(condition, "condition")
         if prob is not None:

@@ -44,6 +44,7 @@ __all__ = [
     "drop_place",
     "drop_transition",
     "set_condition",
+    "set_duration",
     "set_fire_prob",
     "update_condition",
 ]
@@ -352,6 +353,25 @@ def set_fire_prob(
     old = net.fire_prob(j)
     net._edit_transition(j, prob=value)
     net._log(AdaptationRecord("set_fire_prob", net.transitions[j], reason, old, value, trial))
+
+
+def set_duration(
+    net: AdaptivePetriNet,
+    transition: str,
+    seconds: float,
+    *,
+    reason: str,
+    trial: int | None = None,
+) -> None:
+    """Set the action duration of ``transition`` to ``seconds`` > 0 (logged as
+    ``set_duration``)."""
+    net = _check_net(net)
+    j = net.transition_index(transition)
+    seconds = check_real(seconds, "seconds", low=0.0, low_open=True)
+    reason, trial = _reason(reason), _trial(trial)
+    old = net.transition_info(j).duration
+    net._edit_transition(j, duration=seconds)
+    net._log(AdaptationRecord("set_duration", net.transitions[j], reason, old, seconds, trial))
 
 
 def set_condition(
