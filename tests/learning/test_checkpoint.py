@@ -141,3 +141,29 @@ def test_saved_trial_data_keep_the_parameters_a_primitive_chose(tmp_path):
     again, weight = _load_trial(tmp_path / "t.npz")
     assert weight == 0.7 and list(again.extras) == ["gain"]
     np.testing.assert_array_equal(again.extras["gain"], trial.extras["gain"])
+
+
+def test_resume_keeps_an_exploring_policys_tries(tmp_path):
+    from .test_learner import _mixed_gain_demos
+
+    config = LearnerConfig(**{**CONFIG, "max_trials": 12, "explore": ("drive",)})
+
+    def learn(run, **kw):
+        return learn_run(
+            toy.contextual_skill(), _mixed_gain_demos(), toy.PRIMITIVE, run, config=config, **kw
+        )
+
+    class Stop(Exception):
+        pass
+
+    def stop_at_6(rec):
+        if rec.trial == 5:
+            raise Stop
+
+    whole = learn(tmp_path / "whole")
+    with pytest.raises(Stop):
+        learn(tmp_path / "cut", progress=stop_at_6)
+    resumed = learn_run(None, None, None, tmp_path / "cut", resume=True)
+    assert _records(tmp_path / "cut") == _records(tmp_path / "whole")
+    assert (resumed._tries["drive"] == whole._tries["drive"]).all()
+    assert resumed.best_tried("drive") == whole.best_tried("drive")

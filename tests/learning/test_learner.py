@@ -244,31 +244,35 @@ def _mixed_gain_demos():
     return DemoSet(base.task, base.state_names, base.control_names, base.transition_names, out)
 
 
-def test_exploring_primitive_draws_exemplars_and_credits_the_one_it_drew():
+def test_exploring_primitive_tries_demonstrations_and_keeps_the_best():
     demos = _mixed_gain_demos()
     cfg = LearnerConfig(
-        max_trials=24,
-        batch_size=4,
-        workers=1,
-        window=30,
-        max_fit_points=80,
-        explore=("drive",),
+        max_trials=24, batch_size=4, workers=1, window=30, max_fit_points=80, explore=("drive",)
     )
     learner = Learner(toy.contextual_skill(), demos, toy.PRIMITIVE, cfg)
     lfd = learner.learn_from_demonstrations()
     assert lfd.runtime_policies()["drive"].exemplars is None  # the LfD skill predicts
-    learner.practise(human=_truth_grade)
+    learned = learner.practise(human=_truth_grade)
     soft = [i for i, d in enumerate(demos) if d.style == "soft"]
     strong = [i for i, d in enumerate(demos) if d.style == "strong"]
+    # every trial tried a successful demonstration (its last start's, if a recovery restarted)
+    tries = learner._tries["drive"]
+    assert tries.sum() == 24 and tries[[i for i, d in enumerate(demos) if not d.success]].sum() == 0
+    rate = {k: tries[v, 0].sum() / tries[v].sum() for k, v in (("soft", soft), ("strong", strong))}
+    assert rate["soft"] < 0.5 < rate["strong"]
     assert learner.demo_weights[soft].max() < 0.5 < 1.5 < learner.demo_weights[strong].min()
-    # the successes joined the exemplars: the gain that works is drawn more and more
-    ex = learner._exploration["drive"]
-    assert ex["probs"][ex["exemplars"][:, 0] == 12.0].sum() > 0.8
+    # Thompson sampling tries the gain that works more often than the one that does not
+    assert tries[strong].sum() > tries[soft].sum()
+    best = learner.best_tried("drive")
+    assert demos[best].style == "strong"
+    # the learned policy is the best demonstration's and its successful trials'
+    pm = learned.policies["drive"]
+    assert set(pm.subset_sources) <= {best} | set(range(len(demos), len(demos) + 24))
+    assert pm.gp.predict(np.zeros((1, 2)))[0, 0] == pytest.approx(12.0, abs=1e-6)
+    assert learned.runtime_policies()["drive"].exemplars is None
     again = Learner(toy.contextual_skill(), demos, toy.PRIMITIVE, cfg)
     again.practise(human=_truth_grade)
-    assert [r.to_dict()["fired"] for r in again.records] == [
-        r.to_dict()["fired"] for r in learner.records
-    ]
+    assert np.array_equal(again._tries["drive"], tries)
     assert np.array_equal(again.demo_weights, learner.demo_weights)
 
 

@@ -75,7 +75,10 @@ def test_policy_needs_a_primitive():
 
 def test_exploring_policy_draws_exemplars_from_the_trials_generator():
     ex = np.array([[1.0, 0.0], [3.0, 0.0]])
-    pol = PrimitivePolicy(lambda z: np.zeros(2), Ramp(), ["a"], exemplars=ex, probs=[0.0, 1.0])
+    # Thompson sampling: exemplar 1 has succeeded 50 times in 50, exemplar 0 never in 50
+    pol = PrimitivePolicy(
+        lambda z: np.zeros(2), Ramp(), ["a"], exemplars=ex, alpha=[1, 51], beta=[51, 1]
+    )
     with pytest.raises(RuntimeError, match="reset"):
         pol.start(np.zeros(1), 0.0)
     pol.reset(np.random.default_rng(1))
@@ -94,7 +97,8 @@ def test_exploring_policy_draws_exemplars_from_the_trials_generator():
     "kw, match",
     [
         ({"exemplars": np.zeros((2, 3))}, r"exemplars: expected shape \(E >= 1, 2\)"),
-        ({"exemplars": np.zeros((2, 2)), "probs": [0.5, 0.6]}, "summing to 1"),
+        ({"exemplars": np.zeros((2, 2)), "alpha": [1.0, 0.0]}, "alpha: expected 2 positive"),
+        ({"exemplars": np.zeros((2, 2)), "beta": [1.0]}, "beta: expected 2 positive"),
         ({"exemplars": np.zeros((1, 2)), "noise": [-1.0, 0.0]}, "non-negative deviations"),
     ],
 )

@@ -123,6 +123,14 @@ def save_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> Path:
                 k: {kk: _plain(vv) for kk, vv in v.items()} for k, v in learner._hyper.items()
             },
             "trial_data": [index for index, _, _ in learner.trial_data_items()],
+            "rhythm_demos": {k: sorted(v) for k, v in learner._rhythm_demos.items()},
+            "exploration": {
+                k: {kk: vv.tolist() for kk, vv in v.items()}
+                for k, v in learner._exploration.items()
+            },
+            "tries": {k: v.tolist() for k, v in learner._tries.items()},
+            "tried_by": {str(k): v for k, v in learner._tried_by.items()},
+            "settled": learner._settled,
         },
     )
     atomic_write_json(run / "checkpoint.json", {"folder": folder.name, "n_trials": n})
@@ -183,4 +191,15 @@ def load_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> int:
         (index, *_load_trial(run / "trial_data" / f"trial_{index:05d}.npz"))
         for index in state["trial_data"]
     ]
+    learner._rhythm_demos = {k: set(v) for k, v in state.get("rhythm_demos", {}).items()}
+    learner._exploration = {
+        k: {kk: np.array(vv) for kk, vv in v.items()}
+        for k, v in state.get("exploration", {}).items()
+    }
+    for k, v in state.get("tries", {}).items():
+        learner._tries[k] = np.array(v, dtype=float)
+    learner._tried_by = {
+        int(k): {p: list(v) for p, v in d.items()} for k, d in state.get("tried_by", {}).items()
+    }
+    learner._settled = bool(state.get("settled", False))
     return int(state["n_trials"])

@@ -112,15 +112,18 @@ class LearnerConfig:
     add_trial_data : bool
         Successful trials join the policies' data (step 10-11).
     explore : tuple of str
-        Motion-primitive policies (:attr:`TaskSpec.primitives`) that explore in practice: each
-        practice trial executes, in place of the GP's prediction, the parameters of one of the
-        policy's training rows (a demonstration's, or a successful trial's), drawn with
-        probability proportional to the row's weight, so that a successful trial adds a copy
-        of what succeeded and the draws concentrate on it; the trial is credited to the
-        demonstration it drew. The LfD-only and the learned skill predict with the GP.
+        Motion-primitive policies (:attr:`TaskSpec.primitives`) that explore in practice by
+        trying the demonstrations' parameters: each start in a practice trial executes, in
+        place of the GP's prediction, one demonstration's recorded parameters, chosen by
+        Thompson sampling on the graded successes of the trials that tried each one (a
+        Beta(1 + successes, 1 + failures) draw per demonstration, the largest wins); the trial
+        is credited to the demonstration of its last start. The LfD-only skill predicts with the GP of every demonstration; after
+        practice the policy is the GP of the demonstration with the highest posterior success
+        and the successful trials that tried it (a GP over many demonstrations of a ballistic
+        release averages their plans, and an average of plans catches nothing).
     explore_noise : float
-        Gaussian noise on the drawn parameters, as a fraction of each parameter's standard
-        deviation over the rows.
+        Gaussian noise on the tried parameters, as a fraction of each parameter's standard
+        deviation over the demonstrations.
     one_rhythm : tuple of str
         Contextual policies (controls at knots) learned from the demonstrations of one rhythm:
         their executions are grouped by duration (split where consecutive durations differ by
@@ -300,8 +303,16 @@ class Learner:
                 f"explore: {bad} are not motion-primitive policies of task {self.spec.name!r} "
                 f"(its primitives: {sorted(self.spec.primitives)})"
             )
-        # practice-time exploration of the primitive policies in config.explore, by policy
+        # practice-time exploration of the primitive policies in config.explore, by policy:
+        # the demonstrations' parameters and their sources, and each demonstration's graded
+        # [successes, failures] when tried
         self._exploration: dict[str, dict[str, np.ndarray]] = {}
+        self._tries: dict[str, np.ndarray] = {
+            p: np.zeros((len(demos), 2)) for p in self.config.explore
+        }
+        # trial -> policy -> the demonstrations it tried, in order
+        self._tried_by: dict[int, dict[str, list[int]]] = {}
+        self._settled = False  # practice over: exploring policies keep their best try
         # demonstrations of the kept rhythm, by policy in config.one_rhythm
         self._rhythm_demos: dict[str, set[int]] = {}
         self.definition = skill.copy()
@@ -389,15 +400,19 @@ class Learner:
                 f"policy {name!r}: fewer than 2 training rows in the "
                 f"demonstrations (transitions {indices})"
             )
+        if primitive is not None and name in self.config.explore:
+            demo_rows = data.source < len(self.demos)
+            self._exploration[name] = {
+                "exemplars": data.U[demo_rows].copy(),
+                "sources": data.source[demo_rows].copy(),
+                "noise": self.config.explore_noise * data.U[demo_rows].std(axis=0),
+            }
+            if self._settled:
+                data = self._best_tried(name, data)
+                if len(data) == 1:  # the demonstration alone: a GP needs two rows
+                    data = PolicyData.concat([data, data])
         gp = self._make_gp(name, data, form)
         gp.fit(data.X, data.U, sample_weight=data.weight)
-        if primitive is not None and name in self.config.explore:
-            self._exploration[name] = {
-                "exemplars": data.U.copy(),
-                "probs": data.weight / data.weight.sum(),
-                "noise": self.config.explore_noise * data.U.std(axis=0),
-                "sources": data.source.copy(),
-            }
         self._hyper.setdefault(
             name,
             {
@@ -711,16 +726,59 @@ class Learner:
                 after_batch(self)
             if self.learned():
                 break
+        if self._exploration and not self._settled:
+            # practice is over: the exploring policies keep the best tried demonstration
+            self._settled = True
+            self.skill.policies = self._fit_policies(self.skill.net)
         return self.skill
 
     def _practice_payload(self) -> dict[str, Any]:
-        """The skill's payload with the exploring policies' exemplars attached."""
+        """The skill's payload with the exploring policies' tries attached."""
         payload = self.skill.payload()
         policies = dict(payload["policies"])
         for name, ex in self._exploration.items():
             if name in policies:
-                policies[name] = replace(policies[name], exploration=ex)
+                tries = self._tries[name][ex["sources"]]
+                policies[name] = replace(
+                    policies[name],
+                    exploration={**ex, "alpha": 1.0 + tries[:, 0], "beta": 1.0 + tries[:, 1]},
+                )
         return {**payload, "policies": policies}
+
+    def best_tried(self, policy: str) -> int | None:
+        """The demonstration whose parameters succeeded best when ``policy`` tried them
+        (highest Beta posterior mean; ties: the one tried most, then the first), or None if
+        none was tried."""
+        tries = self._tries.get(policy)
+        if tries is None or not tries.sum():
+            return None
+        n = tries.sum(axis=1)
+        mean = (1.0 + tries[:, 0]) / (2.0 + n)
+        return int(np.lexsort((-n, -mean))[0])
+
+    def _best_tried(self, name: str, data: PolicyData) -> PolicyData:
+        """``data`` restricted to the best tried demonstration and the successful trials that
+        tried it alone."""
+        best = self.best_tried(name)
+        if best is None:
+            return data
+        keep = data.source == best
+        for k, (index, _, _) in enumerate(self._trial_data if self.config.add_trial_data else []):
+            if set(self._tried_by.get(index, {}).get(name, ())) == {best}:
+                keep |= data.source == len(self.demos) + k
+        return PolicyData(data.X[keep], data.U[keep], data.weight[keep], data.source[keep])
+
+    def _count_tries(self, index: int, trial: TrialResult, success: bool) -> None:
+        """Credit each exploring policy's tried demonstration with the trial's grade (its last
+        try, when a recovery restarted it: the try whose motion the trial ended with)."""
+        for name, ex in self._exploration.items():
+            key = get_primitive(self.spec.primitives[name]).extras_key
+            drawn = trial.extras.get(f"{key}_exemplar")
+            if drawn is None or not np.isfinite(drawn[:, 0]).any():
+                continue
+            srcs = [int(ex["sources"][int(j)]) for j in drawn[np.isfinite(drawn[:, 0]), 0]]
+            self._tries[name][srcs[-1], 0 if success else 1] += 1
+            self._tried_by.setdefault(index, {})[name] = srcs
 
     def _learn_from_trial(self, index, seed, trial, human, progress) -> None:
         """Grade one trial (steps 5-6), credit the demonstrations, adapt or keep its data."""
@@ -734,6 +792,7 @@ class Learner:
         share = attribute(
             self.skill, trial, len(self.demos), self._input_index, exploration=self._exploration
         )
+        self._count_tries(index, trial, bool(ev.success))
         grade = float(ev.success) + ev.score
         b = self._baseline if self._baseline is not None else grade
         self._baseline = b + 0.1 * (grade - b)

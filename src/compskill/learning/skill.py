@@ -59,9 +59,9 @@ class PolicyModel:
         For the contextual form: the registered motion primitive whose parameters the GP
         predicts (:mod:`compskill.runtime.primitives`); None for controls at knots.
     exploration : dict or None
-        Practice-time exploration of a primitive policy (``exemplars``, ``probs``, ``noise``
-        of :class:`~compskill.runtime.primitives.PrimitivePolicy`, and the exemplars'
-        ``sources``); not saved with the skill.
+        Practice-time exploration of a primitive policy (``exemplars``, ``alpha``, ``beta``,
+        ``noise`` of :class:`~compskill.runtime.primitives.PrimitivePolicy`, and the
+        exemplars' ``sources``); not saved with the skill.
     """
 
     name: str
@@ -87,7 +87,8 @@ class PolicyModel:
                 names,
                 idx,
                 exemplars=ex.get("exemplars"),
-                probs=ex.get("probs"),
+                alpha=ex.get("alpha"),
+                beta=ex.get("beta"),
                 noise=ex.get("noise"),
             )
         if self.form == "contextual":

@@ -141,11 +141,12 @@ class PrimitivePolicy:
     input_index : sequence of int, optional
         Columns of the state ``g`` reads (default: all).
     exemplars : array-like of shape (E, n_params), optional
-        Exploration in practice: each start draws one row (with probabilities ``probs``) in
-        place of ``g``'s prediction, plus Gaussian noise of standard deviation ``noise``;
-        the draws come from the generator given to :meth:`reset`.
-    probs : array-like of shape (E,), optional
-        Draw probabilities of the exemplars (default uniform).
+        Exploration in practice: each start tries one row in place of ``g``'s prediction,
+        chosen by Thompson sampling (the largest of one ``Beta(alpha_e, beta_e)`` draw per
+        row), plus Gaussian noise of standard deviation ``noise``; the draws come from the
+        generator given to :meth:`reset`.
+    alpha, beta : array-like of shape (E,), optional
+        The Beta parameters of each exemplar (default 1: uniform).
     noise : array-like of shape (n_params,), optional
         Standard deviation of the noise on each parameter (default none).
 
@@ -168,7 +169,8 @@ class PrimitivePolicy:
         input_index: Sequence[int] | None = None,
         *,
         exemplars: np.ndarray | None = None,
-        probs: np.ndarray | None = None,
+        alpha: np.ndarray | None = None,
+        beta: np.ndarray | None = None,
         noise: np.ndarray | None = None,
     ) -> None:
         if not isinstance(primitive, MotionPrimitive):
@@ -181,24 +183,26 @@ class PrimitivePolicy:
         self.n_controls = primitive.n_controls
         self.state_names = tuple(state_names)
         self.input_index = None if input_index is None else np.asarray(input_index, dtype=np.intp)
-        self.exemplars = self.probs = self.noise = None
+        self.exemplars = self.alpha = self.beta = self.noise = None
         if exemplars is not None:
             ex = np.asarray(exemplars, dtype=float)
             if ex.ndim != 2 or ex.shape[0] < 1 or ex.shape[1] != primitive.n_params:
                 raise ValueError(
                     f"exemplars: expected shape (E >= 1, {primitive.n_params}), got {ex.shape}"
                 )
-            p = np.full(len(ex), 1.0 / len(ex)) if probs is None else np.asarray(probs, float)
-            if p.shape != (len(ex),) or np.any(p < 0) or not np.isclose(p.sum(), 1.0):
-                raise ValueError(
-                    f"probs: expected {len(ex)} non-negative probabilities summing to 1, got {p}"
-                )
+            ab = []
+            for name, v in (("alpha", alpha), ("beta", beta)):
+                v = np.ones(len(ex)) if v is None else np.asarray(v, dtype=float)
+                if v.shape != (len(ex),) or not np.all(v > 0):
+                    raise ValueError(f"{name}: expected {len(ex)} positive numbers, got {v}")
+                ab.append(v)
             sd = np.zeros(primitive.n_params) if noise is None else np.asarray(noise, float)
             if sd.shape != (primitive.n_params,) or np.any(sd < 0):
                 raise ValueError(
                     f"noise: expected {primitive.n_params} non-negative deviations, got {sd}"
                 )
-            self.exemplars, self.probs, self.noise = ex, p, sd
+            self.exemplars, self.noise = ex, sd
+            self.alpha, self.beta = ab
         self.params: np.ndarray | None = None
         self.exemplar: int | None = None
         self._rng: np.random.Generator | None = None
@@ -215,7 +219,7 @@ class PrimitivePolicy:
         else:
             if self._rng is None:
                 raise RuntimeError("PrimitivePolicy: exploring needs reset(rng) before start()")
-            self.exemplar = int(self._rng.choice(len(self.exemplars), p=self.probs))
+            self.exemplar = int(np.argmax(self._rng.beta(self.alpha, self.beta)))
             theta = self.exemplars[self.exemplar] + self.noise * self._rng.standard_normal(
                 len(self.noise)
             )
