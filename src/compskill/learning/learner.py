@@ -117,9 +117,10 @@ class LearnerConfig:
         place of the GP's prediction, one demonstration's recorded parameters, chosen by
         Thompson sampling on the graded successes of the trials that tried each one (a
         Beta(1 + successes, 1 + failures) draw per demonstration, the largest wins); the trial
-        is credited to the demonstration of its last start. The LfD-only skill predicts with the GP of every demonstration; after
-        practice the policy is the GP of the demonstration with the highest posterior success
-        and the successful trials that tried it (a GP over many demonstrations of a ballistic
+        is credited to the demonstration of its last start. The LfD-only skill predicts with
+        the GP of every demonstration; after practice the policy is the GP of the
+        demonstration with the highest posterior success and the successful trials that tried
+        it alone (a GP over many demonstrations of a ballistic
         release averages their plans, and an average of plans catches nothing).
     explore_noise : float
         Gaussian noise on the tried parameters, as a fraction of each parameter's standard
