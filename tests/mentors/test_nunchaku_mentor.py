@@ -196,3 +196,35 @@ def test_record_demos_does_not_depend_on_workers():
     # the fast style commands beyond the robot's limits; the robot's replay clips them
     assert mentor.replay_on_robot(a[0])["clipped_fraction"] > 0.1
     assert np.abs(a[0].controls[:, :6]).max() > 1.5 * np.deg2rad(150)
+
+
+@pytest.mark.slow
+def test_mistimed_attempts_move_only_the_release_and_are_labelled_by_outcome():
+    demo = mentor.demonstrate(3, "back_and_forth", budget=8, margin_check=False)
+    assert demo.success
+    trig = demo.metadata["trigger_step"]
+    outcomes = {}
+    for shift in (-30, 30):
+        att = mentor.mistimed(demo, shift)
+        # same start and the same commands, except for the opening edge of the hand
+        np.testing.assert_array_equal(att.states[:trig], demo.states[:trig])
+        np.testing.assert_array_equal(
+            att.controls[: len(demo.controls), :6][:trig], demo.controls[:trig, :6]
+        )
+        opened = int(np.flatnonzero(att.controls[:, 6] < 0.5)[0])
+        assert opened == int(np.flatnonzero(demo.controls[:, 6] < 0.5)[0]) + shift
+        assert att.extras["plan_params"][trig, 0] == pytest.approx(
+            demo.extras["plan_params"][trig, 0] + shift / 1000
+        )
+        assert att.metadata["attempt_of"] == demo.seed and att.style == demo.style
+        assert (att.score <= 0.5) == (not att.success)
+        if not att.success:  # the last label is a stop motion into failure
+            assert att.transition[-1] in (mentor.T6, mentor.T7, mentor.T8)
+        outcomes[shift] = att.success
+    assert not all(outcomes.values())  # 30 ms off the mentor's release misses
+    with pytest.raises(ValueError, match="non-zero"):
+        mentor.mistimed(demo, 0)
+    with pytest.raises(ValueError, match="shift_ms"):
+        mentor.mistimed(demo, 500)
+    with pytest.raises(ValueError, match="mistimed_ms"):
+        mentor.record_demos(1, 0, mistimed_ms=(0,))

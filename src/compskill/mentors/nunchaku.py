@@ -43,7 +43,7 @@ perturbed catch for a success, else at most 0.5 from how close the stick came to
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -58,6 +58,7 @@ from compskill.mentors._nunchaku_library import PLAN_LIBRARY
 from compskill.mentors._nunchaku_plan import GRIP_DELAY, PLAN_NAMES, READY, Plan
 from compskill.mentors._nunchaku_replay import (
     MENTOR_SPEED_SCALE,
+    _shift_release,
     check_margin,
     mentor_env_kwargs,
     replay,
@@ -74,6 +75,7 @@ __all__ = [
     "check_margin",
     "demonstrate",
     "mentor_env_kwargs",
+    "mistimed",
     "record_demos",
     "replay",
     "replay_on_robot",
@@ -270,6 +272,95 @@ def demonstrate(
     return demo
 
 
+def mistimed(
+    demo: Demonstration, shift_ms: int, *, env_kwargs: Mapping[str, Any] | None = None
+) -> Demonstration:
+    """The mentor's attempt of ``demo`` with the hand opened ``shift_ms`` later (earlier if
+    negative), on its own body from the same start, recorded and labelled by its outcome.
+
+    The swing-up, the fist motion and the cupping are the demonstration's own commands, open
+    loop; only the release moves. A release 10 ms off keeps 6-8 of 16 catches
+    (``docs/nunchaku_lfd.md``), so these attempts give the critic the failures that the
+    mentor's searched demonstrations rarely show (1 in 32). The plan parameters recorded are
+    the demonstration's with the release delay moved.
+
+    Parameters
+    ----------
+    demo : Demonstration
+        A nunchaku demonstration with a trigger (``metadata["trigger_step"]``).
+    shift_ms : int
+        Milliseconds by which the release moves, within +-200 and not 0.
+    env_kwargs : dict, optional
+        The robot's environment arguments (the mentor body triples the speed limits).
+
+    Returns
+    -------
+    Demonstration
+        Labelled like :func:`demonstrate`'s, ``metadata["attempt_of"]`` the original's seed.
+
+    Raises
+    ------
+    ValueError
+        If the demonstration has no trigger or the shift is out of range.
+    """
+    if not isinstance(demo, Demonstration):
+        raise TypeError(f"demo: expected a Demonstration, got {type(demo).__name__}")
+    shift = check_int(shift_ms, "shift_ms", low=-200, high=200)
+    if shift == 0:
+        raise ValueError("shift_ms: expected a non-zero shift (0 is the demonstration itself)")
+    trigger = demo.metadata.get("trigger_step")
+    if trigger is None or "plan_params" not in demo.extras:
+        raise ValueError("demo: expected a demonstration with a trigger and plan parameters")
+    trigger = int(trigger)
+    close = demo.metadata.get("close_step")
+    controls = demo.controls.copy()
+    controls[:, 6] = _shift_release(controls[:, 6], shift)
+    kw = mentor_env_kwargs(env_kwargs)
+    env = NunchakuFlipEnv(**kw)
+    obs, info = env.reset(seed=demo.seed)
+    ph = env.physics
+    states, labels = [], []
+    n_max = max(len(controls), round(env.max_time / env.dt))
+    for step in range(n_max):
+        a = controls[min(step, len(controls) - 1)]
+        states.append(obs)
+        labels.append(_label(step, step >= trigger, ph.phase, close is not None and step >= close))
+        obs, _, terminated, truncated, info = env.step(a)
+        if terminated or truncated:
+            break
+    env.close()
+    n = len(states)
+    if info["failure"] is not None:
+        labels[-1] = _stop_label(info)
+    success = bool(info["success"])
+    params = np.array(demo.extras["plan_params"][:n], dtype=float)
+    if len(params) < n:
+        params = np.vstack([params, np.repeat(params[-1:], n - len(params), axis=0)])
+    params[trigger:, 0] += shift * env.dt
+    scores = _scores(success, demo.transition_scores.get("t1", 0.0), info["max_flip"], None, 0, ph)
+    acts = np.vstack([controls, np.repeat(controls[-1:], max(0, n - len(controls)), axis=0)])
+    return Demonstration(
+        times=np.arange(n) * env.dt,
+        states=np.asarray(states),
+        controls=acts[:n],
+        transition=np.asarray(labels, dtype=np.int16),
+        success=success,
+        score=scores.pop("score"),
+        style=demo.style,
+        seed=demo.seed,
+        transition_scores=scores,
+        extras={"plan_params": params},
+        metadata={
+            **{k: demo.metadata[k] for k in ("env_kwargs", "trigger_step") if k in demo.metadata},
+            "attempt_of": demo.seed,
+            "release_shift_ms": shift,
+            "failure": info["failure"],
+            "max_flip_deg": float(np.rad2deg(info["max_flip"])),
+            "plan_param_names": demo.metadata.get("plan_param_names"),
+        },
+    )
+
+
 def _stop_label(info: Mapping[str, Any]) -> int:
     """The stop transition into failure: t6 from P1 (never released), t7 from P2 (released, never
     caught), t8 from P3 (caught, but with too little flip or let go)."""
@@ -331,6 +422,11 @@ def _record_job(job: tuple[int, int, str, dict[str, Any], int | None]) -> Demons
     return demonstrate(seed, style, env_kwargs=env_kwargs, budget=budget)
 
 
+def _mistimed_job(job: tuple[Demonstration, int, dict[str, Any]]) -> Demonstration:
+    demo, shift, env_kwargs = job
+    return mistimed(demo, shift, env_kwargs=env_kwargs)
+
+
 def record_demos(
     n_demos: int,
     seed: int,
@@ -339,6 +435,7 @@ def record_demos(
     progress: bool = True,
     env_kwargs: dict[str, Any] | None = None,
     budget: int | None = None,
+    mistimed_ms: Sequence[int] = (),
 ) -> DemoSet:
     """Record ``n_demos`` labelled nunchaku demonstrations in parallel.
 
@@ -360,6 +457,10 @@ def record_demos(
         The robot's ``NunchakuFlipEnv`` arguments; the mentor body triples its speed limits.
     budget : int, optional
         Candidates of each post-trigger search (default: the style's :data:`DEFAULT_BUDGET`).
+    mistimed_ms : sequence of int, default ()
+        Also record, for each successful demonstration and each shift, the mentor's attempt
+        with the release moved by that many milliseconds (:func:`mistimed`), after the
+        demonstrations: labelled attempts, mostly failures, for the critic.
 
     Returns
     -------
@@ -372,9 +473,17 @@ def record_demos(
     kw.pop("render_mode", None)
     if budget is not None:
         budget = check_int(budget, "budget", low=1)
+    shifts = [check_int(v, "mistimed_ms", low=-200, high=200) for v in mistimed_ms]
+    if 0 in shifts:
+        raise ValueError("mistimed_ms: expected non-zero shifts")
     seeds = demo_seeds(seed, n_demos)
     jobs = [(i, s, STYLES[i % 2], kw, budget) for i, s in enumerate(seeds)]
     demos = run_jobs(_record_job, jobs, workers=workers, progress=progress, desc="nunchaku")
+    attempts = [(d, v, kw) for d in demos if d.success for v in shifts]
+    if attempts:
+        demos += run_jobs(
+            _mistimed_job, attempts, workers=workers, progress=progress, desc="mistimed"
+        )
     return DemoSet(
         task="nunchaku",
         state_names=list(OBSERVATION_NAMES),
