@@ -325,3 +325,27 @@ def test_one_rhythm_keeps_the_median_rhythm_and_its_duration():
         ).learn_from_demonstrations()
     with pytest.raises(TypeError, match="one_rhythm: expected a tuple"):
         LearnerConfig(one_rhythm="drive")
+
+
+def test_condition_spread_from_all_trials_keeps_a_rebuilt_condition_wide():
+    from compskill.evaluation import Evaluation
+    from compskill.learning.tasks import TaskSpec
+    from compskill.petri import set_fire_prob
+
+    spec = TaskSpec(**{**toy.WEAK.__dict__, "condition_inputs": {"t1": ("pos", "vel")}})
+    tolerance = {}
+    for spread in ("successes", "all_trials"):
+        cfg = LearnerConfig(max_fit_points=80, n_subset=40, stride=2, condition_spread=spread)
+        learner = Learner(toy.skill(), toy.demos(), spec, cfg)
+        skill = learner.learn_from_demonstrations()
+        trial = evaluate_skill(skill, trial_seeds(3, 1), workers=1)["results"][0]
+        learner._fired_states["t1"] = [[-2.0, -3.0], [2.0, 3.0], [0.0, 0.0]]  # a wide spread
+        set_fire_prob(skill.net, "t1", 0.2, reason="below the floor after the next decay")
+        ev = Evaluation(0.0, False, 0.1, {"t1": 0.1})
+        assert learner._adapt_on_failure(0, trial, ev)[0].startswith("t1: condition rebuilt")
+        tolerance[spread] = np.array(skill.net.condition("t1").tolerance)
+    floor = 2.0 * np.std([[-2.0, -3.0], [2.0, 3.0], [0.0, 0.0]], axis=0)  # n_std 2
+    assert np.all(tolerance["successes"] < floor)  # the demonstrations' alike states
+    np.testing.assert_allclose(tolerance["all_trials"], floor)
+    with pytest.raises(ValueError, match="condition_spread"):
+        LearnerConfig(condition_spread="some")

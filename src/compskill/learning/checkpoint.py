@@ -131,6 +131,7 @@ def save_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> Path:
             "tries": {k: v.tolist() for k, v in learner._tries.items()},
             "tried_by": {str(k): v for k, v in learner._tried_by.items()},
             "settled": learner._settled,
+            "fired_states": learner._fired_states,
         },
     )
     atomic_write_json(run / "checkpoint.json", {"folder": folder.name, "n_trials": n})
@@ -202,4 +203,5 @@ def load_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> int:
         int(k): {p: list(v) for p, v in d.items()} for k, d in state.get("tried_by", {}).items()
     }
     learner._settled = bool(state.get("settled", False))
+    learner._fired_states = {k: list(v) for k, v in state.get("fired_states", {}).items()}
     return int(state["n_trials"])

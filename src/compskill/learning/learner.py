@@ -94,6 +94,12 @@ class LearnerConfig:
         Eq. (3) decay factor and the lambda level below which Eq. (4) rebuilds a condition.
     condition_n_std : float
         Tolerance of learned prototype conditions, in weighted standard deviations.
+    condition_spread : {"successes", "all_trials"}
+        Where an Eq. (4) rebuild in practice takes its tolerance from: the weighted spread of
+        the successful trials' firing states alone, or at least ``condition_n_std`` times the
+        spread of every practice trial's firing states of that transition. A box as narrow as
+        a handful of alike successes may never hold again where the robot actually is (the
+        nunchaku's release then never fires); the center is Eq. (4)'s either way.
     window, target : int, float
         Stop when the graded success rate over the last ``window`` trials reaches ``target``.
     max_trials, batch_size : int
@@ -152,6 +158,7 @@ class LearnerConfig:
     kappa: float = 0.7
     floor: float = 0.3
     condition_n_std: float = 2.0
+    condition_spread: str = "successes"
     window: int = 20
     target: float = 0.9
     max_trials: int = 150
@@ -186,6 +193,7 @@ class LearnerConfig:
         check_real(self.kappa, "kappa", low=0.0, high=1.0, low_open=True, high_open=True)
         check_real(self.floor, "floor", low=0.0, high=1.0)
         check_real(self.condition_n_std, "condition_n_std", low=0.0, low_open=True)
+        check_choice(self.condition_spread, "condition_spread", ("successes", "all_trials"))
         check_int(self.window, "window", low=1)
         check_real(self.target, "target", low=0.0, high=1.0)
         check_int(self.max_trials, "max_trials", low=0)
@@ -314,6 +322,8 @@ class Learner:
         # trial -> policy -> the demonstrations it tried, in order
         self._tried_by: dict[int, dict[str, list[int]]] = {}
         self._settled = False  # practice over: exploring policies keep their best try
+        # every practice trial's firing states, by switching transition (condition_spread)
+        self._fired_states: dict[str, list[list[float]]] = {}
         # demonstrations of the kept rhythm, by policy in config.one_rhythm
         self._rhythm_demos: dict[str, set[int]] = {}
         self.definition = skill.copy()
@@ -650,6 +660,17 @@ class Learner:
             states, weights = self._firing_states(weakest)
             can_rebuild = len(states) >= 3
             floor = self.config.floor if can_rebuild else 0.0
+            extra = {}
+            fired = np.array(self._fired_states.get(weakest, []))
+            if self.config.condition_spread == "all_trials" and len(fired) >= 3:
+                j = net.transition_index(weakest)
+                names = self._condition_vars(net, j) or (
+                    tuple(v for v in net.state_names if v in net.condition(j).variables())
+                    or tuple(net.state_names)
+                )
+                cols = [list(net.state_names).index(v) for v in names]
+                spread = self.config.condition_n_std * fired[:, cols].std(axis=0)
+                extra["min_tolerance"] = np.maximum(spread, 1e-3)
             out = adapt_transition(
                 net,
                 weakest,
@@ -659,6 +680,7 @@ class Learner:
                 weights=weights,
                 vars=self._condition_vars(net, net.transition_index(weakest)),
                 n_std=self.config.condition_n_std,
+                **extra,
                 reason=f"trial {index} graded a failure (p={ev.success_prob:.2f}); {weakest} "
                 f"scored lowest ({scored[weakest]:.2f})",
                 trial=index,
@@ -794,6 +816,13 @@ class Learner:
             self.skill, trial, len(self.demos), self._input_index, exploration=self._exploration
         )
         self._count_tries(index, trial, bool(ev.success))
+        cfg_all_trials = self.config.condition_spread == "all_trials"
+        for j in switching_transitions(self.skill.net) if cfg_all_trials else ():
+            t = self.skill.net.transitions[j]
+            if t not in trial.trace.transitions:  # added to the net after this trial ran
+                continue
+            for x in trial.trace.states_at(t):
+                self._fired_states.setdefault(t, []).append(np.asarray(x, float).tolist())
         grade = float(ev.success) + ev.score
         b = self._baseline if self._baseline is not None else grade
         self._baseline = b + 0.1 * (grade - b)
