@@ -349,3 +349,15 @@ def test_condition_spread_from_all_trials_keeps_a_rebuilt_condition_wide():
     np.testing.assert_allclose(tolerance["all_trials"], floor)
     with pytest.raises(ValueError, match="condition_spread"):
         LearnerConfig(condition_spread="some")
+
+
+def test_best_tried_is_among_the_tried_ones():
+    learner = _gain_learner(explore=("drive",))
+    assert learner.best_tried("drive") is None
+    tries = learner._tries["drive"]
+    tries[1] = [0, 3]  # tried three times, never succeeded: still better than untried ones
+    tries[4] = [1, 4]
+    assert learner.best_tried("drive") == 4
+    tries[7] = [1, 4]  # a tie in posterior mean: the one tried more, then the first
+    tries[8] = [2, 8]
+    assert learner.best_tried("drive") == 8

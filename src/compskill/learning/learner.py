@@ -770,13 +770,13 @@ class Learner:
 
     def best_tried(self, policy: str) -> int | None:
         """The demonstration whose parameters succeeded best when ``policy`` tried them
-        (highest Beta posterior mean; ties: the one tried most, then the first), or None if
-        none was tried."""
+        (highest Beta(1 + successes, 1 + failures) posterior mean among those tried; ties: the
+        one tried most, then the first), or None if none was tried."""
         tries = self._tries.get(policy)
         if tries is None or not tries.sum():
             return None
         n = tries.sum(axis=1)
-        mean = (1.0 + tries[:, 0]) / (2.0 + n)
+        mean = np.where(n > 0, (1.0 + tries[:, 0]) / (2.0 + n), -1.0)
         return int(np.lexsort((-n, -mean))[0])
 
     def _best_tried(self, name: str, data: PolicyData) -> PolicyData:
