@@ -359,5 +359,5 @@ def test_best_tried_is_among_the_tried_ones():
     tries[4] = [1, 4]
     assert learner.best_tried("drive") == 4
     tries[7] = [1, 4]  # a tie in posterior mean: the one tried more, then the first
-    tries[8] = [2, 8]
+    tries[8] = [3, 9]  # (1 + 3) / (2 + 12) = (1 + 1) / (2 + 5)
     assert learner.best_tried("drive") == 8
