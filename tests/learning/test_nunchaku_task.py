@@ -170,3 +170,12 @@ def test_release_policy_tracks_the_mentors_plan(env, skill):
         prim.start(theta, x[:6], [f"dq{j}" for j in range(1, 7)])
     with pytest.raises(ValueError, match="expected 14 parameters"):
         prim.start(theta[:3], x, skill.state_names)
+
+
+def test_trials_run_on_a_changed_nunchaku():
+    from compskill.learning.trials import _env
+
+    heavy = _env("nunchaku", {"nunchaku": {"stick_mass": 0.22, "chain_length": 0.11}})
+    assert heavy.physics.params.stick_mass == 0.22 and heavy.physics.params.chain_length == 0.11
+    assert _env("nunchaku", {"nunchaku": {"chain_length": 0.11, "stick_mass": 0.22}}) is heavy
+    assert _env("nunchaku", {}).physics.params.stick_mass == 0.2

@@ -9,6 +9,7 @@ per (task, arguments) so that repeated trials do not rebuild the MuJoCo model.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -31,7 +32,8 @@ def trial_seeds(seed: int | np.random.SeedSequence, n: int) -> list[int]:
 
 def _env(task: str, overrides: Mapping[str, Any]) -> Any:
     spec = get_task(task)
-    key = (task, tuple(sorted({**spec.env_kwargs, **overrides}.items())))
+    # nested arguments (e.g. the nunchaku's physical parameters) are dicts: key by their JSON
+    key = (task, json.dumps({**spec.env_kwargs, **overrides}, sort_keys=True, default=repr))
     env = _ENV_CACHE.get(key)
     if env is None:
         env = spec.make_env(**dict(overrides))
