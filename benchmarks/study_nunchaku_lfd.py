@@ -16,7 +16,15 @@ seeds with :func:`evaluate_skill`:
     for the demonstrations' swing duration, learned from the largest swing mode of the
     successful ``back_and_forth`` demonstrations only (and every failure, for the critic); the
     other transitions as in the skill file; reported with how many trials fired t2 and let go
-    of the stick (no handover diagnostic).
+    of the stick (no handover diagnostic). Then with t2 running the task's planned release for
+    1.5 s (through the flight and the catch): the learner's GP from the state to the plan, and
+    each of the mode's demonstrated plans held fixed, t2 fired by its Eq. (4) condition or at
+    the end of the swing-up.
+
+The task's ``release`` policy is the ``nunchaku_plan`` motion primitive
+(:mod:`compskill.learning.nunchaku_primitive`) wherever t2 is contextual, so in
+``skill_forms`` too, where it runs for the skill file's 0.15 s and the contextual back-palm
+and regrasp policies (controls at knots) follow.
 
 Baselines and diagnostics:
 
@@ -137,27 +145,49 @@ def _swing_contextual_skill(mode: list, release_duration: float | None = None):
     return skill_from_dict(d, source=f"{NUNCHAKU.skill} (swing_contextual)")
 
 
+class FixedPlan:
+    """One plan for every state, in place of the release policy's GP: a demonstration's."""
+
+    def __init__(self, theta: np.ndarray) -> None:
+        self.theta = np.asarray(theta, dtype=float)
+
+    def compile(self):
+        return lambda x: self.theta
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        return np.repeat(self.theta[None, :], len(X), axis=0)
+
+
 def _plan_release_rows(subset, mode, eval_seeds, args) -> tuple[list[dict[str, Any]], dict]:
-    """t2 as a planned release (``_nunchaku_plan_policy``): the GP from the state to the plan,
-    and each of the mode's demonstrated plans held fixed (what weighting one demonstration
-    up to the exclusion of the others would give)."""
-    from _nunchaku_plan_policy import FixedPlan, PlanPolicyModel, fit_plan_policy
-    from compskill.learning.tasks import policy_input_names
+    """t2 as the planned release of the library (the task's ``nunchaku_plan`` primitive,
+    running 1.5 s: through the flight and the catch): the learner's GP from the state to the
+    plan, and each of the mode's demonstrated plans held fixed (what weighting one
+    demonstration up to the exclusion of the others would give), with t2 fired by its Eq. (4)
+    condition or at the end of the swing-up (condition ``always``)."""
     from study_nunchaku_phases import _demo_plan
 
-    skill_def = _swing_contextual_skill(mode, release_duration=1.5)
-    lfd = Learner(skill_def, subset, NUNCHAKU, _swing_config(args, 3.0)).learn_from_demonstrations()
-    caps = NUNCHAKU.make_env().physics.limits.velocity_caps * 0.95
-    inputs = policy_input_names(NUNCHAKU, "release")
-    cases = [("GP state -> plan", fit_plan_policy(mode, inputs, caps, args.seed))]
-    for d in mode:
-        fixed = PlanPolicyModel("release", inputs, FixedPlan(_demo_plan(d)), caps)
-        cases.append((f"demo {d.seed}'s plan", fixed))
+    cases = []
+    for trigger in ("Eq. (4)", "end of swing"):
+        skill_def = _swing_contextual_skill(mode, release_duration=1.5)
+        if trigger == "end of swing":
+            d = skill_def.to_dict()
+            d["transitions"]["t2"]["condition"] = {"kind": "always"}
+            skill_def = skill_from_dict(d, source=f"{NUNCHAKU.skill} (release at end of swing)")
+        config = _swing_config(args, 3.0)
+        config.learn_conditions = trigger == "Eq. (4)"
+        lfd = Learner(skill_def, subset, NUNCHAKU, config).learn_from_demonstrations()
+        cases.append((trigger, "GP state -> plan", lfd, None))
+        for d in mode:
+            cases.append((trigger, f"demo {d.seed}'s plan", lfd, _demo_plan(d)))
     rows, details = [], {}
-    for label, model in cases:
-        lfd.policies["release"] = model
-        case = f"lfd swing_contextual + planned release: {label}"
-        record, details[label] = _evaluate(case, lfd, eval_seeds, args.workers)
+    for trigger, label, lfd, theta in cases:
+        pm = lfd.policies["release"]
+        learned = pm.gp
+        if theta is not None:
+            pm.gp = FixedPlan(theta)
+        case = f"lfd swing_contextual + planned release, t2 at {trigger}: {label}"
+        record, details[case] = _evaluate(case, lfd, eval_seeds, args.workers)
+        pm.gp = learned
         rows.append(record)
     return rows, details
 
@@ -336,8 +366,8 @@ def _knot_error(skill, demo, names: list[str]) -> dict[str, float]:
     for t in ("t2", "t3", "t4"):
         j = names.index(t)
         pm = skill.policies.get(skill.net.transition_info(j).policy)
-        if pm is None or pm.form != "contextual":
-            continue
+        if pm is None or pm.form != "contextual" or pm.primitive is not None:
+            continue  # a primitive predicts a motion's parameters, not knots
         segs = segments(demo.transition, [j], 0)
         if not segs:
             continue

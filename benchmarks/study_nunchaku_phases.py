@@ -42,6 +42,11 @@ Three diagnostics on one set of labelled demonstrations (recorded, or loaded wit
     Offline, on ground truth: hill climbing in plan space from the best demonstrated plan over
     ``--robust-train`` of the robot's own trigger states (the mode where a demonstrated plan
     covers most), then the plan on 30 unseen ones: how far one open-loop plan can carry.
+``offset`` (with ``--offsets STARTS``)
+    When to start a plan: each mode's mean swing-up from ``STARTS`` fresh starts, and every
+    demonstrated plan started -40..40 ms (4 ms steps) from the mode's mean trigger step; the
+    best (plan, offset) pair, the best plan at the mean trigger, and the starts that some pair
+    catches on.
 ``transfer``
     The mentor's plans (:class:`compskill.mentors._nunchaku_plan.Plan`: release delay, close
     delay and fist-pose knots) moved between the robot states at the trigger of the
@@ -102,6 +107,7 @@ PHASE_COLUMNS: dict[str, tuple[str, ...]] = {
     "coverage": ("best_plan", "median_plan", "plans_over_half"),
     "practice": ("success",),
     "robust_search": ("train", "test"),
+    "offset": ("best", "best_plan", "best_offset_ms", "at_mean_trigger", "any_plan_any_offset"),
 }
 
 
@@ -607,6 +613,60 @@ def robust_search_study(
     ]
 
 
+def _offset_job(job: tuple) -> list[list[bool]]:
+    """One start: a mode's mean swing-up played open loop, each plan started at each offset from
+    the mode's mean trigger step; success per (plan, offset)."""
+    seed, cmds, trigger, offsets, plans = job
+    env = NunchakuFlipEnv()
+    env.reset(seed=seed)
+    ph = env.physics
+    snaps = {}
+    for k in range(trigger + max(offsets)):
+        a = cmds[min(k, len(cmds) - 1)].copy()
+        a[6] = 1.0
+        obs, *_ = env.step(a)
+        if k + 1 - trigger in offsets:
+            snaps[k + 1 - trigger] = (ph.get_state(), ph.arm_q(), ph.arm_dq(), ph, obs.copy())
+    return [[_plan_success(snaps[o], th) for o in offsets] for th in plans]
+
+
+def offset_study(
+    bf: list, modes: list[list], seeds: list[int], offsets: list[int], workers: int
+) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """When to start a plan: from the robot's own swing-ups (each mode's mean command, open
+    loop, from ``seeds``' starts), every demonstrated plan started ``offsets`` ms after the
+    mode's mean trigger step. The release instant is part of the plan, so starting it later
+    moves the release and the whole fist motion with it."""
+    from compskill.parallel import map_jobs
+
+    plans = [_demo_plan(d) for d in bf]
+    records, counts = [], {}
+    for i, mode in enumerate(modes):
+        if len(mode) < 3:
+            continue
+        trigger = _mean_trigger(mode)
+        cmds = _swing_commands(mode)
+        jobs = [(s, cmds, trigger, offsets, plans) for s in seeds]
+        hits = np.array(map_jobs(_offset_job, jobs, workers=workers), dtype=bool)  # (s, p, o)
+        table = hits.sum(axis=0)
+        p, o = np.unravel_index(int(np.argmax(table)), table.shape)
+        zero = offsets.index(0) if 0 in offsets else None
+        counts[f"mode {i}"] = table.tolist()
+        records.append(
+            {
+                "phase": "offset",
+                "case": f"mode {i} ({len(mode)} demos, mean trigger {trigger} ms)",
+                "n": len(seeds),
+                "best": int(table[p, o]),
+                "best_plan": int(p),
+                "best_offset_ms": int(offsets[o]),
+                "at_mean_trigger": None if zero is None else int(table[:, zero].max()),
+                "any_plan_any_offset": int(hits.any(axis=(1, 2)).sum()),
+            }
+        )
+    return records, {"offsets_ms": offsets, "successes_by_mode_plan_offset": counts}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = make_parser(__doc__.splitlines()[0])
     parser.add_argument("--demos", type=int, default=16, help="demonstrations to record")
@@ -629,6 +689,13 @@ def main(argv: list[str] | None = None) -> int:
         help="hill-climbing steps of the robust-plan search on the best mode (0: skip)",
     )
     parser.add_argument("--robust-train", type=int, default=30, help="its training states")
+    parser.add_argument(
+        "--offsets",
+        type=int,
+        default=0,
+        metavar="STARTS",
+        help="starts of the plan-start offset study, -40..40 ms in 4 ms steps (0: skip)",
+    )
     args = parser.parse_args(argv)
     if args.quick:
         args.demos, args.swing, args.swing_seconds = min(args.demos, 6), 2, 2.0
@@ -668,6 +735,12 @@ def main(argv: list[str] | None = None) -> int:
         records += robust_search_study(
             bf, modes[i], args.robust_train, args.robust_search, args.seed
         )
+    offset_detail: dict[str, Any] = {}
+    if args.offsets:
+        ss = np.random.SeedSequence([args.seed, 99])
+        seeds = [int(x) for x in ss.generate_state(args.offsets)]
+        rows, offset_detail = offset_study(bf, modes, seeds, list(range(-40, 41, 4)), args.workers)
+        records += rows
     for phase, cols in PHASE_COLUMNS.items():
         rows = [r for r in records if r["phase"] == phase]
         if not rows:  # e.g. robust_search without --robust-search
@@ -683,6 +756,7 @@ def main(argv: list[str] | None = None) -> int:
             args.json,
             records,
             transfer_matrix=matrix,
+            offsets=offset_detail,
             seed=args.seed,
             demos=len(demos),
             seconds=took,

@@ -1,0 +1,318 @@
+"""Learning the nunchaku flip from evaluation: the composite learner's practice, measured.
+
+The skill is the mentor's net (``nunchaku_flip``) with the forms that the LfD studies found to
+work (``docs/nunchaku_lfd.md``):
+
+* t1 (swing) contextual: one motion of ``--swing-knots`` knots from the state at its start,
+  started once (while the place time is below 0.3 s) and learned from the demonstrations of
+  one rhythm (``LearnerConfig.one_rhythm``: the median pumping rhythm; its median duration);
+* t2 (release) contextual with the task's motion primitive (the mentor's 14 plan parameters,
+  tracked on the sensed joints) for 1.5 s: through the flight and the catch;
+* t2 fires by its Eq. (4) condition learned from the mentor's trigger states (``--release
+  eq4``), or as soon as the swing-up ends (``--release end``: condition ``always`` until
+  practice rebuilds it by Eq. (4) from the successful trials' firing states).
+
+The learner first learns LfD-only (step 3-4), then practises (steps 5-12) with the release
+exploring (``LearnerConfig.explore``: each trial executes one training row's plan, drawn by
+weight, plus ``--explore-noise`` of the rows' spread; a success adds a copy). Trials are graded
+by the learned critic (``--grade critic``) or by the mentor watching (``--grade truth``: step 6's
+human grade, from the ground truth: success, and the release's score from the flip reached),
+and the critic's grades are reported against the ground truth either way. Then the LfD-only
+and the learned skill are evaluated on the same fresh seeds (``--eval``), and so are the learned
+policies with t2 fired as the swing-up ends, also on a nunchaku whose stick mass or chain
+length is 10 % lower or higher (``--robust`` seeds each).
+
+Usage::
+
+    python benchmarks/study_nunchaku_practice.py --demos 32 --seed 2027 --release end \\
+        --demos-file runs/demos32.h5 --json runs/nunchaku_practice.json   # about 1 min
+    python benchmarks/study_nunchaku_practice.py --quick
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _common import make_parser, print_table, write_json
+from compskill.data import DemoSet
+from compskill.evaluation import Evaluation
+from compskill.learning import Learner, LearnerConfig, evaluate_skill
+from compskill.learning.nunchaku_task import NUNCHAKU, align_demos
+from compskill.learning.skill import LearnedSkill
+from compskill.learning.trials import trial_seeds
+from compskill.petri import Always, set_condition, set_fire_prob, skill_from_dict
+from compskill.petri.definition import builtin_skill, load_skill
+from study_nunchaku_phases import _demos  # record, or load the --demos-file
+
+#: Seconds t2's planned release runs: the plan's 0.8 s horizon, the cupping and the grip.
+RELEASE_SECONDS = 1.5
+
+
+def composite_skill(release: str):
+    """The skill file with the forms of the module docstring."""
+    d = load_skill(builtin_skill(NUNCHAKU.skill)).to_dict()
+    t1 = d["transitions"]["t1"]
+    t1["form"] = "contextual"
+    t1["condition"] = {"kind": "not", "of": {"kind": "place_elapsed", "seconds": 0.3}}
+    t1.pop("termination", None)
+    t2 = d["transitions"]["t2"]
+    t2["duration"] = RELEASE_SECONDS
+    if release == "end":
+        t2["condition"] = {"kind": "always"}
+    return skill_from_dict(d, source=f"{NUNCHAKU.skill} (composite, release at {release})")
+
+
+def _mistimed_job(job):
+    from compskill.mentors.nunchaku import mistimed
+
+    demo, shift = job
+    return mistimed(demo, shift)
+
+
+def _subset(demos: DemoSet, styles: tuple[str, ...], shifts: list[int], workers: int) -> DemoSet:
+    """The successful demonstrations of ``styles``, every failed one (for the critic), and the
+    failed ones among the mentor's mistimed attempts of the kept successes (``shifts`` ms)."""
+    from compskill.parallel import map_jobs
+
+    keep = [d for d in demos if not d.success or d.style in styles]
+    jobs = [(d, v) for d in keep if d.success for v in shifts]
+    attempts = map_jobs(_mistimed_job, jobs, workers=workers) if jobs else []
+    keep += [a for a in attempts if not a.success]
+    return DemoSet(demos.task, demos.state_names, demos.control_names, demos.transition_names, keep)
+
+
+class TruthGrade:
+    """Step 6: the mentor watches each trial and grades it from the ground truth, as it labels
+    its demonstrations: success, and for the release (t2) the flip the stick reached over the
+    full turn (the start of motion, t0, is not graded); the critic's grades are kept to be
+    compared with the ground truth."""
+
+    def __init__(self) -> None:
+        self.critic: list[bool] = []
+
+    def __call__(self, index: int, trial, ev: Evaluation) -> Evaluation:
+        self.critic.append(bool(ev.success))
+        scores = dict(ev.transition_scores)
+        scores.pop("t0", None)  # the start of motion is not what the mentor grades
+        if "t2" in scores:
+            flip = float(trial.truth.get("max_flip_deg") or 0.0)
+            scores["t2"] = 1.0 if trial.success else min(0.99, flip / 360.0)
+        return Evaluation(
+            success_prob=float(trial.success),
+            success=bool(trial.success),
+            score=1.0 if trial.success else min(ev.score, 0.5),
+            transition_scores=scores,
+        )
+
+
+def _rate(results) -> dict[str, Any]:
+    ok = [r.success for r in results]
+    return {
+        "success": f"{sum(ok)}/{len(ok)}",
+        "rate": float(np.mean(ok)) if ok else 0.0,
+        "failures": dict(Counter(str(r.truth.get("failure")) for r in results if not r.success)),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = make_parser(__doc__.splitlines()[0])
+    parser.add_argument("--demos", type=int, default=32, help="demonstrations to record")
+    parser.add_argument("--seed", type=int, default=2027, help="experiment seed")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--demos-file", help="load the demonstrations from / save them to HDF5")
+    parser.add_argument("--trials", type=int, default=150, help="practice trial budget")
+    parser.add_argument("--eval", type=int, default=100, help="evaluation trials per skill")
+    parser.add_argument(
+        "--robust",
+        type=int,
+        default=40,
+        help="trials of the best learned skill per changed nunchaku (stick mass and chain "
+        "length 10 %% either way; 0: skip)",
+    )
+    parser.add_argument("--swing-knots", type=int, default=300)
+    parser.add_argument("--release", choices=("eq4", "end"), default="end")
+    parser.add_argument(
+        "--condition-spread", choices=("successes", "all_trials"), default="all_trials"
+    )
+    parser.add_argument("--grade", choices=("critic", "truth"), default="truth")
+    parser.add_argument("--explore-noise", type=float, default=0.0)
+    parser.add_argument(
+        "--decision-period",
+        type=float,
+        default=0.001,
+        help="seconds between the net's decisions while it waits (a release that fires on a "
+        "Bernoulli draw comes that much later each time the draw fails)",
+    )
+    parser.add_argument(
+        "--mistimed",
+        default="",
+        help="comma-separated release shifts (ms) of the mentor's mistimed attempts whose "
+        "failures join the demonstrations (for the critic), e.g. -15,15",
+    )
+    parser.add_argument(
+        "--styles",
+        default="back_and_forth",
+        help="comma-separated styles whose successful demonstrations train the policies",
+    )
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.trials, args.eval, args.robust = min(args.trials, 8), min(args.eval, 4), 0
+    t0 = time.perf_counter()
+    raw = _demos(args)
+    skill_def = composite_skill(args.release)
+    shifts = [int(v) for v in args.mistimed.split(",") if v.strip()]
+    demos = _subset(
+        align_demos(raw, list(skill_def.net.transitions)),
+        tuple(args.styles.split(",")),
+        shifts,
+        args.workers,
+    )
+    config = LearnerConfig(
+        n_knots={"swing": args.swing_knots, "default": 10},
+        one_rhythm=("swing",),
+        explore=("release",),
+        explore_noise=args.explore_noise,
+        condition_n_std=3.0,
+        condition_spread=args.condition_spread,
+        learn_conditions=args.release == "eq4",  # "end": t2 starts from "always"
+        max_trials=args.trials,
+        window=30,
+        target=0.95,
+        decision_period=args.decision_period,
+        workers=args.workers,
+        seed=args.seed,
+    )
+    learner = Learner(skill_def, demos, NUNCHAKU, config)
+    lfd = learner.learn_from_demonstrations()
+    print(
+        f"{len(demos)} demonstrations ({len(demos.successes)} successful, "
+        f"{sum('attempt_of' in d.metadata for d in demos)} failed mistimed attempts; styles "
+        f"{dict(Counter(d.style for d in demos.successes))}); t1 runs "
+        f"{lfd.net.transition_info('t1').duration:.3f} s from "
+        f"{len(learner._rhythm_demos.get('swing', ()))} demonstrations of one rhythm"
+    )
+    t2_before = lfd.net.condition("t2").describe()
+    grade = TruthGrade() if args.grade == "truth" else None
+    t1 = time.perf_counter()
+    learner.practise(human=grade)
+    practice_s = time.perf_counter() - t1
+    recs = learner.records
+    eval_seeds = trial_seeds(np.random.SeedSequence([args.seed, 1]), args.eval)
+    records = []
+    blocks = 30
+    critic = grade.critic if grade is not None else [r.graded_success for r in recs]
+    for start in range(0, len(recs), blocks):
+        part = recs[start : start + blocks]
+        said = critic[start : start + blocks]
+        records.append(
+            {
+                "case": f"practice trials {start + 1}-{start + len(part)}",
+                "success": f"{sum(r.truth_success for r in part)}/{len(part)}",
+                "rate": float(np.mean([r.truth_success for r in part])),
+                "critic_agrees": float(
+                    np.mean([r.truth_success == c for r, c in zip(part, said, strict=True)])
+                ),
+            }
+        )
+    # the learned policies with the release fired as the swing-up ends (lambda 1): what the
+    # learned release plan does without the rebuilt Eq. (4) condition
+    at_end = LearnedSkill(
+        learner.skill.skill.copy(),
+        learner.skill.task,
+        dict(learner.skill.policies),
+        learner.skill.critic,
+        learner.skill.demo_weights,
+        learner.skill.demo_styles,
+    )
+    set_condition(at_end.net, "t2", Always(), reason="study: release as the swing-up ends")
+    set_fire_prob(at_end.net, "t2", 1.0, reason="study: release as the swing-up ends")
+    for label, skill in (
+        ("LfD-only", learner.lfd_skill),
+        ("learned", learner.skill),
+        ("learned, t2 as the swing-up ends", at_end),
+    ):
+        ev = evaluate_skill(
+            skill, eval_seeds, workers=args.workers, decision_period=args.decision_period
+        )
+        records.append(
+            {
+                "case": f"{label}, {len(eval_seeds)} fresh seeds",
+                **_rate(ev["results"]),
+                "critic_agrees": ev["critic_accuracy"],
+            }
+        )
+    base = NUNCHAKU.make_env().physics.params
+    for field, factor in [(f, k) for f in ("stick_mass", "chain_length") for k in (0.9, 1.1)]:
+        if not args.robust:
+            break
+        change = {"nunchaku": {field: factor * getattr(base, field)}}
+        ev = evaluate_skill(
+            at_end,
+            eval_seeds[: args.robust],
+            workers=args.workers,
+            decision_period=args.decision_period,
+            env_overrides=change,
+        )
+        records.append(
+            {
+                "case": f"learned, t2 as the swing-up ends, {field} x{factor:g}, "
+                f"{args.robust} seeds",
+                **_rate(ev["results"]),
+                "critic_agrees": ev["critic_accuracy"],
+            }
+        )
+    print_table(
+        records,
+        ["case", "success", "rate", "critic_agrees", "failures"],
+        title=f"nunchaku practice (release at {args.release}, graded by {args.grade})",
+    )
+    weights = [r.demo_weight_by_style for r in recs]
+    print("demonstration weight by style, every 30 trials:")
+    for k in range(0, len(weights), blocks):
+        print(f"  trial {k + 1}: {weights[k]}")
+    if weights:
+        print(f"  final: {weights[-1]}")
+    t2_after = learner.skill.net.condition("t2").describe()
+    best = learner.best_tried("release")
+    if best is not None:
+        tries = learner._tries["release"]
+        print(
+            f"release: best tried demonstration {best} (seed {demos[best].seed}, "
+            f"{demos[best].style}): {int(tries[best, 0])} of {int(tries[best].sum())} trials; "
+            f"{int((tries.sum(axis=1) > 0).sum())} demonstrations tried"
+        )
+    print(f"t2 condition before practice: {t2_before}")
+    print(f"t2 condition after practice:  {t2_after}")
+    print(f"lambda_2 after practice: {learner.skill.net.fire_prob('t2'):.3f}")
+    adaptations = [a for r in recs for a in r.adaptations]
+    print(f"adaptations: {len(adaptations)}; {dict(Counter(a.split(':')[0] for a in adaptations))}")
+    took = time.perf_counter() - t0
+    print(f"practice {practice_s:.0f} s; done in {took:.0f} s")
+    if args.json:
+        write_json(
+            args.json,
+            records,
+            args=vars(args),
+            t1_duration_s=lfd.net.transition_info("t1").duration,
+            t2_condition_before=t2_before,
+            t2_condition_after=t2_after,
+            fire_prob_t2=[r.fire_probs.get("t2") for r in recs],
+            demo_weight_by_style=weights,
+            release_tries=learner._tries["release"].tolist(),
+            release_best=best,
+            trials=[r.to_dict() for r in recs],
+            seconds=took,
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
