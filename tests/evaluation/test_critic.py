@@ -100,3 +100,15 @@ def test_feature_lengths_match_names(n, d, k, seed):
 def test_features_reject_mismatched_lengths():
     with pytest.raises(ValueError, match="expected 3 rows"):
         trial_features(np.arange(3.0), np.zeros((2, 1)), np.zeros((3, 1)), np.zeros(3, int), 1)
+
+
+def test_critic_knows_which_transitions_the_mentor_labelled(tmp_path):
+    import dataclasses
+
+    records = [dataclasses.replace(r, transition_scores={"t2": r.score}) for r in _records(0)]
+    critic = Critic(STATES, CONTROLS, TRANSITIONS).fit(records)
+    assert critic.labelled_transitions_ == ("t2",)
+    # t1 still gets a score (a model of the overall score), but it is not a label of its own
+    assert set(critic.evaluate(records[1]).transition_scores) == {"t1", "t2"}
+    critic.save(tmp_path / "critic")
+    assert Critic.load(tmp_path / "critic").labelled_transitions_ == ("t2",)

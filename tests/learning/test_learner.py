@@ -361,3 +361,18 @@ def test_best_tried_is_among_the_tried_ones():
     tries[7] = [1, 4]  # a tie in posterior mean: the one tried more, then the first
     tries[8] = [3, 9]  # (1 + 3) / (2 + 12) = (1 + 1) / (2 + 5)
     assert learner.best_tried("drive") == 8
+
+
+def test_blame_labelled_never_adapts_an_unlabelled_transition():
+    from compskill.evaluation import Evaluation
+
+    learner = Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(max_fit_points=80))
+    skill = learner.learn_from_demonstrations()
+    trial = evaluate_skill(skill, trial_seeds(3, 1), workers=1)["results"][0]
+    ev = Evaluation(0.0, False, 0.1, {"t0": 0.05, "t1": 0.4})  # t0 has no mentor label
+    assert skill.critic.labelled_transitions_ == ("t1",)
+    assert learner._weakest(trial, ev) == "t0"  # the start of motion, lowest and unlabelled
+    learner.config.blame = "labelled"
+    assert learner._weakest(trial, ev) == "t1"
+    with pytest.raises(ValueError, match="blame"):
+        LearnerConfig(blame="everything")

@@ -135,6 +135,9 @@ class Critic:
         self.success_model_: _Linear | None = None
         self.score_model_: _Linear | None = None
         self.transition_models_: dict[str, _Linear] = {}
+        #: Transitions with a score of their own in at least one training record (the others'
+        #: models learn the overall score from their segment's features).
+        self.labelled_transitions_: tuple[str, ...] = ()
 
     # ------------------------------------------------------------------ features
     def _trial_X(self, records: Sequence[Record]) -> np.ndarray:
@@ -225,6 +228,9 @@ class Critic:
         reg = Ridge(alpha=self.ridge_alpha).fit(Z, s)
         self.score_model_ = _Linear(mean, scale, reg.coef_.ravel().copy(), float(reg.intercept_))
         self.transition_models_ = {}
+        self.labelled_transitions_ = tuple(
+            name for name in self.transition_names if any(name in labels for labels in ts)
+        )
         for j, name in enumerate(self.transition_names):
             rows, targets = [], []
             for r, labels, overall in zip(records, ts, s, strict=True):
@@ -299,6 +305,7 @@ class Critic:
                     "final_window": self.final_window,
                 },
                 "models": sorted(models),
+                "labelled_transitions": list(self.labelled_transitions_),
             },
         )
         return path
@@ -341,4 +348,7 @@ class Critic:
                 for key in meta["models"]
                 if key.startswith("transition.")
             }
+        critic.labelled_transitions_ = tuple(
+            meta.get("labelled_transitions", critic.transition_models_)
+        )
         return critic

@@ -94,6 +94,12 @@ class LearnerConfig:
         Eq. (3) decay factor and the lambda level below which Eq. (4) rebuilds a condition.
     condition_n_std : float
         Tolerance of learned prototype conditions, in weighted standard deviations.
+    blame : {"scored", "labelled"}
+        Which transitions a failure can be blamed on (step 7-8): every switching transition
+        that ran and has a graded score, or only those the mentor's labels scored (the
+        critic's ``labelled_transitions_``): a transition without labels, such as the start
+        of motion, has a score model fitted to the overall score on a segment that is the
+        same in successes and failures, and the lowest such score says nothing.
     condition_spread : {"successes", "all_trials"}
         Where an Eq. (4) rebuild in practice takes its tolerance from: the weighted spread of
         the successful trials' firing states alone, or at least ``condition_n_std`` times the
@@ -159,6 +165,7 @@ class LearnerConfig:
     floor: float = 0.3
     condition_n_std: float = 2.0
     condition_spread: str = "successes"
+    blame: str = "scored"
     window: int = 20
     target: float = 0.9
     max_trials: int = 150
@@ -194,6 +201,7 @@ class LearnerConfig:
         check_real(self.floor, "floor", low=0.0, high=1.0)
         check_real(self.condition_n_std, "condition_n_std", low=0.0, low_open=True)
         check_choice(self.condition_spread, "condition_spread", ("successes", "all_trials"))
+        check_choice(self.blame, "blame", ("scored", "labelled"))
         check_int(self.window, "window", low=1)
         check_real(self.target, "target", low=0.0, high=1.0)
         check_int(self.max_trials, "max_trials", low=0)
@@ -644,10 +652,13 @@ class Learner:
         return np.concatenate(states), np.array(weights, dtype=float)
 
     def _weakest(self, trial: TrialResult, ev: Evaluation) -> str | None:
-        """The switching transition that ran in ``trial`` with the lowest graded score."""
+        """The switching transition that ran in ``trial`` with the lowest graded score (among
+        the mentor-labelled ones with ``config.blame="labelled"``)."""
         net = self.skill.net
         switching = {net.transitions[j] for j in switching_transitions(net)}
         ran = set(trial.trace.fired())
+        if self.config.blame == "labelled":
+            switching &= set(self.skill.critic.labelled_transitions_)
         scored = {t: s for t, s in ev.transition_scores.items() if t in switching and t in ran}
         return min(scored, key=scored.__getitem__) if scored else None
 
