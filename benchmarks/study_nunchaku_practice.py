@@ -48,7 +48,7 @@ from compskill.learning import Learner, LearnerConfig, evaluate_skill
 from compskill.learning.nunchaku_task import NUNCHAKU, align_demos
 from compskill.learning.skill import LearnedSkill
 from compskill.learning.trials import trial_seeds
-from compskill.petri import Always, set_condition, set_fire_prob, skill_from_dict
+from compskill.petri import Always, set_condition, set_duration, set_fire_prob, skill_from_dict
 from compskill.petri.definition import builtin_skill, load_skill
 from study_nunchaku_phases import _demos  # record, or load the --demos-file
 
@@ -140,6 +140,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--swing-knots", type=int, default=300)
     parser.add_argument("--release", choices=("eq4", "end"), default="end")
     parser.add_argument(
+        "--t1-extra-ms",
+        type=int,
+        default=0,
+        help="run t1 this much longer than the kept rhythm's median (a diagnostic of the "
+        "release's timing; the offset study found the best plan 24 ms after the mean trigger)",
+    )
+    parser.add_argument("--blame", choices=("scored", "labelled"), default="labelled")
+    parser.add_argument(
         "--condition-spread", choices=("successes", "all_trials"), default="all_trials"
     )
     parser.add_argument("--grade", choices=("critic", "truth"), default="truth")
@@ -182,6 +190,7 @@ def main(argv: list[str] | None = None) -> int:
         explore_noise=args.explore_noise,
         condition_n_std=3.0,
         condition_spread=args.condition_spread,
+        blame=args.blame,
         learn_conditions=args.release == "eq4",  # "end": t2 starts from "always"
         max_trials=args.trials,
         window=30,
@@ -192,6 +201,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     learner = Learner(skill_def, demos, NUNCHAKU, config)
     lfd = learner.learn_from_demonstrations()
+    if args.t1_extra_ms:
+        for skill in (lfd, learner.lfd_skill):
+            seconds = skill.net.transition_info("t1").duration + args.t1_extra_ms * 1e-3
+            set_duration(
+                skill.net, "t1", seconds, reason=f"study: --t1-extra-ms {args.t1_extra_ms}"
+            )
     print(
         f"{len(demos)} demonstrations ({len(demos.successes)} successful, "
         f"{sum('attempt_of' in d.metadata for d in demos)} failed mistimed attempts; styles "
