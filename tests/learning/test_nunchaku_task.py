@@ -179,3 +179,59 @@ def test_trials_run_on_a_changed_nunchaku():
     assert heavy.physics.params.stick_mass == 0.22 and heavy.physics.params.chain_length == 0.11
     assert _env("nunchaku", {"nunchaku": {"chain_length": 0.11, "stick_mass": 0.22}}) is heavy
     assert _env("nunchaku", {}).physics.params.stick_mass == 0.2
+
+
+@pytest.mark.slow
+def test_composite_nunchaku_learner_runs_end_to_end(tmp_path):
+    """One rhythm's contextual swing-up, the planned release exploring the demonstrations'
+    plans, practice graded by the critic, on three recorded demonstrations (about 15 s)."""
+    from compskill.learning import LearnedSkill, Learner, LearnerConfig
+    from compskill.mentors.nunchaku import demonstrate, mistimed
+    from compskill.petri import skill_from_dict
+
+    demos = [demonstrate(s, "back_and_forth", budget=8, margin_check=False) for s in (3, 5, 8)]
+    ok = [d for d in demos if d.success]
+    assert len(ok) >= 2
+    failed = [a for a in (mistimed(d, 30) for d in ok) if not a.success]
+    raw = DemoSet(
+        "nunchaku",
+        list(OBSERVATION_NAMES),
+        list(ACTION_NAMES),
+        list(TRANSITION_NAMES),
+        demos + failed,
+    )
+    d = load_skill(builtin_skill(NUNCHAKU.skill)).to_dict()
+    d["transitions"]["t1"].update(
+        form="contextual",
+        condition={"kind": "not", "of": {"kind": "place_elapsed", "seconds": 0.3}},
+    )
+    d["transitions"]["t1"].pop("termination")
+    d["transitions"]["t2"].update(duration=1.5, condition={"kind": "always"})
+    skill_def = skill_from_dict(d)
+    cfg = LearnerConfig(
+        n_knots={"swing": 100, "default": 10},
+        one_rhythm=("swing",),
+        explore=("release",),
+        learn_conditions=False,
+        blame="labelled",
+        max_trials=4,
+        batch_size=4,
+        workers=1,
+        decision_period=0.001,
+        max_fit_points=100,
+        n_subset=50,
+        stride=50,
+    )
+    learner = Learner(skill_def, align_demos(raw, list(skill_def.net.transitions)), NUNCHAKU, cfg)
+    lfd = learner.learn_from_demonstrations()
+    assert lfd.net.audit[-1].action == "set_duration"
+    assert lfd.policies["release"].primitive == "nunchaku_plan"
+    assert len(lfd.policies["swing"].knot_times) == 100
+    skill = learner.practise()
+    tries = learner._tries["release"]
+    assert tries.sum() == sum("t2" in r.fired for r in learner.records) >= 1
+    assert learner.best_tried("release") is not None
+    skill.save(tmp_path / "skill")
+    again = LearnedSkill.load(tmp_path / "skill")
+    assert again.policies["release"].primitive == "nunchaku_plan"
+    assert again.runtime_policies()["release"].exemplars is None
