@@ -1,7 +1,8 @@
 """Motion primitives: contextual policies whose transition parameters drive a motion.
 
-A contextual policy (paper Section II-B) maps the state at which its transition fires to the
-transition's parameters ``theta``, once, and then executes the motion they describe. The
+A contextual policy (the second policy form beside the paper's per-tick GP of Eq. (8), for
+short ballistic phases) maps the state at which its transition fires to the parameters
+``theta`` of that transition's motion, once, and then executes the motion they describe. The
 default form, :class:`~compskill.runtime.policy.ContextualPolicy`, takes ``theta`` to be the
 controls at fixed knots and interpolates them in time. A :class:`MotionPrimitive` gives
 ``theta`` another meaning: the parameters of a motion that a controller tracks on the sensed
