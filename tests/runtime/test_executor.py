@@ -114,3 +114,24 @@ def test_time_limit_and_validation():
             Toy(),
             ["pos", "vel", "noise"],
         )
+
+
+def test_continue_motion_keeps_the_completed_action_running_while_the_net_waits():
+    once = SKILL.replace(
+        "condition: {kind: below, var: pos, value: 1.0}",
+        "condition: {kind: not, of: {kind: place_elapsed, seconds: 0.01}}",
+    )
+    skill = loads_skill(once)  # t1 runs once for 50 ms; then the net waits for pos > 1
+    pol = {"drive": FunctionPolicy(lambda x, tau: [10.0 * tau], 1)}  # a ramp in its own time
+    waits = SkillExecutor(skill.net, pol, Toy(), ["pos", "vel", "noise"]).run(seed=0)
+    assert waits.trace.fired() == ["t0", "t1", "t3"]  # frozen after 50 ms: never gets there
+    assert np.all(waits.controls[waits.transition == -1] == 0.0)
+    goes_on = SkillExecutor(
+        skill.net, pol, Toy(), ["pos", "vel", "noise"], continue_motion=True
+    ).run(seed=0)
+    assert goes_on.trace.fired() == ["t0", "t1", "t2"]
+    waiting = goes_on.transition == -1
+    # the ramp went on in t1's own time after t1 completed
+    np.testing.assert_allclose(goes_on.controls[waiting, 0], 10.0 * goes_on.times[waiting])
+    with pytest.raises(TypeError, match="continue_motion"):
+        SkillExecutor(skill.net, pol, Toy(), ["pos", "vel", "noise"], continue_motion=1)

@@ -132,6 +132,7 @@ def build_executor(
     runtime = {name: pm.runtime(net.state_names) for name, pm in policies.items()}
     kwargs.setdefault("max_seconds", spec.max_seconds)
     kwargs.setdefault("idle_control", spec.idle_control)
+    kwargs.setdefault("continue_motion", spec.continue_motion)
     kwargs.setdefault("judge", spec.judge())
     safety = SafetyLayer(spec.safety(env), net.state_names, float(env.dt))
     return SkillExecutor(net, runtime, env, spec.observation_names, safety=safety, **kwargs)

@@ -12,7 +12,8 @@ Execution semantics (DESIGN.md, "Execution semantics of the net"):
   output places (``+ Post mu``): together Eq. (1). An action with neither completes at once.
 * The robot runs **one action at a time**: if the conflict rule accepts several transitions at
   one epoch, the first is started and the others stay enabled for the next epoch. While no
-  action runs, the robot receives ``idle_control`` (default zeros: hold still).
+  action runs, the robot receives ``idle_control`` (default zeros: hold still), or with
+  ``continue_motion`` the last action's policy goes on.
 * Every control tick (``env.dt``, 1 ms in compskill's environments), the control passes the
   :class:`~compskill.runtime.safety.SafetyLayer`; a sensed state outside its bounds stops the
   trial (``stop_reason = "unsafe: ..."``), as does the environment's own termination.
@@ -150,6 +151,10 @@ class SkillExecutor:
         The trial stops after this long (``stop_reason = "time limit"``).
     idle_control : array-like of shape (k,), optional
         The control while no action runs (default zeros).
+    continue_motion : bool, default False
+        While the net waits after an action completed, keep running that action's policy
+        (its time since start going on) instead of ``idle_control``: a robot in mid-swing
+        keeps swinging until the next transition fires, rather than freezing its joints.
 
     Raises
     ------
@@ -170,6 +175,7 @@ class SkillExecutor:
         decision_period: float = 0.01,
         max_seconds: float = 30.0,
         idle_control: Sequence[float] | None = None,
+        continue_motion: bool = False,
     ) -> None:
         obs_names = list(observation_names)
         missing = [s for s in net.state_names if s not in obs_names]
@@ -193,6 +199,9 @@ class SkillExecutor:
         if idle.shape != (k,):
             raise ValueError(f"idle_control: expected shape ({k},), got {idle.shape}")
         self._idle = HoldPolicy(idle)
+        if not isinstance(continue_motion, bool):
+            raise TypeError(f"continue_motion: expected a bool, got {continue_motion!r}")
+        self.continue_motion = continue_motion
         self.policies = dict(policies)
         for name, pol in self.policies.items():
             if getattr(pol, "n_controls", k) != k:
@@ -281,7 +290,9 @@ class SkillExecutor:
                     marking = net.complete(marking, [active])
                     entered[entering[active]] = t
                     trace.record(t, "complete", names[active], marking, x)
-                    active, policy = -1, self._idle
+                    active = -1
+                    if not self.continue_motion:  # else the completed motion goes on
+                        policy = self._idle
                     next_decision = t
                     outcome = net.outcome(marking)
             chain = 0
