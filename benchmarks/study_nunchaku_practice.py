@@ -31,6 +31,7 @@ Usage::
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from collections import Counter
@@ -47,6 +48,7 @@ from compskill.evaluation import Evaluation
 from compskill.learning import Learner, LearnerConfig, evaluate_skill
 from compskill.learning.nunchaku_task import NUNCHAKU, align_demos
 from compskill.learning.skill import LearnedSkill
+from compskill.learning.tasks import get_task, register_task
 from compskill.learning.trials import trial_seeds
 from compskill.petri import Always, set_condition, set_duration, set_fire_prob, skill_from_dict
 from compskill.petri.definition import builtin_skill, load_skill
@@ -148,6 +150,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--blame", choices=("scored", "labelled"), default="labelled")
     parser.add_argument(
+        "--continue-motion",
+        action="store_true",
+        help="while the net waits (after the swing-up, for t2's condition) the swing goes on "
+        "instead of the joints stopping (TaskSpec.continue_motion)",
+    )
+    parser.add_argument(
         "--condition-spread", choices=("successes", "all_trials"), default="all_trials"
     )
     parser.add_argument("--grade", choices=("critic", "truth"), default="truth")
@@ -174,6 +182,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         args.trials, args.eval, args.robust = min(args.trials, 8), min(args.eval, 4), 0
     t0 = time.perf_counter()
+    if args.continue_motion:  # the task by name, as the trials' workers look it up
+        register_task(dataclasses.replace(NUNCHAKU, continue_motion=True))
+    task = get_task(NUNCHAKU.name)
     raw = _demos(args)
     skill_def = composite_skill(args.release)
     shifts = [int(v) for v in args.mistimed.split(",") if v.strip()]
@@ -199,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
         workers=args.workers,
         seed=args.seed,
     )
-    learner = Learner(skill_def, demos, NUNCHAKU, config)
+    learner = Learner(skill_def, demos, task, config)
     lfd = learner.learn_from_demonstrations()
     if args.t1_extra_ms:
         for skill in (lfd, learner.lfd_skill):
