@@ -133,5 +133,10 @@ def test_continue_motion_keeps_the_completed_action_running_while_the_net_waits(
     waiting = goes_on.transition == -1
     # the ramp went on in t1's own time after t1 completed
     np.testing.assert_allclose(goes_on.controls[waiting, 0], 10.0 * goes_on.times[waiting])
-    with pytest.raises(TypeError, match="continue_motion"):
-        SkillExecutor(skill.net, pol, Toy(), ["pos", "vel", "noise"], continue_motion=1)
+    named = SkillExecutor(skill.net, pol, Toy(), ["pos", "vel", "noise"], continue_motion=["drive"])
+    np.testing.assert_array_equal(named.run(seed=0).controls, goes_on.controls)
+    other = SkillExecutor(skill.net, pol, Toy(), ["pos", "vel", "noise"], continue_motion=["x"])
+    np.testing.assert_array_equal(other.run(seed=0).controls, waits.controls)
+    for bad in (1, "drive", [3]):
+        with pytest.raises(TypeError, match="continue_motion"):
+            SkillExecutor(skill.net, pol, Toy(), ["pos", "vel", "noise"], continue_motion=bad)

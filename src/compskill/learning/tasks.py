@@ -119,9 +119,10 @@ class TaskSpec:
         mentor's signal does not mark the moment to switch (for the nunchaku's release, the
         wrist force alone is above its threshold at rest; the arm's angles and speeds and the
         in-plane wrist load together mark the swing's phase).
-    continue_motion : bool, default False
+    continue_motion : bool or tuple of str, default False
         While the net waits after an action, keep running that action's policy instead of
-        ``idle_control`` (:class:`~compskill.runtime.executor.SkillExecutor`).
+        ``idle_control``: for every policy, or for the named ones
+        (:class:`~compskill.runtime.executor.SkillExecutor`).
     primitives : dict of str to str, optional
         The motion primitive (a name registered with
         :func:`compskill.runtime.primitives.register_primitive`) whose parameters a contextual
@@ -142,7 +143,7 @@ class TaskSpec:
     idle_control: tuple[float, ...] | None = None
     condition_inputs: dict[str, tuple[str, ...]] = field(default_factory=dict)
     primitives: dict[str, str] = field(default_factory=dict)
-    continue_motion: bool = False
+    continue_motion: bool | tuple[str, ...] = False
     extra: dict[str, Any] = field(default_factory=dict)
 
     def make_env(self, **overrides: Any) -> gym.Env:

@@ -28,7 +28,7 @@ a :class:`~compskill.data.Demonstration`, so the critic grades trials and demons
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -151,10 +151,11 @@ class SkillExecutor:
         The trial stops after this long (``stop_reason = "time limit"``).
     idle_control : array-like of shape (k,), optional
         The control while no action runs (default zeros).
-    continue_motion : bool, default False
+    continue_motion : bool or collection of str, default False
         While the net waits after an action completed, keep running that action's policy
         (its time since start going on) instead of ``idle_control``: a robot in mid-swing
         keeps swinging until the next transition fires, rather than freezing its joints.
+        True for every policy, or the names of the policies whose motion goes on.
 
     Raises
     ------
@@ -175,7 +176,7 @@ class SkillExecutor:
         decision_period: float = 0.01,
         max_seconds: float = 30.0,
         idle_control: Sequence[float] | None = None,
-        continue_motion: bool = False,
+        continue_motion: bool | Collection[str] = False,
     ) -> None:
         obs_names = list(observation_names)
         missing = [s for s in net.state_names if s not in obs_names]
@@ -199,9 +200,17 @@ class SkillExecutor:
         if idle.shape != (k,):
             raise ValueError(f"idle_control: expected shape ({k},), got {idle.shape}")
         self._idle = HoldPolicy(idle)
-        if not isinstance(continue_motion, bool):
-            raise TypeError(f"continue_motion: expected a bool, got {continue_motion!r}")
-        self.continue_motion = continue_motion
+        if isinstance(continue_motion, bool):
+            goes_on = set(policies) if continue_motion else set()
+        elif isinstance(continue_motion, (list, tuple, set, frozenset)) and all(
+            isinstance(p, str) for p in continue_motion
+        ):
+            goes_on = set(continue_motion)
+        else:
+            raise TypeError(
+                f"continue_motion: expected a bool or policy names, got {continue_motion!r}"
+            )
+        self._continue_policies = goes_on
         self.policies = dict(policies)
         for name, pol in self.policies.items():
             if getattr(pol, "n_controls", k) != k:
@@ -268,6 +277,7 @@ class SkillExecutor:
         # places whose clock restarts when a transition completes (a self-loop keeps its own)
         entering = [net.entered_place_indices(j) for j in range(net.n_transitions)]
         infos = [net.transition_info(j) for j in range(net.n_transitions)]
+        goes_on = [info.policy in self._continue_policies for info in infos]
         terms = [net.compiled_termination(j) for j in range(net.n_transitions)]
         names = net.transitions
         active, policy, t_start = -1, self._idle, 0.0
@@ -290,9 +300,9 @@ class SkillExecutor:
                     marking = net.complete(marking, [active])
                     entered[entering[active]] = t
                     trace.record(t, "complete", names[active], marking, x)
-                    active = -1
-                    if not self.continue_motion:  # else the completed motion goes on
+                    if not goes_on[active]:  # else the completed motion goes on
                         policy = self._idle
+                    active = -1
                     next_decision = t
                     outcome = net.outcome(marking)
             chain = 0
