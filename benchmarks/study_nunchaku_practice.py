@@ -151,9 +151,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--blame", choices=("scored", "labelled"), default="labelled")
     parser.add_argument(
         "--continue-motion",
-        action="store_true",
-        help="while the net waits (after the swing-up, for t2's condition) the swing goes on "
-        "instead of the joints stopping (TaskSpec.continue_motion)",
+        nargs="*",
+        metavar="POLICY",
+        default=None,
+        help="while the net waits after these policies' actions (none named: after every "
+        "action) their motion goes on instead of the joints stopping "
+        "(TaskSpec.continue_motion); e.g. swing: the swing-up goes on until t2 fires",
     )
     parser.add_argument(
         "--condition-spread", choices=("successes", "all_trials"), default="all_trials"
@@ -182,8 +185,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         args.trials, args.eval, args.robust = min(args.trials, 8), min(args.eval, 4), 0
     t0 = time.perf_counter()
-    if args.continue_motion:  # the task by name, as the trials' workers look it up
-        register_task(dataclasses.replace(NUNCHAKU, continue_motion=True))
+    if args.continue_motion is not None:  # the task by name, as the trials' workers look it up
+        goes_on = tuple(args.continue_motion) or True
+        register_task(dataclasses.replace(NUNCHAKU, continue_motion=goes_on))
     task = get_task(NUNCHAKU.name)
     raw = _demos(args)
     skill_def = composite_skill(args.release)
