@@ -21,6 +21,7 @@ from compskill.petri import (
     drop_place,
     drop_transition,
     load_skill,
+    prototype_variables,
     set_condition,
     set_duration,
     set_fire_prob,
@@ -255,3 +256,12 @@ def test_set_duration_is_logged_saved_and_validated(tmp_path):
         with pytest.raises(ValueError, match="seconds"):
             set_duration(net, "t1", bad, reason="r")
     assert net.transition_info("t1").duration == 1.25 and len(net.audit) == 1
+
+
+def test_prototype_variables_are_the_given_or_the_conditions_own(pendulum):
+    read = pendulum.condition("t2").variables()
+    own = prototype_variables(pendulum, "t2")
+    assert own and set(own) == set(read)
+    assert prototype_variables(pendulum, "t2", ["pole_vel", "cart_pos"]) == ("pole_vel", "cart_pos")
+    with pytest.raises(ValueError, match="vars: expected state variables"):
+        prototype_variables(pendulum, "t2", ["nope"])

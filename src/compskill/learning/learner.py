@@ -65,7 +65,13 @@ from compskill.learning.tasks import (
     policy_input_names,
 )
 from compskill.learning.trials import run_trials, trial_seeds
-from compskill.petri import SkillDefinition, adapt_transition, set_duration, update_condition
+from compskill.petri import (
+    SkillDefinition,
+    adapt_transition,
+    prototype_variables,
+    set_duration,
+    update_condition,
+)
 from compskill.runtime.executor import TrialResult
 from compskill.runtime.primitives import MotionPrimitive, get_primitive
 
@@ -675,10 +681,7 @@ class Learner:
             fired = np.array(self._fired_states.get(weakest, []))
             if self.config.condition_spread == "all_trials" and len(fired) >= 3:
                 j = net.transition_index(weakest)
-                names = self._condition_vars(net, j) or (
-                    tuple(v for v in net.state_names if v in net.condition(j).variables())
-                    or tuple(net.state_names)
-                )
+                names = prototype_variables(net, j, self._condition_vars(net, j))
                 cols = [list(net.state_names).index(v) for v in names]
                 spread = self.config.condition_n_std * fired[:, cols].std(axis=0)
                 extra["min_tolerance"] = np.maximum(spread, 1e-3)
@@ -802,6 +805,15 @@ class Learner:
                 keep |= data.source == len(self.demos) + k
         return PolicyData(data.X[keep], data.U[keep], data.weight[keep], data.source[keep])
 
+    def _keep_firing_states(self, trial: TrialResult) -> None:
+        """Every switching transition's firing states in ``trial`` (``condition_spread``)."""
+        for j in switching_transitions(self.skill.net):
+            t = self.skill.net.transitions[j]
+            if t not in trial.trace.transitions:  # added to the net after this trial ran
+                continue
+            for x in trial.trace.states_at(t):
+                self._fired_states.setdefault(t, []).append(np.asarray(x, float).tolist())
+
     def _count_tries(self, index: int, trial: TrialResult, success: bool) -> None:
         """Credit each exploring policy's tried demonstration with the trial's grade (its last
         try, when a recovery restarted it: the try whose motion the trial ended with)."""
@@ -827,13 +839,8 @@ class Learner:
             self.skill, trial, len(self.demos), self._input_index, exploration=self._exploration
         )
         self._count_tries(index, trial, bool(ev.success))
-        cfg_all_trials = self.config.condition_spread == "all_trials"
-        for j in switching_transitions(self.skill.net) if cfg_all_trials else ():
-            t = self.skill.net.transitions[j]
-            if t not in trial.trace.transitions:  # added to the net after this trial ran
-                continue
-            for x in trial.trace.states_at(t):
-                self._fired_states.setdefault(t, []).append(np.asarray(x, float).tolist())
+        if self.config.condition_spread == "all_trials":
+            self._keep_firing_states(trial)
         grade = float(ev.success) + ev.score
         b = self._baseline if self._baseline is not None else grade
         self._baseline = b + 0.1 * (grade - b)

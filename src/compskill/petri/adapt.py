@@ -43,6 +43,7 @@ __all__ = [
     "decay_fire_prob",
     "drop_place",
     "drop_transition",
+    "prototype_variables",
     "set_condition",
     "set_duration",
     "set_fire_prob",
@@ -105,7 +106,19 @@ def decay_fire_prob(
     return new
 
 
-def _prototype_vars(net: AdaptivePetriNet, j: int, vars: Sequence[str] | None) -> tuple[str, ...]:
+def prototype_variables(
+    net: AdaptivePetriNet, transition: str | int, vars: Sequence[str] | None = None
+) -> tuple[str, ...]:
+    """The variables an Eq. (4) prototype of ``transition`` is built on, in its order: ``vars``
+    if given, else those its current condition reads (all state variables if it reads none).
+
+    Raises
+    ------
+    ValueError
+        If ``vars`` is empty or names a variable the net does not declare.
+    """
+    net = _check_net(net)
+    j = net.transition_index(transition) if isinstance(transition, str) else int(transition)
     if vars is not None:
         vars = tuple(vars)
         unknown = [v for v in vars if v not in net.state_names]
@@ -218,7 +231,7 @@ def _build_prototype(
         raise ValueError(
             f"states: expected {d} columns (one per state variable of the net), got {s.shape[1]}"
         )
-    vars_ = _prototype_vars(net, j, vars)
+    vars_ = prototype_variables(net, j, vars)
     cols = [net.state_names.index(v) for v in vars_]
     return PrototypeCondition.from_states(
         s[:, cols],
