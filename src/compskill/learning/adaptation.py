@@ -83,7 +83,7 @@ def attribute(
             steps = np.array([s.start for s in segments(trial.transition, by_policy[name], 0)])
         ex = (exploration or {}).get(name)
         if ex is not None and pm.primitive is not None:
-            drawn = trial.extras.get(f"{get_primitive(pm.primitive).extras_key}_exemplar")
+            drawn = trial.extras.get(get_primitive(pm.primitive).exemplar_key)
             if drawn is not None:
                 for j in drawn[steps, 0]:
                     src = int(ex["sources"][int(j)]) if np.isfinite(j) else n_demos

@@ -818,8 +818,7 @@ class Learner:
         """Credit each exploring policy's tried demonstration with the trial's grade (its last
         try, when a recovery restarted it: the try whose motion the trial ended with)."""
         for name, ex in self._exploration.items():
-            key = get_primitive(self.spec.primitives[name]).extras_key
-            drawn = trial.extras.get(f"{key}_exemplar")
+            drawn = trial.extras.get(get_primitive(self.spec.primitives[name]).exemplar_key)
             if drawn is None or not np.isfinite(drawn[:, 0]).any():
                 continue
             srcs = [int(ex["sources"][int(j)]) for j in drawn[np.isfinite(drawn[:, 0]), 0]]

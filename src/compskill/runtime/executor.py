@@ -88,7 +88,7 @@ class TrialResult:
         Parameters that motion-primitive policies chose (:mod:`compskill.runtime.primitives`),
         by the primitive's ``extras_key``: shape (T, p), the parameters at the tick where the
         policy started and NaN elsewhere (the layout of ``Demonstration.extras``); an exploring
-        policy's drawn exemplar under ``extras_key + "_exemplar"`` (shape (T, 1)).
+        policy's drawn exemplar under its ``exemplar_key`` (shape (T, 1)).
     """
 
     times: np.ndarray
@@ -336,7 +336,7 @@ class SkillExecutor:
                 if key is not None:
                     _record(chosen_params, key, n, n_max, policy.params)
                     if getattr(policy, "exemplar", None) is not None:
-                        _record(chosen_params, f"{key}_exemplar", n, n_max, [policy.exemplar])
+                        _record(chosen_params, policy.exemplar_key, n, n_max, [policy.exemplar])
             if outcome is not None:
                 break
             if self.safety is not None:

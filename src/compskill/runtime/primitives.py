@@ -58,6 +58,11 @@ class MotionPrimitive(ABC):
     n_controls: int = 0
 
     @property
+    def exemplar_key(self) -> str:
+        """Key of ``TrialResult.extras`` holding an exploring policy's drawn exemplar."""
+        return f"{self.extras_key}_exemplar"
+
+    @property
     def n_params(self) -> int:
         """Number of parameters."""
         return len(self.param_names)
@@ -157,7 +162,7 @@ class PrimitivePolicy:
         The parameters chosen at the last start (the executor records them in the trial's
         ``extras[primitive.extras_key]``).
     exemplar : int or None
-        The exemplar drawn at the last start (recorded in ``extras[extras_key + "_exemplar"]``).
+        The exemplar drawn at the last start (recorded in ``extras[primitive.exemplar_key]``).
     """
 
     form = "contextual"
@@ -181,6 +186,7 @@ class PrimitivePolicy:
         self.g = g
         self.primitive = primitive
         self.extras_key = primitive.extras_key
+        self.exemplar_key = primitive.exemplar_key
         self.n_controls = primitive.n_controls
         self.state_names = tuple(state_names)
         self.input_index = None if input_index is None else np.asarray(input_index, dtype=np.intp)
