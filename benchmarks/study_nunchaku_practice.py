@@ -72,22 +72,13 @@ def composite_skill(release: str):
     return skill_from_dict(d, source=f"{NUNCHAKU.skill} (composite, release at {release})")
 
 
-def _mistimed_job(job):
-    from compskill.mentors.nunchaku import mistimed
-
-    demo, shift = job
-    return mistimed(demo, shift)
-
-
 def _subset(demos: DemoSet, styles: tuple[str, ...], shifts: list[int], workers: int) -> DemoSet:
     """The successful demonstrations of ``styles``, every failed one (for the critic), and the
     failed ones among the mentor's mistimed attempts of the kept successes (``shifts`` ms)."""
-    from compskill.parallel import map_jobs
+    from compskill.mentors.nunchaku import mistimed_attempts
 
     keep = [d for d in demos if not d.success or d.style in styles]
-    jobs = [(d, v) for d in keep if d.success for v in shifts]
-    attempts = map_jobs(_mistimed_job, jobs, workers=workers) if jobs else []
-    keep += [a for a in attempts if not a.success]
+    keep += [a for a in mistimed_attempts(keep, shifts, workers=workers) if not a.success]
     return DemoSet(demos.task, demos.state_names, demos.control_names, demos.transition_names, keep)
 
 

@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -222,6 +224,9 @@ def test_mistimed_attempts_move_only_the_release_and_are_labelled_by_outcome():
             assert att.transition[-1] in (mentor.T6, mentor.T7, mentor.T8)
         outcomes[shift] = att.success
     assert not all(outcomes.values())  # 30 ms off the mentor's release misses
+    both = mentor.mistimed_attempts([demo], (-30, 30), workers=1)
+    assert [a.success for a in both] == [outcomes[-30], outcomes[30]]
+    assert mentor.mistimed_attempts([dataclasses.replace(demo, success=False)], (30,)) == []
     with pytest.raises(ValueError, match="non-zero"):
         mentor.mistimed(demo, 0)
     with pytest.raises(ValueError, match="shift_ms"):

@@ -76,6 +76,7 @@ __all__ = [
     "demonstrate",
     "mentor_env_kwargs",
     "mistimed",
+    "mistimed_attempts",
     "record_demos",
     "replay",
     "replay_on_robot",
@@ -427,6 +428,32 @@ def _mistimed_job(job: tuple[Demonstration, int, dict[str, Any]]) -> Demonstrati
     return mistimed(demo, shift, env_kwargs=env_kwargs)
 
 
+def _check_shifts(shifts_ms: Sequence[int]) -> list[int]:
+    shifts = [check_int(v, "mistimed_ms", low=-200, high=200) for v in shifts_ms]
+    if 0 in shifts:
+        raise ValueError("mistimed_ms: expected non-zero shifts")
+    return shifts
+
+
+def mistimed_attempts(
+    demos: Sequence[Demonstration],
+    shifts_ms: Sequence[int],
+    *,
+    workers: int | None = None,
+    progress: bool = False,
+    env_kwargs: Mapping[str, Any] | None = None,
+) -> list[Demonstration]:
+    """:func:`mistimed` for every successful demonstration and every shift, in parallel
+    (demonstration-major order)."""
+    shifts = _check_shifts(shifts_ms)
+    kw = check_env_kwargs(env_kwargs)
+    kw.pop("render_mode", None)
+    jobs = [(d, v, kw) for d in demos if d.success for v in shifts]
+    if not jobs:
+        return []
+    return run_jobs(_mistimed_job, jobs, workers=workers, progress=progress, desc="mistimed")
+
+
 def record_demos(
     n_demos: int,
     seed: int,
@@ -473,17 +500,13 @@ def record_demos(
     kw.pop("render_mode", None)
     if budget is not None:
         budget = check_int(budget, "budget", low=1)
-    shifts = [check_int(v, "mistimed_ms", low=-200, high=200) for v in mistimed_ms]
-    if 0 in shifts:
-        raise ValueError("mistimed_ms: expected non-zero shifts")
+    shifts = _check_shifts(mistimed_ms)
     seeds = demo_seeds(seed, n_demos)
     jobs = [(i, s, STYLES[i % 2], kw, budget) for i, s in enumerate(seeds)]
     demos = run_jobs(_record_job, jobs, workers=workers, progress=progress, desc="nunchaku")
-    attempts = [(d, v, kw) for d in demos if d.success for v in shifts]
-    if attempts:
-        demos += run_jobs(
-            _mistimed_job, attempts, workers=workers, progress=progress, desc="mistimed"
-        )
+    demos += mistimed_attempts(
+        demos, shifts, workers=workers, progress=progress, env_kwargs=env_kwargs
+    )
     return DemoSet(
         task="nunchaku",
         state_names=list(OBSERVATION_NAMES),
