@@ -7,7 +7,7 @@ shifted by +-5 ms and with noise on the joint commands, the margin an imitator n
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -89,20 +89,10 @@ def replay(
     kw = check_env_kwargs(env_kwargs)
     kw.pop("render_mode", None)
     env = NunchakuFlipEnv(**kw)
-    env.reset(seed=demo.seed)
+    obs, _ = env.reset(seed=demo.seed)
     low, high = env.action_space.low, env.action_space.high
     clipped = int(np.any((controls < low - 1e-9) | (controls > high + 1e-9), axis=1).sum())
-    info: dict[str, Any] = {"success": False, "failure": None, "max_flip": 0.0}
-    steps = 0
-    # after the recorded commands, the last one is held (the hand stays closed) until the trial
-    # ends, so that a catch a little later than the recorded one can still be held
-    n_max = max(len(controls), round(env.max_time / env.dt))
-    for i in range(n_max):
-        a = controls[min(i, len(controls) - 1)]
-        _, _, terminated, truncated, info = env.step(a)
-        steps += 1
-        if terminated or truncated:
-            break
+    info, steps = play_open_loop(env, controls, obs)
     env.close()
     return {
         "success": bool(info["success"]),
@@ -111,6 +101,32 @@ def replay(
         "steps": steps,
         "clipped_fraction": clipped / max(1, len(controls)),
     }
+
+
+def play_open_loop(
+    env: NunchakuFlipEnv,
+    controls: np.ndarray,
+    obs: np.ndarray,
+    on_step: Callable[[int, np.ndarray], Any] | None = None,
+) -> tuple[dict[str, Any], int]:
+    """Step a reset ``env`` with ``controls`` until the episode ends; return the last ``info``
+    and the number of steps.
+
+    After the recorded commands the last one is held (the hand stays closed) until the episode
+    ends, so that a catch a little later than the recorded one can still be held.
+    ``on_step(step, obs)`` sees each observation before its command (``obs``: the reset's).
+    """
+    info: dict[str, Any] = {"success": False, "failure": None, "max_flip": 0.0}
+    steps = 0
+    n_max = max(len(controls), round(env.max_time / env.dt))
+    for i in range(n_max):
+        if on_step is not None:
+            on_step(i, obs)
+        obs, _, terminated, truncated, info = env.step(controls[min(i, len(controls) - 1)])
+        steps += 1
+        if terminated or truncated:
+            break
+    return info, steps
 
 
 def _shift_release(hand: np.ndarray, shift: int) -> np.ndarray:

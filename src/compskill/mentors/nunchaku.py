@@ -61,6 +61,7 @@ from compskill.mentors._nunchaku_replay import (
     _shift_release,
     check_margin,
     mentor_env_kwargs,
+    play_open_loop,
     replay,
     replay_on_robot,
 )
@@ -318,17 +319,15 @@ def mistimed(
     controls[:, 6] = _shift_release(controls[:, 6], shift)
     kw = mentor_env_kwargs(env_kwargs)
     env = NunchakuFlipEnv(**kw)
-    obs, info = env.reset(seed=demo.seed)
+    obs, _ = env.reset(seed=demo.seed)
     ph = env.physics
     states, labels = [], []
-    n_max = max(len(controls), round(env.max_time / env.dt))
-    for step in range(n_max):
-        a = controls[min(step, len(controls) - 1)]
+
+    def record(step: int, obs: np.ndarray) -> None:
         states.append(obs)
         labels.append(_label(step, step >= trigger, ph.phase, close is not None and step >= close))
-        obs, _, terminated, truncated, info = env.step(a)
-        if terminated or truncated:
-            break
+
+    info, _ = play_open_loop(env, controls, obs, record)
     env.close()
     n = len(states)
     if info["failure"] is not None:
