@@ -233,3 +233,21 @@ def test_mistimed_attempts_move_only_the_release_and_are_labelled_by_outcome():
         mentor.mistimed(demo, 500)
     with pytest.raises(ValueError, match="mistimed_ms"):
         mentor.record_demos(1, 0, mistimed_ms=(0,))
+
+
+@pytest.mark.slow
+def test_replay_trials_replay_the_successes_in_turn_on_the_given_starts():
+    ok = mentor.demonstrate(3, "back_and_forth", budget=8, margin_check=False)
+    assert ok.success
+    failed = dataclasses.replace(ok, success=False, seed=99)
+    rows = mentor.replay_trials([failed, ok], [ok.seed, 11], workers=1)
+    assert [r["seed"] for r in rows] == [ok.seed, 11]
+    assert {r["demo_seed"] for r in rows} == {ok.seed}  # the failed one is not replayed
+    # on the demonstration's own start, the same as replay_on_robot
+    assert rows[0]["success"] == mentor.replay_on_robot(ok)["success"]
+    again = mentor.replay_on_robot(ok, seed=11)
+    assert rows[1]["max_flip_deg"] == pytest.approx(again["max_flip_deg"])
+    with pytest.raises(ValueError, match="at least one successful"):
+        mentor.replay_trials([failed], [1])
+    with pytest.raises(ValueError, match=r"seeds\[0\]"):
+        mentor.replay_trials([ok], [-1])

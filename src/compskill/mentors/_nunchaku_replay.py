@@ -39,6 +39,7 @@ def replay(
     noise: float = 0.0,
     noise_seed: int = 0,
     noise_from: int = 0,
+    seed: int | None = None,
 ) -> dict[str, Any]:
     """Replay a demonstration's controls open loop and report the ground-truth outcome.
 
@@ -59,6 +60,8 @@ def replay(
     noise_from : int, default 0
         First step with noise (:func:`check_margin` uses the trigger step: the swing-up is
         closed loop in any execution; the open-loop flip-and-catch is what must have margin).
+    seed : int, optional
+        Seed of the environment's reset (default: the demonstration's own, its start).
 
     Returns
     -------
@@ -78,6 +81,7 @@ def replay(
             f"demo.controls: expected {len(ACTION_NAMES)} columns, got {demo.controls.shape[1]}"
         )
     shift = check_int(release_shift_ms, "release_shift_ms", low=-1000, high=1000)
+    reset_seed = demo.seed if seed is None else check_int(seed, "seed", low=0)
     noise = check_real(noise, "noise", low=0.0)
     controls = demo.controls.copy()
     if shift:
@@ -89,7 +93,7 @@ def replay(
     kw = check_env_kwargs(env_kwargs)
     kw.pop("render_mode", None)
     env = NunchakuFlipEnv(**kw)
-    obs, _ = env.reset(seed=demo.seed)
+    obs, _ = env.reset(seed=reset_seed)
     low, high = env.action_space.low, env.action_space.high
     clipped = int(np.any((controls < low - 1e-9) | (controls > high + 1e-9), axis=1).sum())
     info, steps = play_open_loop(env, controls, obs)
@@ -149,14 +153,15 @@ def _shift_release(hand: np.ndarray, shift: int) -> np.ndarray:
 
 
 def replay_on_robot(
-    demo: Demonstration, env_kwargs: Mapping[str, Any] | None = None
+    demo: Demonstration, env_kwargs: Mapping[str, Any] | None = None, *, seed: int | None = None
 ) -> dict[str, Any]:
     """Replay a demonstration's controls open loop on the robot body (within its limits).
 
     The "replay" baseline: the robot repeats what the mentor commanded, clipped to its own
-    joint speed limits, from the same start. See :func:`replay` for the returned dict.
+    joint speed limits, from the same start (or from the start of ``seed``'s reset). See
+    :func:`replay` for the returned dict.
     """
-    return replay(demo, env_kwargs)
+    return replay(demo, env_kwargs, seed=seed)
 
 
 def check_margin(

@@ -81,6 +81,7 @@ __all__ = [
     "record_demos",
     "replay",
     "replay_on_robot",
+    "replay_trials",
 ]
 
 STYLES: tuple[str, ...] = ("fast", "back_and_forth")
@@ -425,6 +426,63 @@ def _record_job(job: tuple[int, int, str, dict[str, Any], int | None]) -> Demons
 def _mistimed_job(job: tuple[Demonstration, int, dict[str, Any]]) -> Demonstration:
     demo, shift, env_kwargs = job
     return mistimed(demo, shift, env_kwargs=env_kwargs)
+
+
+def _replay_job(job: tuple[Demonstration, int, dict[str, Any]]) -> dict[str, Any]:
+    demo, seed, env_kwargs = job
+    return replay_on_robot(demo, env_kwargs, seed=seed)
+
+
+def replay_trials(
+    demos: Sequence[Demonstration],
+    seeds: Sequence[int],
+    *,
+    workers: int | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
+    progress: Any = None,
+) -> list[dict[str, Any]]:
+    """The "replay" baseline on given trials: trial ``i`` (the robot's start from
+    ``reset(seed=seeds[i])``) replays the ``i``-th successful demonstration (cycling) open loop
+    on the robot, within its limits (:func:`replay_on_robot`).
+
+    Parameters
+    ----------
+    demos : sequence of Demonstration
+        The mentor's demonstrations; the successful ones are replayed in their order.
+    seeds : sequence of int
+        One environment seed per trial (the evaluation trials of the skills compared).
+    workers : int, optional
+        Processes (default: every core).
+    env_kwargs : dict, optional
+        The robot's ``NunchakuFlipEnv`` arguments (a changed nunchaku, for instance).
+    progress : callable, optional
+        ``progress(index, result)`` as each trial finishes.
+
+    Returns
+    -------
+    list of dict
+        Per trial (in ``seeds``' order): :func:`replay`'s dict plus ``seed``, ``demo_seed`` and
+        ``style`` of the demonstration replayed.
+
+    Raises
+    ------
+    ValueError
+        If no demonstration is successful, or a seed is not an integer >= 0.
+    """
+    from compskill.parallel import map_jobs
+
+    ok = [d for d in demos if isinstance(d, Demonstration) and d.success]
+    if not ok:
+        raise ValueError("demos: expected at least one successful demonstration to replay")
+    seeds = [check_int(s, f"seeds[{i}]", low=0) for i, s in enumerate(seeds)]
+    kw = check_env_kwargs(env_kwargs)
+    kw.pop("render_mode", None)
+    jobs = [(ok[i % len(ok)], s, kw) for i, s in enumerate(seeds)]
+    out = map_jobs(_replay_job, jobs, workers=workers, progress=progress)
+    return [
+        {**r, "seed": s, "demo_seed": d.seed, "style": d.style}
+        for r, (d, s, _) in zip(out, jobs, strict=True)
+    ]
 
 
 def _check_shifts(shifts_ms: Sequence[int]) -> list[int]:
