@@ -43,67 +43,19 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _common import make_parser, print_table, write_json
-from compskill.data import DemoSet
-from compskill.evaluation import Evaluation
-from compskill.learning import Learner, LearnerConfig, evaluate_skill
-from compskill.learning.nunchaku_task import NUNCHAKU, align_demos
+from compskill.learning import Learner, evaluate_skill
+from compskill.learning.nunchaku_recipe import (
+    MentorGrade,
+    composite_skill,
+    learner_config,
+    practice_demos,
+)
+from compskill.learning.nunchaku_task import NUNCHAKU
 from compskill.learning.skill import LearnedSkill
 from compskill.learning.tasks import get_task, register_task
 from compskill.learning.trials import trial_seeds
-from compskill.petri import Always, set_condition, set_duration, set_fire_prob, skill_from_dict
-from compskill.petri.definition import builtin_skill, load_skill
+from compskill.petri import Always, set_condition, set_duration, set_fire_prob
 from study_nunchaku_phases import _demos  # record, or load the --demos-file
-
-#: Seconds t2's planned release runs: the plan's 0.8 s horizon, the cupping and the grip.
-RELEASE_SECONDS = 1.5
-
-
-def composite_skill(release: str):
-    """The skill file with the forms of the module docstring."""
-    d = load_skill(builtin_skill(NUNCHAKU.skill)).to_dict()
-    t1 = d["transitions"]["t1"]
-    t1["form"] = "contextual"
-    t1["condition"] = {"kind": "not", "of": {"kind": "place_elapsed", "seconds": 0.3}}
-    t1.pop("termination", None)
-    t2 = d["transitions"]["t2"]
-    t2["duration"] = RELEASE_SECONDS
-    if release == "end":
-        t2["condition"] = {"kind": "always"}
-    return skill_from_dict(d, source=f"{NUNCHAKU.skill} (composite, release at {release})")
-
-
-def _subset(demos: DemoSet, styles: tuple[str, ...], shifts: list[int], workers: int) -> DemoSet:
-    """The successful demonstrations of ``styles``, every failed one (for the critic), and the
-    failed ones among the mentor's mistimed attempts of the kept successes (``shifts`` ms)."""
-    from compskill.mentors.nunchaku import mistimed_attempts
-
-    keep = [d for d in demos if not d.success or d.style in styles]
-    keep += [a for a in mistimed_attempts(keep, shifts, workers=workers) if not a.success]
-    return DemoSet(demos.task, demos.state_names, demos.control_names, demos.transition_names, keep)
-
-
-class TruthGrade:
-    """Step 6: the mentor watches each trial and grades it from the ground truth, as it labels
-    its demonstrations: success, and for the release (t2) the flip the stick reached over the
-    full turn (the start of motion, t0, is not graded); the critic's grades are kept to be
-    compared with the ground truth."""
-
-    def __init__(self) -> None:
-        self.critic: list[bool] = []
-
-    def __call__(self, index: int, trial, ev: Evaluation) -> Evaluation:
-        self.critic.append(bool(ev.success))
-        scores = dict(ev.transition_scores)
-        scores.pop("t0", None)  # the start of motion is not what the mentor grades
-        if "t2" in scores:
-            flip = float(trial.truth.get("max_flip_deg") or 0.0)
-            scores["t2"] = 1.0 if trial.success else min(0.99, flip / 360.0)
-        return Evaluation(
-            success_prob=float(trial.success),
-            success=bool(trial.success),
-            score=1.0 if trial.success else min(ev.score, 0.5),
-            transition_scores=scores,
-        )
 
 
 def _rate(results) -> dict[str, Any]:
@@ -147,10 +99,22 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="while the net waits after these policies' actions (none named: after every "
         "action) their motion goes on instead of the joints stopping "
-        "(TaskSpec.continue_motion); e.g. swing: the swing-up goes on until t2 fires",
+        "(TaskSpec.continue_motion; the task's default: swing, the swing-up goes on until "
+        "t2 fires)",
+    )
+    parser.add_argument(
+        "--hold-still",
+        action="store_true",
+        help="while the net waits, the joints stop (continue_motion off)",
     )
     parser.add_argument(
         "--condition-spread", choices=("successes", "all_trials"), default="all_trials"
+    )
+    parser.add_argument(
+        "--condition-n-std",
+        type=float,
+        default=3.0,
+        help="Eq. (4) tolerance in standard deviations of the firing states",
     )
     parser.add_argument("--grade", choices=("critic", "truth"), default="truth")
     parser.add_argument("--explore-noise", type=float, default=0.0)
@@ -176,31 +140,29 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         args.trials, args.eval, args.robust = min(args.trials, 8), min(args.eval, 4), 0
     t0 = time.perf_counter()
-    if args.continue_motion is not None:  # the task by name, as the trials' workers look it up
-        goes_on = tuple(args.continue_motion) or True
+    if args.continue_motion is not None or args.hold_still:
+        # the task by name, as the trials' workers look it up
+        goes_on = False if args.hold_still else (tuple(args.continue_motion) or True)
         register_task(dataclasses.replace(NUNCHAKU, continue_motion=goes_on))
     task = get_task(NUNCHAKU.name)
     raw = _demos(args)
     skill_def = composite_skill(args.release)
     shifts = [int(v) for v in args.mistimed.split(",") if v.strip()]
-    demos = _subset(
-        align_demos(raw, list(skill_def.net.transitions)),
-        tuple(args.styles.split(",")),
-        shifts,
-        args.workers,
+    demos = practice_demos(
+        raw,
+        args.styles.split(","),
+        mistimed_ms=shifts,
+        workers=args.workers,
+        transition_names=list(skill_def.net.transitions),
     )
-    config = LearnerConfig(
+    config = learner_config(
         n_knots={"swing": args.swing_knots, "default": 10},
-        one_rhythm=("swing",),
-        explore=("release",),
         explore_noise=args.explore_noise,
-        condition_n_std=3.0,
+        condition_n_std=args.condition_n_std,
         condition_spread=args.condition_spread,
         blame=args.blame,
         learn_conditions=args.release == "eq4",  # "end": t2 starts from "always"
         max_trials=args.trials,
-        window=30,
-        target=0.95,
         decision_period=args.decision_period,
         workers=args.workers,
         seed=args.seed,
@@ -221,7 +183,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{len(learner._rhythm_demos.get('swing', ()))} demonstrations of one rhythm"
     )
     t2_before = lfd.net.condition("t2").describe()
-    grade = TruthGrade() if args.grade == "truth" else None
+    grade = MentorGrade() if args.grade == "truth" else None
     t1 = time.perf_counter()
     learner.practise(human=grade)
     practice_s = time.perf_counter() - t1
@@ -229,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
     eval_seeds = trial_seeds(np.random.SeedSequence([args.seed, 1]), args.eval)
     records = []
     blocks = 30
-    critic = grade.critic if grade is not None else [r.graded_success for r in recs]
+    critic = grade.critic_verdicts if grade is not None else [r.graded_success for r in recs]
     for start in range(0, len(recs), blocks):
         part = recs[start : start + blocks]
         said = critic[start : start + blocks]

@@ -185,9 +185,9 @@ def test_trials_run_on_a_changed_nunchaku():
 def test_composite_nunchaku_learner_runs_end_to_end(tmp_path):
     """One rhythm's contextual swing-up, the planned release exploring the demonstrations'
     plans, practice graded by the critic, on three recorded demonstrations (about 15 s)."""
-    from compskill.learning import LearnedSkill, Learner, LearnerConfig
+    from compskill.learning import LearnedSkill, Learner
+    from compskill.learning.nunchaku_recipe import composite_skill, learner_config
     from compskill.mentors.nunchaku import demonstrate, mistimed
-    from compskill.petri import skill_from_dict
 
     demos = [demonstrate(s, "back_and_forth", budget=8, margin_check=False) for s in (3, 5, 8)]
     ok = [d for d in demos if d.success]
@@ -200,24 +200,12 @@ def test_composite_nunchaku_learner_runs_end_to_end(tmp_path):
         list(TRANSITION_NAMES),
         demos + failed,
     )
-    d = load_skill(builtin_skill(NUNCHAKU.skill)).to_dict()
-    d["transitions"]["t1"].update(
-        form="contextual",
-        condition={"kind": "not", "of": {"kind": "place_elapsed", "seconds": 0.3}},
-    )
-    d["transitions"]["t1"].pop("termination")
-    d["transitions"]["t2"].update(duration=1.5, condition={"kind": "always"})
-    skill_def = skill_from_dict(d)
-    cfg = LearnerConfig(
+    skill_def = composite_skill()
+    cfg = learner_config(
         n_knots={"swing": 100, "default": 10},
-        one_rhythm=("swing",),
-        explore=("release",),
-        learn_conditions=False,
-        blame="labelled",
         max_trials=4,
         batch_size=4,
         workers=1,
-        decision_period=0.001,
         max_fit_points=100,
         n_subset=50,
         stride=50,

@@ -1,0 +1,186 @@
+"""The nunchaku flip's learning recipe: the skill's forms, the learner's settings, the mentor's
+grade of a practice trial and the demonstrations the policies learn from.
+
+These are the choices that the studies measured (``docs/nunchaku_lfd.md`` for the forms,
+``docs/nunchaku_practice.md`` for practice); ``compskill demo`` (the main job) and
+``benchmarks/study_nunchaku_practice.py`` both build on them.
+
+* :func:`composite_skill`: the mentor's net ``nunchaku_flip`` (Fig. 5) with t1 (the swing-up)
+  one contextual motion from the state at its start, started once, and t2 (the release) the
+  contextual motion primitive ``nunchaku_plan`` run for :data:`RELEASE_SECONDS`; with
+  ``release="end"`` t2 fires as the swing-up ends until practice rebuilds its condition by
+  Eq. (4).
+* :func:`learner_config`: t1 learned from the demonstrations of one rhythm
+  (``LearnerConfig.one_rhythm``), t2's plan explored by Thompson sampling over the demonstrated
+  plans (``LearnerConfig.explore``), the net deciding every millisecond.
+* :class:`MentorGrade`: step 6's human evaluation, simulated: the mentor watches a trial and
+  grades it from the ground truth, as it labels its demonstrations.
+* :func:`practice_demos`: the successful demonstrations of the styles the policies learn from,
+  every failed one, and the failures among the mentor's mistimed attempts (for the critic).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from compskill.data import DemoSet
+from compskill.evaluation import Evaluation
+from compskill.learning.learner import LearnerConfig
+from compskill.learning.nunchaku_task import NUNCHAKU, align_demos
+from compskill.petri import SkillDefinition, skill_from_dict
+from compskill.petri.definition import builtin_skill, load_skill
+
+__all__ = [
+    "RELEASE_SECONDS",
+    "MentorGrade",
+    "composite_skill",
+    "learner_config",
+    "practice_demos",
+]
+
+#: Seconds t2's planned release runs: the plan's 0.8 s horizon, the cupping and the grip.
+RELEASE_SECONDS = 1.5
+#: The release moments: t2's condition learned by Eq. (4) from the mentor's trigger states
+#: (``"eq4"``), or ``always`` (``"end"``: t2 fires as the swing-up ends; practice rebuilds it).
+RELEASES = ("eq4", "end")
+
+
+def composite_skill(release: str = "end") -> SkillDefinition:
+    """The nunchaku skill with the forms the LfD study found to work (module docstring).
+
+    Parameters
+    ----------
+    release : {"end", "eq4"}, default "end"
+        When t2 fires before practice: as the swing-up ends (its condition ``always``), or by
+        the condition the skill file gives (learned from the trigger states by Eq. (4)).
+
+    Returns
+    -------
+    SkillDefinition
+        A new definition (the built-in skill file is not changed).
+    """
+    if release not in RELEASES:
+        raise ValueError(f"release: expected one of {RELEASES}, got {release!r}")
+    d = load_skill(builtin_skill(NUNCHAKU.skill)).to_dict()
+    t1 = d["transitions"]["t1"]
+    t1["form"] = "contextual"
+    # started once: the skill file's self-loop on the wrist force fires at the first
+    # millisecond of motion (docs/nunchaku_lfd.md)
+    t1["condition"] = {"kind": "not", "of": {"kind": "place_elapsed", "seconds": 0.3}}
+    t1.pop("termination", None)
+    t2 = d["transitions"]["t2"]
+    t2["duration"] = RELEASE_SECONDS
+    if release == "end":
+        t2["condition"] = {"kind": "always"}
+    return skill_from_dict(d, source=f"{NUNCHAKU.skill} (composite, release at {release})")
+
+
+def learner_config(**overrides: Any) -> LearnerConfig:
+    """The learner's settings for :func:`composite_skill`; ``overrides`` replace any field.
+
+    ``n_knots`` 300 for the swing (one motion of 1.5 s); ``one_rhythm`` and ``explore`` as the
+    module docstring says; Eq. (4) at 3 standard deviations, at least those of every trial's
+    firing states (``condition_spread="all_trials"``); failures blamed on the transitions the
+    mentor labelled; conditions not learned from the demonstrations (t2 starts from
+    ``always``); decisions every millisecond (a Bernoulli draw of lambda_2 that fails delays
+    the release by one decision period, and the catch's margin is about 5 ms); 150 practice
+    trials at most, 95 % over the last 30 to call the skill learned.
+    """
+    settings: dict[str, Any] = {
+        "n_knots": {"swing": 300, "default": 10},
+        "one_rhythm": ("swing",),
+        "explore": ("release",),
+        "condition_n_std": 3.0,
+        "condition_spread": "all_trials",
+        "blame": "labelled",
+        "learn_conditions": False,
+        "max_trials": 150,
+        "window": 30,
+        "target": 0.95,
+        "decision_period": 0.001,
+    }
+    settings.update(overrides)
+    return LearnerConfig(**settings)
+
+
+class MentorGrade:
+    """Step 6, simulated: the mentor watches each practice trial and grades it from the
+    ground truth, as it labels its demonstrations: success, and for the release (t2) the flip
+    the stick reached over the full turn; the start of motion (t0) is not graded, and the
+    critic's grades of the other transitions stand.
+
+    Pass an instance as ``human`` to :meth:`Learner.practise` or :func:`learn_run`.
+    ``critic_verdicts`` keeps the critic's success verdict of every trial graded, to compare
+    the critic with the ground truth.
+    """
+
+    def __init__(self) -> None:
+        self.critic_verdicts: list[bool] = []
+
+    def __call__(self, index: int, trial: Any, ev: Evaluation) -> Evaluation:
+        if not isinstance(ev, Evaluation):
+            raise TypeError(f"ev: expected an Evaluation, got {type(ev).__name__}")
+        self.critic_verdicts.append(bool(ev.success))
+        scores = dict(ev.transition_scores)
+        scores.pop("t0", None)
+        if "t2" in scores:
+            flip = float(trial.truth.get("max_flip_deg") or 0.0)
+            scores["t2"] = 1.0 if trial.success else min(0.99, flip / 360.0)
+        return Evaluation(
+            success_prob=float(trial.success),
+            success=bool(trial.success),
+            score=1.0 if trial.success else min(ev.score, 0.5),
+            transition_scores=scores,
+        )
+
+
+def practice_demos(
+    demos: DemoSet,
+    styles: Sequence[str] = ("back_and_forth",),
+    *,
+    mistimed_ms: Sequence[int] = (),
+    workers: int | None = None,
+    transition_names: Sequence[str] | None = None,
+) -> DemoSet:
+    """The demonstrations the composite learner learns from.
+
+    Parameters
+    ----------
+    demos : DemoSet
+        The mentor's nunchaku demonstrations (``record_demos``).
+    styles : sequence of str, default ("back_and_forth",)
+        Styles whose successful demonstrations train the policies; the others are left out
+        (the ``fast`` swing-ups cannot be executed by the robot: docs/nunchaku_lfd.md).
+    mistimed_ms : sequence of int, default ()
+        Release shifts of the mentor's mistimed attempts of the kept successes; their failures
+        join the set (labelled failures for the critic).
+    workers : int, optional
+        Processes for the mistimed attempts.
+    transition_names : sequence of str, optional
+        Relabel the set to this order (default: :func:`composite_skill`'s).
+
+    Returns
+    -------
+    DemoSet
+        A new set; ``demos`` is not changed.
+    """
+    from compskill.mentors.nunchaku import mistimed_attempts
+
+    if not isinstance(demos, DemoSet):
+        raise TypeError(f"demos: expected a DemoSet, got {type(demos).__name__}")
+    styles = tuple(styles)
+    known = sorted({d.style for d in demos})
+    if not styles or any(s not in known for s in styles):
+        raise ValueError(f"styles: expected a non-empty subset of {known}, got {list(styles)}")
+    names = (
+        list(transition_names)
+        if transition_names is not None
+        else list(composite_skill().net.transitions)
+    )
+    aligned = align_demos(demos, names)
+    keep = [d for d in aligned if not d.success or d.style in styles]
+    keep += [a for a in mistimed_attempts(keep, mistimed_ms, workers=workers) if not a.success]
+    return DemoSet(
+        aligned.task, aligned.state_names, aligned.control_names, aligned.transition_names, keep
+    )
