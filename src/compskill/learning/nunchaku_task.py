@@ -25,7 +25,12 @@ Waiting
     keeps the hand closed (``idle_control``): with the default zeros, a wait in P1 (the swing's
     termination fired and neither t1 nor t2 holds) opened the hand and dropped the stick within
     60 ms. A wait in P2 (the stick in flight) then closes the hand, which the post-release
-    policies must override.
+    policies must override. While the net waits after the swing-up (``continue_motion``),
+    the swing goes on instead, as the skill file's self-looping t1 keeps swinging until t2
+    fires: with the joints held still, a release whose Bernoulli draw of lambda_2 failed at
+    the swing's end never came (the held arm leaves the release's condition within a few
+    milliseconds; 16 of 100 evaluation trials of the main job timed out so), while a swing
+    that goes on brings the arm back into it.
 Release trigger
     Eq. (4) learns the release's (t2's) condition on the angles and speeds of J2-J4 and the
     in-plane wrist load (``condition_inputs``), not on ``wrist_force`` alone, which the skill
@@ -188,6 +193,7 @@ NUNCHAKU = TaskSpec(
     condition_inputs={"t2": _RELEASE_TRIGGER},
     primitives={"release": NunchakuPlanPrimitive.name},
     idle_control=(0.0,) * 6 + (1.0,),
+    continue_motion=("swing",),
 )
 
 
