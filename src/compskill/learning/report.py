@@ -5,7 +5,8 @@ Writes into ``RUN/plots/``:
 * ``success_rate.png``: ground-truth and graded success over a moving window against trial;
 * ``fire_probs.png``: lambda of each transition against trial (Eq. (3) decays, resets);
 * ``demo_weights.png``: the mean demonstration weight of each style against trial;
-* ``critic.png``: the critic's success probability against the ground truth;
+* ``critic.png``: the critic's success probability against the ground truth (on the
+  practice trials, or on the learned skill's evaluation trials when the mentor graded practice);
 * ``transition_scores.png``: the graded score of each transition against trial;
 * ``net.png``: the final net drawn with its learned probabilities and conditions.
 
@@ -115,15 +116,29 @@ def write_plots(run: str | os.PathLike[str]) -> list[Path]:
         ax.legend()
         written.append(_save(fig, plots / "transition_scores.png"))
 
+        # practice graded by the mentor (step 6) carries the mentor's grades, not the
+        # critic's: then the critic is shown on the learned skill's evaluation trials
+        by_mentor = all(r.get("graded_by") == "human" for r in records)
+        rows = [
+            r
+            for r in load_records(run, "evaluation.jsonl")
+            if r.get("skill") == "learned" and "critic_prob" in r
+        ]
+        if by_mentor and rows:
+            said_truth = np.array([r["success"] for r in rows], float)
+            prob = np.array([r["critic_prob"] for r in rows])
+            where = f"the learned skill's {len(rows)} evaluation trials"
+        else:
+            said_truth, prob = truth, np.array([r["success_prob"] for r in records])
+            where = f"{len(records)} practice trials"
         fig, ax = plt.subplots(figsize=(5, 3.5))
-        prob = np.array([r["success_prob"] for r in records])
         jitter = np.random.default_rng(0).uniform(-0.08, 0.08, len(prob))
-        ax.scatter(truth + jitter, prob, s=10, alpha=0.7)
+        ax.scatter(said_truth + jitter, prob, s=10, alpha=0.7)
         ax.axhline(0.5, color="grey", lw=0.8, ls=":")
         ax.set(
             xticks=[0, 1],
             xticklabels=["failure", "success"],
-            xlabel="ground truth",
+            xlabel=f"ground truth ({where})",
             ylabel="critic's success probability",
             title="Critic against ground truth",
         )

@@ -242,18 +242,20 @@ def evaluate_run(
     cfg = json.loads((run / "config.json").read_text())
     dp = float(cfg["learner"]["decision_period"])
     learned = evaluate_skill(skill, seeds, workers=workers, decision_period=dp, progress=progress)
+    graded = [skill.critic.evaluate(r) for r in learned["results"]]
     rows = [
         {
             "seed": s,
             "skill": "learned",
             "success": r.success,
             "failure": r.truth.get("failure"),
-            "graded_success": bool(skill.critic.evaluate(r).success),
+            "graded_success": bool(ev.success),
+            "critic_prob": float(ev.success_prob),
             "outcome": r.outcome,
             "stop_reason": r.stop_reason,
             "duration_s": r.duration,
         }
-        for s, r in zip(seeds, learned["results"], strict=True)
+        for s, r, ev in zip(seeds, learned["results"], graded, strict=True)
     ]
     summary = summarise(run)
     summary.update(
