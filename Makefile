@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.compskill-installed
 DEMO_OUT ?= runs/demo
 
-.PHONY: demo test lint venv clean
+.PHONY: demo demo-pendulum test lint venv clean
 
 venv: $(STAMP)
 
@@ -16,8 +16,13 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[dev,ray]"
 	touch $(STAMP)
 
+# The nunchaku flip end to end; the README's results table and GIF are regenerated from it.
 demo: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/compskill demo --out $(DEMO_OUT)
+	MPLBACKEND=Agg $(BIN)/compskill demo --out $(DEMO_OUT) --readme README.md
+
+# The inverted-pendulum swing-up, the earlier main job.
+demo-pendulum: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/compskill demo --task pendulum --out runs/demo-pendulum
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest

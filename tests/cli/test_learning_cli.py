@@ -15,6 +15,8 @@ def test_demo_runs_the_whole_pipeline(tmp_path, capsys):
     code = main(
         [
             "demo",
+            "--task",
+            "pendulum",
             "--out",
             str(out),
             "--demos",

@@ -1,11 +1,12 @@
 """``compskill demo``: the main job, end to end on embedded defaults.
 
-For the inverted-pendulum swing-up (the task of the paper's earlier work, until the nunchaku
-challenge takes its place): record labelled demonstrations with the simulated mentor, learn the
-skill (definition + demonstrations + evaluation, the twelve steps), evaluate the learned skill
-and its LfD-only baseline on seeds not used in learning, write the report (plots, the final net,
-a video of a learned trial and one of a failure) and print the results table. Everything goes
-into one run folder (default ``runs/demo``).
+``--task nunchaku`` (the default) runs the nunchaku flipping challenge
+(:mod:`compskill.cli.demo_nunchaku`); ``--task pendulum`` the inverted-pendulum swing-up, the
+task of the paper's earlier work. Either way: record labelled demonstrations with the simulated
+mentor, learn the skill (definition + demonstrations + evaluation, the twelve steps), evaluate
+the learned skill and its baselines on seeds not used in learning, write the report (plots, the
+final net, a video of a learned trial and one of a failure) and print the results table.
+Everything goes into one run folder (default ``runs/demo``).
 """
 
 from __future__ import annotations
@@ -22,27 +23,79 @@ from compskill.parallel import use_executor
 
 __all__ = ["register", "run"]
 
-# The evaluation target of the main job is 95%, so its practice asks for 95% over the last 30
-# trials before it calls the skill learned (the library default is 90% over 20).
+# The evaluation target of the pendulum's main job is 95%, so its practice asks for 95% over
+# the last 30 trials before it calls the skill learned (the library default is 90% over 20).
 DEFAULTS = {"demos": 40, "trials": 100, "max_trials": 100, "seed": 0, "target": 0.95, "window": 30}
+#: Options of the nunchaku job only.
+_NUNCHAKU_ONLY = ("robust", "forms_trials", "demos_file", "readme")
 
 
 def register(subparsers: Any) -> None:
     """Add the ``demo`` command."""
+    from compskill.cli.demo_nunchaku import DEFAULTS as NUNCHAKU
+
     p = subparsers.add_parser(
         "demo",
-        help="the main job: record, learn, evaluate and report "
-        "the pendulum swing-up into one run folder",
+        help="the main job: record, learn, evaluate and report the nunchaku flip (or the "
+        "pendulum swing-up) into one run folder",
+    )
+    p.add_argument(
+        "--task",
+        choices=("nunchaku", "pendulum"),
+        default="nunchaku",
+        help="the challenge (default: nunchaku)",
     )
     p.add_argument("--out", type=Path, default=Path("runs/demo"), help="run folder")
-    p.add_argument("--demos", type=int, default=DEFAULTS["demos"], help="demonstrations")
     p.add_argument(
-        "--max-trials", type=int, default=DEFAULTS["max_trials"], help="practice trial budget"
+        "--demos",
+        type=int,
+        default=None,
+        help=f"demonstrations to record (nunchaku {NUNCHAKU['demos']}, pendulum "
+        f"{DEFAULTS['demos']})",
     )
-    p.add_argument("--trials", type=int, default=DEFAULTS["trials"], help="evaluation trials")
-    p.add_argument("--seed", type=int, default=DEFAULTS["seed"], help="experiment seed")
+    p.add_argument(
+        "--max-trials",
+        type=int,
+        default=None,
+        help=f"practice trial budget (nunchaku {NUNCHAKU['max_trials']}, pendulum "
+        f"{DEFAULTS['max_trials']})",
+    )
+    p.add_argument("--trials", type=int, default=None, help="evaluation trials (default 100)")
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        help=f"experiment seed (nunchaku {NUNCHAKU['seed']}, pendulum {DEFAULTS['seed']})",
+    )
     add_executor_args(p, workers_help="jobs run at once (default: every core)")
     p.add_argument("--no-video", action="store_true", help="skip the videos")
+    g = p.add_argument_group("nunchaku only")
+    g.add_argument(
+        "--robust",
+        type=int,
+        default=None,
+        help="evaluation seeds on each changed nunchaku (stick mass and chain length 10 %% "
+        f"lower and higher; default {NUNCHAKU['robust']}, 0: skip)",
+    )
+    g.add_argument(
+        "--forms-trials",
+        type=int,
+        default=None,
+        help="evaluation seeds of the LfD-only skill with the skill file's own forms "
+        f"(default {NUNCHAKU['forms_trials']}, 0: skip)",
+    )
+    g.add_argument(
+        "--demos-file",
+        type=Path,
+        default=None,
+        help="load the demonstrations from this HDF5 file instead of recording them",
+    )
+    g.add_argument(
+        "--readme",
+        type=Path,
+        default=None,
+        help="regenerate this README's results block and GIF from the run (make demo: README.md)",
+    )
     p.set_defaults(func=run)
 
 
@@ -87,7 +140,25 @@ def run(args: argparse.Namespace) -> int:
     except (ValueError, TypeError, ImportError) as exc:
         print(f"compskill demo: {exc}", file=sys.stderr)
         return 2
+    if args.task == "pendulum":
+        given = [f"--{n.replace('_', '-')}" for n in _NUNCHAKU_ONLY if getattr(args, n)]
+        if given:
+            print(f"compskill demo: {', '.join(given)}: nunchaku only", file=sys.stderr)
+            return 2
+        defaults = DEFAULTS
+    else:
+        from compskill.cli import demo_nunchaku
+
+        defaults = demo_nunchaku.DEFAULTS
+        for name in ("robust", "forms_trials"):
+            if getattr(args, name) is None:
+                setattr(args, name, defaults[name])
+    for name in ("demos", "trials", "max_trials", "seed"):
+        if getattr(args, name) is None:
+            setattr(args, name, defaults[name])
     with executor, use_executor(executor):
+        if args.task == "nunchaku":
+            return demo_nunchaku.run(args)
         return _run(args)
 
 

@@ -1,0 +1,420 @@
+"""The main job on the nunchaku flipping challenge (``compskill demo``, the default task).
+
+Record the mentor's labelled demonstrations, learn the composite skill (the recipe of
+:mod:`compskill.learning.nunchaku_recipe`: definition + demonstrations + practice graded by the
+simulated mentor), evaluate it with its baselines on the same fresh seeds, and report:
+
+* the learned skill, its LfD-only skill (the same policies and conditions before practice) and
+  the mentor's demonstrations replayed open loop on the robot, on ``--trials`` seeds;
+* the LfD-only skill of the skill file's own forms (per-step swing-up), the form the recipe
+  replaced, on the first ``--forms-trials`` of those seeds;
+* the learned skill with the stick mass and the chain length 10 % lower and higher, on the
+  first ``--robust`` seeds;
+* plots (success rate, lambda, demonstration weight per style, t2's condition, per-transition
+  scores, critic against ground truth, the final net), videos of a learned flip and of a
+  typical failure, ``report.md`` (tables, the adaptation log) and ``summary.json``.
+
+With ``--readme`` the README's results table and its GIF are regenerated from this run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["DEFAULTS", "run"]
+
+#: The embedded defaults of the nunchaku main job (the measured run of docs/nunchaku_demo.md).
+DEFAULTS: dict[str, Any] = {
+    "demos": 32,
+    "seed": 2027,
+    "trials": 100,
+    "max_trials": 150,
+    "robust": 100,
+    "forms_trials": 20,
+    "mistimed_ms": (-15, 15),
+}
+
+#: The changed nunchakus of the robustness check: (field, factor).
+CHANGES = tuple((f, k) for f in ("stick_mass", "chain_length") for k in (0.9, 1.1))
+
+#: The README's generated block.
+README_START = "<!-- results:start (written by `make demo`) -->"
+README_END = "<!-- results:end -->"
+
+
+def _rows(seeds: list[int], results: list[Any], skill: str, critic: Any = None) -> list[dict]:
+    rows = []
+    for s, r in zip(seeds, results, strict=True):
+        row = {
+            "seed": s,
+            "skill": skill,
+            "success": bool(r.success),
+            "failure": r.truth.get("failure"),
+            "duration_s": r.duration,
+            "max_flip_deg": r.truth.get("max_flip_deg"),
+        }
+        if critic is not None:
+            ev = critic.evaluate(r)
+            row["graded_success"] = bool(ev.success)
+            row["critic_prob"] = float(ev.success_prob)
+        rows.append(row)
+    return rows
+
+
+def _rate(rows: list[dict]) -> dict[str, Any]:
+    ok = [r["success"] for r in rows]
+    return {
+        "success_rate": float(np.mean(ok)) if ok else 0.0,
+        "trials": len(ok),
+        "failures": dict(Counter(str(r["failure"]) for r in rows if not r["success"])),
+    }
+
+
+def _bar(total: int, desc: str) -> Any:
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="trial", file=sys.stderr)
+
+
+def _check(args: argparse.Namespace) -> str | None:
+    for name in ("demos", "trials"):
+        if getattr(args, name) < 1:
+            return f"--{name} must be >= 1, got {getattr(args, name)}"
+    for name in ("max_trials", "seed", "robust", "forms_trials"):
+        if getattr(args, name) < 0:
+            return f"--{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}"
+    if args.robust > args.trials or args.forms_trials > args.trials:
+        return "--robust and --forms-trials must be at most --trials (they reuse its seeds)"
+    if args.demos_file is not None and not Path(args.demos_file).is_file():
+        return f"--demos-file: no such file {args.demos_file}"
+    return None
+
+
+def run(args: argparse.Namespace) -> int:
+    """The nunchaku main job (see the module docstring)."""
+    from compskill._io import atomic_write_json
+    from compskill.cli.learning import _table
+    from compskill.data import load_demos
+    from compskill.learning.nunchaku_recipe import (
+        MentorGrade,
+        composite_skill,
+        learner_config,
+        practice_demos,
+    )
+    from compskill.learning.nunchaku_task import NUNCHAKU
+    from compskill.learning.run import evaluate_run, learn_run
+    from compskill.mentors.nunchaku import record_demos
+
+    problem = _check(args)
+    if problem:
+        print(f"compskill demo: {problem}", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if args.demos_file is not None:
+        print(f"[1/5] loading the demonstrations of {args.demos_file}")
+        recorded = load_demos(args.demos_file)
+    else:
+        print(f"[1/5] recording {args.demos} demonstrations of the nunchaku flip (the mentor)")
+        recorded = record_demos(args.demos, args.seed, workers=args.workers, progress=True)
+    recorded.save(out / "recorded_demos.h5")
+    by_style = Counter(d.style for d in recorded)
+    ok_style = Counter(d.style for d in recorded.successes)
+    print(
+        f"      {len(recorded.successes)}/{len(recorded)} successful on the mentor's body; "
+        + ", ".join(f"{s} {ok_style[s]}/{n}" for s, n in sorted(by_style.items()))
+    )
+    skill_def = composite_skill()
+    demos = practice_demos(
+        recorded,
+        mistimed_ms=DEFAULTS["mistimed_ms"],
+        workers=args.workers,
+        transition_names=list(skill_def.net.transitions),
+    )
+    n_attempts = sum("attempt_of" in d.metadata for d in demos)
+    print(
+        f"      learning from {len(demos.successes)} successful back_and_forth demonstrations, "
+        f"{len(demos) - len(demos.successes) - n_attempts} failed demonstration(s) and "
+        f"{n_attempts} failed mistimed attempts (+-15 ms, for the critic)"
+    )
+
+    print(
+        f"[2/5] learning: demonstrations, then up to {args.max_trials} practice trials graded "
+        "by the mentor"
+    )
+    grade = MentorGrade()
+    config = learner_config(max_trials=args.max_trials, seed=args.seed, workers=args.workers)
+    bar = _bar(args.max_trials, "practice")
+    caught = Counter()
+
+    def practice(rec: Any) -> None:
+        caught[bool(rec.truth_success)] += 1
+        bar.update(1)
+        bar.set_postfix(caught=f"{caught[True]}/{caught.total()}")
+
+    learner = learn_run(
+        skill_def, demos, NUNCHAKU.name, out, config=config, human=grade, progress=practice
+    )
+    bar.close()
+    recs = learner.records
+    critic_agrees = [
+        bool(r.truth_success) == c for r, c in zip(recs, grade.critic_verdicts, strict=False)
+    ]
+    print(
+        f"      {len(recs)} practice trials: {sum(r.truth_success for r in recs)} caught, "
+        f"learned: {learner.learned()}"
+    )
+
+    print(f"[3/5] evaluating on {args.trials} fresh seeds: learned, LfD-only, replay")
+    bar = _bar(2 * args.trials, "evaluation")
+    summary = evaluate_run(out, args.trials, args.seed + 1, progress=lambda i, r: bar.update(1))
+    bar.close()
+    extra = _baselines_and_robustness(args, out, recorded, learner, summary)
+    summary.update(extra)
+    summary["critic_practice_agreement"] = float(np.mean(critic_agrees)) if critic_agrees else 0.0
+    summary["critic_practice_verdicts"] = [bool(v) for v in grade.critic_verdicts]
+    summary.update(_t2_story(learner))
+    summary["release_best_demo"] = _best_release(learner)
+    summary["demos_recorded"] = len(recorded)
+    summary["demos_successful_by_style"] = dict(sorted(ok_style.items()))
+    atomic_write_json(out / "summary.json", summary)
+
+    print("[4/5] report")
+    from compskill.cli._nunchaku_report import write_nunchaku_report, write_report_markdown
+
+    paths = write_nunchaku_report(out, video=not args.no_video)
+    summary["demo_wall_s"] = time.perf_counter() - t0
+    atomic_write_json(out / "summary.json", summary)
+    write_report_markdown(out)  # with the whole job's time
+    if args.readme is not None:
+        print(f"[5/5] README: {args.readme}")
+        _update_readme(Path(args.readme), out, summary)
+    else:
+        print("[5/5] README not updated (--readme not given)")
+    print(_table(out))
+    print(_results_table(summary))
+    print("files: " + ", ".join(str(p.relative_to(out)) for p in paths))
+    print(f"done in {summary['demo_wall_s']:.0f} s -> {out}")
+    return 0
+
+
+def _baselines_and_robustness(
+    args: argparse.Namespace, out: Path, recorded: Any, learner: Any, summary: dict
+) -> dict[str, Any]:
+    """Replay, the skill file's forms LfD-only and the changed nunchakus, on the evaluation
+    seeds; their rows go to ``baselines.jsonl``."""
+    from compskill._io import atomic_write_text
+    from compskill.envs.nunchaku import NunchakuFlipEnv
+    from compskill.learning import Learner, evaluate_skill
+    from compskill.learning.nunchaku_task import NUNCHAKU
+    from compskill.learning.run import _jsonl
+    from compskill.learning.skill import LearnedSkill
+    from compskill.learning.trials import trial_seeds
+    from compskill.mentors.nunchaku import replay_trials
+    from compskill.petri.definition import builtin_skill, load_skill
+
+    seeds = trial_seeds(np.random.SeedSequence([args.seed + 1, 7919]), args.trials)
+    dp = learner.config.decision_period
+    rows: list[dict] = []
+    result: dict[str, Any] = {}
+
+    bar = _bar(len(seeds), "replay")
+    replays = replay_trials(
+        recorded.demos, seeds, workers=args.workers, progress=lambda i, r: bar.update(1)
+    )
+    bar.close()
+    replay_rows = [
+        {
+            "seed": r["seed"],
+            "skill": "replay",
+            "success": r["success"],
+            "failure": r["failure"],
+            "max_flip_deg": r["max_flip_deg"],
+            "style": r["style"],
+            "demo_seed": r["demo_seed"],
+            "clipped_fraction": r["clipped_fraction"],
+        }
+        for r in replays
+    ]
+    rows += replay_rows
+    rate = _rate(replay_rows)
+    result["replay_success_rate"] = rate["success_rate"]
+    result["replay_failures"] = rate["failures"]
+    result["replay_success_by_style"] = {
+        s: _rate([r for r in replay_rows if r["style"] == s])["success_rate"]
+        for s in sorted({r["style"] for r in replay_rows})
+    }
+
+    forms: dict[str, Any] = {
+        "composite (t1 one contextual motion, t2 the plan primitive)": {
+            "success_rate": summary["lfd_only_success_rate"],
+            "trials": args.trials,
+            "failures": summary["lfd_only_failures"],
+        }
+    }
+    if args.forms_trials:
+        print(
+            f"      LfD-only with the skill file's own forms (per-step swing-up), "
+            f"{args.forms_trials} seeds"
+        )
+        file_skill = load_skill(builtin_skill(NUNCHAKU.skill))
+        lfd = Learner(file_skill, learner.demos, NUNCHAKU, learner_config_like(learner))
+        skill = lfd.learn_from_demonstrations()
+        bar = _bar(args.forms_trials, "skill-file forms")
+        ev = evaluate_skill(
+            skill,
+            seeds[: args.forms_trials],
+            workers=args.workers,
+            decision_period=dp,
+            progress=lambda i, r: bar.update(1),
+        )
+        bar.close()
+        form_rows = _rows(seeds[: args.forms_trials], ev["results"], "lfd_only_skill_file_forms")
+        rows += form_rows
+        forms["skill file (t1 reactive per step, t2 contextual knots)"] = _rate(form_rows)
+    result["lfd_only_by_form"] = forms
+
+    if args.robust:
+        skill = LearnedSkill.load(out / "skill")
+        base = NunchakuFlipEnv().physics.params
+        robust: dict[str, Any] = {}
+        for field, factor in CHANGES:
+            change = {"nunchaku": {field: factor * getattr(base, field)}}
+            bar = _bar(args.robust, f"{field} x{factor:g}")
+            ev = evaluate_skill(
+                skill,
+                seeds[: args.robust],
+                workers=args.workers,
+                decision_period=dp,
+                env_overrides=change,
+                progress=lambda i, r, b=bar: b.update(1),
+            )
+            bar.close()
+            key = f"{field} x{factor:g}"
+            part = [
+                {**row, "change": key}
+                for row in _rows(seeds[: args.robust], ev["results"], "learned")
+            ]
+            rows += part
+            robust[key] = {**_rate(part), "value": change["nunchaku"][field]}
+        result["robustness"] = robust
+    atomic_write_text(out / "baselines.jsonl", _jsonl(rows))
+    return result
+
+
+def learner_config_like(learner: Any) -> Any:
+    """The learner's settings for the skill file's own forms: the same, without one_rhythm
+    and explore (which name policies those forms do not have), conditions learned by Eq. (4)
+    from the demonstrations (the skill file's t2 is a threshold to learn)."""
+    import dataclasses
+
+    return dataclasses.replace(
+        learner.config, one_rhythm=(), explore=(), learn_conditions=True, max_trials=0
+    )
+
+
+def _t2_story(learner: Any) -> dict[str, Any]:
+    """t2's condition before and after practice, and lambda_2 per trial."""
+    recs = learner.records
+    return {
+        "t2_condition_before": learner.lfd_skill.net.condition("t2").describe(),
+        "t2_condition_after": learner.skill.net.condition("t2").describe(),
+        "t2_condition_after_full": learner.skill.net.condition("t2").to_dict(),
+        "fire_prob_t2": [r.fire_probs.get("t2") for r in recs],
+    }
+
+
+def _best_release(learner: Any) -> dict[str, Any] | None:
+    best = learner.best_tried("release")
+    if best is None:
+        return None
+    tries = learner._tries["release"]
+    d = learner.demos[best]
+    return {
+        "demo": int(best),
+        "seed": int(d.seed),
+        "style": d.style,
+        "successes": int(tries[best, 0]),
+        "tries": int(tries[best].sum()),
+        "demos_tried": int((tries.sum(axis=1) > 0).sum()),
+    }
+
+
+def _results_rows(summary: dict[str, Any]) -> list[tuple[str, str]]:
+    rows = [
+        (
+            "**compskill** (definition + demonstration + evaluation)",
+            f"**{summary['eval_success_rate']:.2f}**",
+        ),
+        (
+            "LfD only (the same policies and conditions before practice)",
+            f"{summary['lfd_only_success_rate']:.2f}",
+        ),
+        (
+            "the mentor's demonstrations replayed open loop on the robot",
+            f"{summary['replay_success_rate']:.2f}",
+        ),
+    ]
+    for key, r in (summary.get("robustness") or {}).items():
+        field, factor = key.split(" ")
+        rows.append(
+            (
+                f"compskill, {field.replace('_', ' ')} {factor} ({r['trials']} trials)",
+                f"{r['success_rate']:.2f}",
+            )
+        )
+    return rows
+
+
+def _results_table(summary: dict[str, Any]) -> str:
+    n = summary["eval_trials"]
+    lines = [f"| {n} evaluation trials, seeds unused in learning | success |", "|---|---|"]
+    lines += [f"| {k} | {v} |" for k, v in _results_rows(summary)]
+    return "\n".join(lines)
+
+
+def _update_readme(readme: Path, out: Path, summary: dict[str, Any]) -> None:
+    """Replace the README's generated block (between the markers) with this run's results
+    table and GIF (copied next to the README under ``docs/demo/``)."""
+    from compskill._io import atomic_write_text
+
+    text = readme.read_text()
+    if README_START not in text or README_END not in text:
+        print(
+            f"      {readme}: no generated block ({README_START} ... {README_END}); left alone",
+            file=sys.stderr,
+        )
+        return
+    assets = readme.parent / "docs" / "demo"
+    assets.mkdir(parents=True, exist_ok=True)
+    gif = out / "videos" / "learned_success.gif"
+    lines = [README_START, ""]
+    if gif.exists():
+        shutil.copyfile(gif, assets / "learned_flip.gif")
+        lines += ["![a learned nunchaku flip](docs/demo/learned_flip.gif)", ""]
+    lines += [
+        _results_table(summary),
+        "",
+        f"Practice: {summary['trials']} trials; t2's condition went from "
+        f"`{summary['t2_condition_before']}` to a prototype of "
+        f"{len(summary['t2_condition_after_full'].get('vars', []))} variables, lambda_2 "
+        f"{summary['fire_prob_t2'][-1]:.2f}; the critic graded "
+        f"{summary['critic_accuracy']:.0%} of the evaluation trials as the ground truth did. "
+        f"Whole job: {summary['demo_wall_s']:.0f} s on a {os.cpu_count()}-core machine; "
+        f"the run's report: `{out.as_posix()}/report.md`.",
+        "",
+        README_END,
+    ]
+    head, rest = text.split(README_START, 1)
+    _, tail = rest.split(README_END, 1)
+    atomic_write_text(readme, head + "\n".join(lines) + tail)

@@ -1,0 +1,93 @@
+"""``compskill demo`` on the nunchaku (its default task), on a few quickly recorded
+demonstrations."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from compskill.cli import main
+from compskill.cli.demo_nunchaku import README_END, README_START
+from compskill.data import DemoSet, load_demos
+from compskill.envs.nunchaku import ACTION_NAMES, OBSERVATION_NAMES
+from compskill.mentors.nunchaku import TRANSITION_NAMES, demonstrate
+
+
+@pytest.fixture(scope="module")
+def demos_file(tmp_path_factory):
+    """Three back_and_forth and one fast demonstration (small search budgets)."""
+    demos = [demonstrate(s, "back_and_forth", budget=8, margin_check=False) for s in (3, 5, 8)]
+    demos.append(demonstrate(4, "fast", budget=8, margin_check=False))
+    path = tmp_path_factory.mktemp("nunchaku") / "demos.h5"
+    DemoSet(
+        "nunchaku", list(OBSERVATION_NAMES), list(ACTION_NAMES), list(TRANSITION_NAMES), demos
+    ).save(path)
+    return path
+
+
+@pytest.mark.slow
+def test_nunchaku_demo_runs_the_whole_job(tmp_path, capsys, demos_file):
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# title\n\n{README_START}\nold table\n{README_END}\n\ntail\n")
+    out = tmp_path / "demo"
+    argv = ["demo", "--out", str(out), "--demos-file", str(demos_file), "--readme", str(readme)]
+    argv += ["--max-trials", "3", "--trials", "3", "--robust", "2", "--forms-trials", "2"]
+    assert main([*argv, "--workers", "2"]) == 0
+    printed = capsys.readouterr().out
+    assert "replay open loop" in printed or "replayed open loop" in printed
+    summary = json.loads((out / "summary.json").read_text())
+    # the pendulum's summary keys, and the nunchaku's
+    for key in (
+        "trials",
+        "success_rate_final",
+        "eval_success_rate",
+        "eval_trials",
+        "lfd_only_success_rate",
+        "critic_accuracy",
+        "added_transitions",
+        "adaptations",
+        "wall_s",
+        "demo_weight_by_style",
+        "replay_success_rate",
+        "robustness",
+        "lfd_only_by_form",
+        "fire_prob_t2",
+        "demo_wall_s",
+    ):
+        assert key in summary, key
+    assert summary["task"] == "nunchaku" and summary["trials"] == 3
+    assert summary["eval_trials"] == 3 and len(summary["fire_prob_t2"]) == 3
+    assert set(summary["robustness"]) == {
+        "stick_mass x0.9",
+        "stick_mass x1.1",
+        "chain_length x0.9",
+        "chain_length x1.1",
+    }
+    assert all(r["trials"] == 2 for r in summary["robustness"].values())
+    assert 0.0 <= summary["replay_success_rate"] <= 1.0
+    assert len(summary["lfd_only_by_form"]) == 2
+    baselines = [json.loads(line) for line in (out / "baselines.jsonl").read_text().splitlines()]
+    assert sum(r["skill"] == "replay" for r in baselines) == 3
+    # the fast demonstration is recorded, the policies learn from back_and_forth ones only
+    assert len(load_demos(out / "recorded_demos.h5")) == 4
+    assert {d.style for d in load_demos(out / "demos.h5").successes} <= {"back_and_forth"}
+    for name in ("success_rate", "fire_probs", "demo_weights", "critic", "net", "t2_condition"):
+        assert (out / "plots" / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
+    assert list((out / "videos").glob("*.gif"))
+    report = (out / "report.md").read_text()
+    assert "## Adaptation log" in report and "{demo_wall_s}" not in report
+    text = readme.read_text()
+    assert "old table" not in text and text.startswith("# title") and text.endswith("tail\n")
+    assert "| **compskill**" in text
+
+
+def test_nunchaku_demo_rejects_bad_arguments(tmp_path, capsys):
+    out = tmp_path / "d"
+    assert main(["demo", "--out", str(out), "--trials", "5", "--robust", "6"]) == 2
+    assert "--robust and --forms-trials must be at most --trials" in capsys.readouterr().err
+    assert main(["demo", "--out", str(out), "--demos-file", str(tmp_path / "none.h5")]) == 2
+    assert "--demos-file: no such file" in capsys.readouterr().err
+    assert main(["demo", "--task", "pendulum", "--out", str(out), "--robust", "3"]) == 2
+    assert "--robust: nunchaku only" in capsys.readouterr().err
+    assert not out.exists()
