@@ -167,3 +167,31 @@ def test_resume_keeps_an_exploring_policys_tries(tmp_path):
     assert _records(tmp_path / "cut") == _records(tmp_path / "whole")
     assert (resumed._tries["drive"] == whole._tries["drive"]).all()
     assert resumed.best_tried("drive") == whole.best_tried("drive")
+
+
+def test_resume_refits_the_critic_on_the_same_graded_trials(tmp_path):
+    from .test_learner import _truth_grade
+
+    config = LearnerConfig(**{**CONFIG, "max_trials": 12, "human_trials": 6, "refit_critic": True})
+
+    def learn(run, **kw):
+        return learn_run(
+            toy.skill(), toy.demos(), toy.TASK, run, config=config, human=_truth_grade, **kw
+        )
+
+    class Stop(Exception):
+        pass
+
+    def stop_at_5(rec):
+        if rec.trial == 4:
+            raise Stop
+
+    whole = learn(tmp_path / "whole")
+    with pytest.raises(Stop):
+        learn(tmp_path / "cut", progress=stop_at_5)
+    resumed = learn_run(None, None, None, tmp_path / "cut", resume=True, human=_truth_grade)
+    assert _records(tmp_path / "cut") == _records(tmp_path / "whole")
+    assert [i for i, _, _ in resumed._graded] == [i for i, _, _ in whole._graded]
+    x = whole._graded[-1][1]
+    assert resumed.skill.critic.evaluate(x) == whole.skill.critic.evaluate(x)
+    assert len(list((tmp_path / "cut" / "graded_trials").glob("*.npz"))) == 6

@@ -376,3 +376,47 @@ def test_blame_labelled_never_adapts_an_unlabelled_transition():
     assert learner._weakest(trial, ev) == "t1"
     with pytest.raises(ValueError, match="blame"):
         LearnerConfig(blame="everything")
+
+
+def test_human_grades_the_first_trials_and_the_critic_learns_from_them():
+    learner = _learner(max_trials=8, window=30, human_trials=4, refit_critic=True)
+    learner.learn_from_demonstrations()
+    lfd = learner.lfd_skill
+    calls = []
+
+    def human(i, trial, ev):
+        calls.append(i)
+        return _truth_grade(i, trial, ev)
+
+    learner.practise(human=human)
+    assert calls == [0, 1, 2, 3]
+    assert [r.graded_by for r in learner.records] == ["human"] * 4 + ["critic"] * 4
+    # refitted on the demonstrations and the four graded trials; the LfD skill's is unchanged
+    assert learner.skill.critic is not lfd.critic
+    assert [i for i, _, _ in learner._graded] == [0, 1, 2, 3]
+    trials = [t for _, t, _ in learner._graded]
+    again = type(lfd.critic)(
+        lfd.critic.state_names, lfd.critic.control_names, lfd.critic.transition_names
+    ).fit(
+        list(learner.demos.demos) + trials,
+        success=[d.success for d in learner.demos] + [t.success for t in trials],
+        score=[d.score for d in learner.demos] + [1.0 if t.success else 0.0 for t in trials],
+        transition_scores=[d.transition_scores for d in learner.demos]
+        + [
+            {k: v for k, v in ev.transition_scores.items() if k in lfd.critic.labelled_transitions_}
+            for _, _, ev in learner._graded
+        ],
+    )
+    x = trials[0]
+    assert learner.skill.critic.evaluate(x) == again.evaluate(x)
+    # without refit_critic the human's grades are not kept and the critic stays
+    plain = _learner(max_trials=4, human_trials=2)
+    plain.practise(human=human)
+    assert plain._graded == [] and plain.skill.critic is plain.lfd_skill.critic
+
+
+def test_human_trials_and_refit_critic_are_validated():
+    with pytest.raises(ValueError, match="human_trials"):
+        LearnerConfig(human_trials=-1)
+    with pytest.raises(TypeError, match="refit_critic"):
+        LearnerConfig(refit_critic="yes")

@@ -8,6 +8,8 @@ After every batch the learner's whole state is written into a run folder::
                                   policies' hyperparameters)
     RUN/trial_data/trial_NNNNN.npz  each successful trial whose data joined the policies
                                   (written once, never changed)
+    RUN/graded_trials/trial_NNNNN.npz  each trial the human graded, when the critic is refitted
+                                  on them (``LearnerConfig.refit_critic``; written once)
     RUN/checkpoint.json           the name of the latest complete checkpoint folder
 
 The pointer file is replaced atomically *after* its folder is complete, and older folders are
@@ -28,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from compskill._io import atomic_path, atomic_write_json
+from compskill.evaluation import Evaluation
 from compskill.learning.skill import LearnedSkill
 from compskill.petri.trace import FiringTrace
 from compskill.runtime.executor import TrialResult
@@ -104,6 +107,13 @@ def save_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> Path:
         path = data_dir / f"trial_{index:05d}.npz"
         if not path.exists():
             _save_trial(path, trial, weight)
+    if learner._graded:
+        graded_dir = run / "graded_trials"
+        graded_dir.mkdir(parents=True, exist_ok=True)
+        for index, trial, ev in learner._graded:
+            path = graded_dir / f"trial_{index:05d}.npz"
+            if not path.exists():
+                _save_trial(path, trial, ev.score)
     folder = run / "checkpoints" / f"ckpt_{n:05d}"
     if folder.exists():  # a partial folder left by an interruption
         shutil.rmtree(folder)
@@ -132,6 +142,17 @@ def save_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> Path:
             "tried_by": {str(k): v for k, v in learner._tried_by.items()},
             "settled": learner._settled,
             "fired_states": learner._fired_states,
+            "graded": [
+                {
+                    "index": index,
+                    "success_prob": ev.success_prob,
+                    "success": ev.success,
+                    "score": ev.score,
+                    "transition_scores": ev.transition_scores,
+                }
+                for index, _, ev in learner._graded
+            ],
+            "critic_fitted_on": learner._critic_fitted_on,
         },
     )
     atomic_write_json(run / "checkpoint.json", {"folder": folder.name, "n_trials": n})
@@ -204,4 +225,18 @@ def load_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> int:
     }
     learner._settled = bool(state.get("settled", False))
     learner._fired_states = {k: list(v) for k, v in state.get("fired_states", {}).items()}
+    learner._graded = [
+        (
+            g["index"],
+            _load_trial(run / "graded_trials" / f"trial_{g['index']:05d}.npz")[0],
+            Evaluation(
+                float(g["success_prob"]),
+                bool(g["success"]),
+                float(g["score"]),
+                {k: float(v) for k, v in g["transition_scores"].items()},
+            ),
+        )
+        for g in state.get("graded", [])
+    ]
+    learner._critic_fitted_on = int(state.get("critic_fitted_on", 0))
     return int(state["n_trials"])

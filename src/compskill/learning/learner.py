@@ -153,6 +153,17 @@ class LearnerConfig:
         trigger from every start where the mean of all reaches it from none.
     rhythm_gap : float
         Seconds between consecutive execution durations that separate two rhythms.
+    human_trials : int or None
+        The practice trials that the ``human`` callback of :meth:`Learner.practise` sees: the
+        first ``human_trials`` of them (None: every one); the critic alone grades the others.
+    refit_critic : bool
+        After each batch in which the human graded trials, refit the critic (step 4 again) on
+        the demonstrations and every practice trial the human graded, with the human's grades
+        as labels (success, score, and the scores of the transitions the demonstrations'
+        labels score). The mentor's labels of the robot's own trials teach the critic what
+        the robot's successes and failures look like, which the mentor's own motions need not
+        show (a critic fitted on the nunchaku mentor's attempts alone took the robot's missed
+        catches for catches).
     decision_period : float
         Seconds between decision epochs while waiting in a place.
     workers : int or None
@@ -187,6 +198,8 @@ class LearnerConfig:
     explore_noise: float = 0.0
     one_rhythm: tuple[str, ...] = ()
     rhythm_gap: float = 0.15
+    human_trials: int | None = None
+    refit_critic: bool = False
     decision_period: float = 0.01
     workers: int | None = None
     seed: int = 0
@@ -227,6 +240,10 @@ class LearnerConfig:
             )
         self.one_rhythm = tuple(self.one_rhythm)
         check_real(self.rhythm_gap, "rhythm_gap", low=0.0, low_open=True)
+        if self.human_trials is not None:
+            check_int(self.human_trials, "human_trials", low=0)
+        if not isinstance(self.refit_critic, bool):
+            raise TypeError(f"refit_critic: expected a bool, got {self.refit_critic!r}")
         check_real(self.decision_period, "decision_period", low=0.0, low_open=True)
         if self.workers is not None:
             check_int(self.workers, "workers", low=1)
@@ -353,6 +370,11 @@ class Learner:
         self.lfd_skill: LearnedSkill | None = None
         self._hyper: dict[str, dict[str, Any]] = {}
         self._baseline: float | None = None
+        # practice trials the human graded (trial index, trial, the human's Evaluation), the
+        # critic's extra training records when config.refit_critic; and how many of them the
+        # current critic was fitted on
+        self._graded: list[tuple[int, TrialResult, Evaluation]] = []
+        self._critic_fitted_on = 0
         ss = np.random.SeedSequence(self.config.seed)
         self._seed_practice, self._seed_fit = ss.spawn(2)
 
@@ -600,9 +622,7 @@ class Learner:
                         reason=f"learned from the firing states of {len(states)} successful "
                         "demonstrations (Eq. (4))",
                     )
-        critic = Critic(skill.state_names, skill.control_names, net.transitions).fit(
-            self.demos.demos
-        )
+        critic = self._fit_critic(skill, [])
         self._keep_one_rhythm(net)
         self.skill = None
         policies = self._fit_policies(net)
@@ -625,6 +645,25 @@ class Learner:
             {"config": asdict(self.config), "stage": "lfd_only"},
         )
         return self.skill
+
+    def _fit_critic(self, skill: SkillDefinition, graded: Sequence[tuple]) -> Critic:
+        """Step 4: the critic from the demonstrations' labels and, for ``refit_critic``, the
+        human's grades of the practice trials in ``graded``."""
+        critic = Critic(skill.state_names, skill.control_names, skill.net.transitions)
+        if not graded:
+            return critic.fit(self.demos.demos)
+        demos = list(self.demos.demos)
+        labelled = set(self.lfd_skill.critic.labelled_transitions_)
+        return critic.fit(
+            demos + [trial for _, trial, _ in graded],
+            success=[d.success for d in demos] + [bool(ev.success) for _, _, ev in graded],
+            score=[d.score for d in demos] + [float(ev.score) for _, _, ev in graded],
+            transition_scores=[dict(d.transition_scores) for d in demos]
+            + [
+                {t: v for t, v in ev.transition_scores.items() if t in labelled}
+                for _, _, ev in graded
+            ],
+        )
 
     # ================================================================ step 5-12
     def _firing_states(self, transition: str) -> tuple[np.ndarray, np.ndarray]:
@@ -756,6 +795,10 @@ class Learner:
             )
             for k, (seed, trial) in enumerate(zip(batch, results, strict=True)):
                 self._learn_from_trial(start + k, seed, trial, human, progress)
+            if cfg.refit_critic and len(self._graded) > self._critic_fitted_on:
+                # the mentor graded some of this batch: its labels refit the critic (step 4)
+                self.skill.critic = self._fit_critic(self.skill.skill, self._graded)
+                self._critic_fitted_on = len(self._graded)
             # the demonstration weights (and the trial data) moved: refit, hyperparameters kept
             self.skill.policies = self._fit_policies(self.skill.net)
             self.skill.demo_weights = self.demo_weights.copy()
@@ -830,10 +873,13 @@ class Learner:
         t0 = time.perf_counter()
         ev = self.skill.critic.evaluate(trial)
         graded_by = "critic"
-        if human is not None:
+        limit = self.config.human_trials
+        if human is not None and (limit is None or index < limit):
             override = human(index, trial, ev)
             if override is not None:
                 ev, graded_by = override, "human"
+                if self.config.refit_critic:
+                    self._graded.append((index, trial, ev))
         share = attribute(
             self.skill, trial, len(self.demos), self._input_index, exploration=self._exploration
         )
