@@ -117,6 +117,19 @@ def main(argv: list[str] | None = None) -> int:
         help="Eq. (4) tolerance in standard deviations of the firing states",
     )
     parser.add_argument("--grade", choices=("critic", "truth"), default="truth")
+    parser.add_argument(
+        "--human-trials",
+        type=int,
+        default=None,
+        help="with --grade truth: the mentor grades only the first N practice trials, the "
+        "critic the others (LearnerConfig.human_trials)",
+    )
+    parser.add_argument(
+        "--refit-critic",
+        action="store_true",
+        help="refit the critic on the mentor's grades of the practice trials after each batch "
+        "(LearnerConfig.refit_critic)",
+    )
     parser.add_argument("--explore-noise", type=float, default=0.0)
     parser.add_argument(
         "--decision-period",
@@ -166,6 +179,8 @@ def main(argv: list[str] | None = None) -> int:
         decision_period=args.decision_period,
         workers=args.workers,
         seed=args.seed,
+        human_trials=args.human_trials,
+        refit_critic=args.refit_critic,
     )
     learner = Learner(skill_def, demos, task, config)
     lfd = learner.learn_from_demonstrations()
@@ -191,7 +206,9 @@ def main(argv: list[str] | None = None) -> int:
     eval_seeds = trial_seeds(np.random.SeedSequence([args.seed, 1]), args.eval)
     records = []
     blocks = 30
-    critic = grade.critic_verdicts if grade is not None else [r.graded_success for r in recs]
+    # the critic's verdict of each trial: as the mentor saw it, or the grade it gave alone
+    said = grade.critic_verdicts if grade is not None else []
+    critic = said + [r.graded_success for r in recs[len(said) :]]
     for start in range(0, len(recs), blocks):
         part = recs[start : start + blocks]
         said = critic[start : start + blocks]

@@ -33,6 +33,7 @@ def test_nunchaku_demo_runs_the_whole_job(tmp_path, capsys, demos_file):
     out = tmp_path / "demo"
     argv = ["demo", "--out", str(out), "--demos-file", str(demos_file), "--readme", str(readme)]
     argv += ["--max-trials", "3", "--trials", "3", "--robust", "2", "--forms-trials", "2"]
+    argv += ["--mentor-trials", "2"]
     assert main([*argv, "--workers", "2"]) == 0
     printed = capsys.readouterr().out
     assert "replay open loop" in printed or "replayed open loop" in printed
@@ -57,6 +58,9 @@ def test_nunchaku_demo_runs_the_whole_job(tmp_path, capsys, demos_file):
     ):
         assert key in summary, key
     assert summary["task"] == "nunchaku" and summary["trials"] == 3
+    # the mentor graded two practice trials, the critic (refitted on them) the third
+    assert summary["mentor_graded_trials"] == 2 and summary["critic_graded_trials"] == 1
+    assert len(list((out / "graded_trials").glob("*.npz"))) == 2
     assert summary["eval_trials"] == 3 and len(summary["fire_prob_t2"]) == 3
     assert set(summary["robustness"]) == {
         "stick_mass x0.9",

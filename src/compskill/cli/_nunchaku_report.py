@@ -110,6 +110,10 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+def _share(v: float | None) -> str:
+    return "-" if v is None else f"{v:.0%}"
+
+
 def _best(b: dict | None) -> str:
     if not b:
         return "-"
@@ -160,8 +164,10 @@ def _markdown(out: Path, summary: dict, records: list[dict], audit: list[dict]) 
         "",
         "## Practice",
         "",
-        f"{n} practice trials graded by the mentor (step 6); the learner's options are in "
-        "`config.json`.",
+        f"{n} practice trials: the mentor graded the first "
+        f"{summary.get('mentor_graded_trials', n)} (step 6), the critic the other "
+        f"{summary.get('critic_graded_trials', 0)}, refitted after each batch on the mentor's "
+        "grades; the learner's options are in `config.json`.",
         "",
         "| trials | caught | lambda_2 at the block's end | demonstration weight by style |",
         "|---|---|---|---|",
@@ -170,9 +176,11 @@ def _markdown(out: Path, summary: dict, records: list[dict], audit: list[dict]) 
         f"* t2's condition before practice: `{summary.get('t2_condition_before')}`; after: "
         f"`{summary.get('t2_condition_after')}`.",
         f"* The release's best tried plan: {_best(summary.get('release_best_demo'))}.",
-        f"* Critic against the ground truth: it agreed on "
-        f"{summary.get('critic_practice_agreement', float('nan')):.0%} of the practice trials "
-        f"and on {summary.get('critic_accuracy', float('nan')):.0%} of the learned skill's "
+        "* Critic against the ground truth: "
+        f"{_share(summary.get('critic_agreement_mentor_trials'))} of the trials the mentor "
+        "graded (the critic of the demonstrations, then refitted), "
+        f"{_share(summary.get('critic_agreement_own_trials'))} of the practice trials it "
+        f"graded itself, {_share(summary.get('critic_accuracy'))} of the learned skill's "
         "evaluation trials (`plots/critic.png`).",
         "",
         "## Adaptation log (the learned net's audit after learning from demonstrations)",

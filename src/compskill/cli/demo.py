@@ -27,7 +27,7 @@ __all__ = ["register", "run"]
 # the last 30 trials before it calls the skill learned (the library default is 90% over 20).
 DEFAULTS = {"demos": 40, "trials": 100, "max_trials": 100, "seed": 0, "target": 0.95, "window": 30}
 #: Options of the nunchaku job only.
-_NUNCHAKU_ONLY = ("robust", "forms_trials", "demos_file", "readme")
+_NUNCHAKU_ONLY = ("robust", "forms_trials", "mentor_trials", "demos_file", "readme")
 
 
 def register(subparsers: Any) -> None:
@@ -83,6 +83,13 @@ def register(subparsers: Any) -> None:
         default=None,
         help="evaluation seeds of the LfD-only skill with the skill file's own forms "
         f"(default {NUNCHAKU['forms_trials']}, 0: skip)",
+    )
+    g.add_argument(
+        "--mentor-trials",
+        type=int,
+        default=None,
+        help="practice trials the simulated mentor grades before the critic, refitted on its "
+        f"grades, grades the rest (default {NUNCHAKU['mentor_trials']})",
     )
     g.add_argument(
         "--demos-file",
@@ -150,7 +157,7 @@ def run(args: argparse.Namespace) -> int:
         from compskill.cli import demo_nunchaku
 
         defaults = demo_nunchaku.DEFAULTS
-        for name in ("robust", "forms_trials"):
+        for name in ("robust", "forms_trials", "mentor_trials"):
             if getattr(args, name) is None:
                 setattr(args, name, defaults[name])
     for name in ("demos", "trials", "max_trials", "seed"):

@@ -1,8 +1,9 @@
 """The main job on the nunchaku flipping challenge (``compskill demo``, the default task).
 
 Record the mentor's labelled demonstrations, learn the composite skill (the recipe of
-:mod:`compskill.learning.nunchaku_recipe`: definition + demonstrations + practice graded by the
-simulated mentor), evaluate it with its baselines on the same fresh seeds, and report:
+:mod:`compskill.learning.nunchaku_recipe`: definition + demonstrations + practice, whose first
+``--mentor-trials`` trials the simulated mentor grades and the critic the rest, refitted on the
+mentor's grades), evaluate it with its baselines on the same fresh seeds, and report:
 
 * the learned skill, its LfD-only skill (the same policies and conditions before practice) and
   the mentor's demonstrations replayed open loop on the robot, on ``--trials`` seeds;
@@ -40,6 +41,7 @@ DEFAULTS: dict[str, Any] = {
     "max_trials": 150,
     "robust": 100,
     "forms_trials": 20,
+    "mentor_trials": 12,
     "mistimed_ms": (-15, 15),
 }
 
@@ -89,7 +91,7 @@ def _check(args: argparse.Namespace) -> str | None:
     for name in ("demos", "trials"):
         if getattr(args, name) < 1:
             return f"--{name} must be >= 1, got {getattr(args, name)}"
-    for name in ("max_trials", "seed", "robust", "forms_trials"):
+    for name in ("max_trials", "seed", "robust", "forms_trials", "mentor_trials"):
         if getattr(args, name) < 0:
             return f"--{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}"
     if args.robust > args.trials or args.forms_trials > args.trials:
@@ -148,12 +150,19 @@ def run(args: argparse.Namespace) -> int:
         f"{n_attempts} failed mistimed attempts (+-15 ms, for the critic)"
     )
 
+    n_mentor = min(args.mentor_trials, args.max_trials)
     print(
-        f"[2/5] learning: demonstrations, then up to {args.max_trials} practice trials graded "
-        "by the mentor"
+        f"[2/5] learning: demonstrations, then up to {args.max_trials} practice trials; the "
+        f"mentor grades the first {n_mentor}, the critic (refitted on those grades) the rest"
     )
     grade = MentorGrade()
-    config = learner_config(max_trials=args.max_trials, seed=args.seed, workers=args.workers)
+    config = learner_config(
+        max_trials=args.max_trials,
+        seed=args.seed,
+        workers=args.workers,
+        human_trials=args.mentor_trials,
+        refit_critic=True,
+    )
     bar = _bar(args.max_trials, "practice")
     caught = Counter()
 
@@ -167,9 +176,11 @@ def run(args: argparse.Namespace) -> int:
     )
     bar.close()
     recs = learner.records
-    critic_agrees = [
-        bool(r.truth_success) == c for r, c in zip(recs, grade.critic_verdicts, strict=False)
-    ]
+    # the critic's verdicts: of the trials the mentor graded (before the refits they taught
+    # it), and of the trials it graded alone
+    said = grade.critic_verdicts  # in trial order: this job never resumes a run
+    before = [bool(r.truth_success) == c for r, c in zip(recs[: len(said)], said, strict=True)]
+    alone = [r.graded_success == r.truth_success for r in recs if r.graded_by == "critic"]
     print(
         f"      {len(recs)} practice trials: {sum(r.truth_success for r in recs)} caught, "
         f"learned: {learner.learned()}"
@@ -181,8 +192,10 @@ def run(args: argparse.Namespace) -> int:
     bar.close()
     extra = _baselines_and_robustness(args, out, recorded, learner, summary)
     summary.update(extra)
-    summary["critic_practice_agreement"] = float(np.mean(critic_agrees)) if critic_agrees else 0.0
-    summary["critic_practice_verdicts"] = [bool(v) for v in grade.critic_verdicts]
+    summary["mentor_graded_trials"] = len(grade.critic_verdicts)
+    summary["critic_agreement_mentor_trials"] = float(np.mean(before)) if before else None
+    summary["critic_agreement_own_trials"] = float(np.mean(alone)) if alone else None
+    summary["critic_graded_trials"] = len(alone)
     summary.update(_t2_story(learner))
     summary["release_best_demo"] = _best_release(learner)
     summary["demos_recorded"] = len(recorded)
@@ -376,6 +389,10 @@ def _results_rows(summary: dict[str, Any]) -> list[tuple[str, str]]:
     return rows
 
 
+def _pct(v: float | None) -> str:
+    return "-" if v is None else f"{v:.0%}"
+
+
 def _results_table(summary: dict[str, Any]) -> str:
     n = summary["eval_trials"]
     lines = [f"| {n} evaluation trials, seeds unused in learning | success |", "|---|---|"]
@@ -408,8 +425,11 @@ def _update_readme(readme: Path, out: Path, summary: dict[str, Any]) -> None:
         f"Practice: {summary['trials']} trials; t2's condition went from "
         f"`{summary['t2_condition_before']}` to a prototype of "
         f"{len(summary['t2_condition_after_full'].get('vars', []))} variables, lambda_2 "
-        f"{summary['fire_prob_t2'][-1]:.2f}; the critic graded "
-        f"{summary['critic_accuracy']:.0%} of the evaluation trials as the ground truth did. "
+        f"{summary['fire_prob_t2'][-1]:.2f}. The mentor graded the first "
+        f"{summary['mentor_graded_trials']} practice trials; the critic, refitted on those "
+        f"grades, graded the other {summary['critic_graded_trials']} as the ground truth did in "
+        f"{_pct(summary['critic_agreement_own_trials'])} of them, and "
+        f"{summary['critic_accuracy']:.0%} of the evaluation trials. "
         f"Whole job: {summary['demo_wall_s']:.0f} s on a {os.cpu_count()}-core machine; "
         f"the run's report: `{out.as_posix()}/report.md`.",
         "",

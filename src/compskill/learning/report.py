@@ -6,7 +6,8 @@ Writes into ``RUN/plots/``:
 * ``fire_probs.png``: lambda of each transition against trial (Eq. (3) decays, resets);
 * ``demo_weights.png``: the mean demonstration weight of each style against trial;
 * ``critic.png``: the critic's success probability against the ground truth (on the
-  practice trials, or on the learned skill's evaluation trials when the mentor graded practice);
+  practice trials it graded, or on the learned skill's evaluation trials when the mentor
+  graded every practice trial);
 * ``transition_scores.png``: the graded score of each transition against trial;
 * ``net.png``: the final net drawn with its learned probabilities and conditions.
 
@@ -67,7 +68,9 @@ def write_plots(run: str | os.PathLike[str]) -> list[Path]:
         graded = np.array([r["graded_success"] for r in records], float)
         fig, ax = plt.subplots(figsize=(7, 3.5))
         ax.plot(trial, _moving(truth, window), label="ground truth")
-        ax.plot(trial, _moving(graded, window), "--", label="graded by the critic")
+        n_human = sum(r.get("graded_by") == "human" for r in records)
+        label = "graded by the critic" if not n_human else f"graded ({n_human} by the mentor)"
+        ax.plot(trial, _moving(graded, window), "--", label=label)
         ax.axhline(cfg["learner"]["target"], color="grey", lw=0.8, ls=":", label="target")
         ax.set(
             xlabel="practice trial",
@@ -116,21 +119,23 @@ def write_plots(run: str | os.PathLike[str]) -> list[Path]:
         ax.legend()
         written.append(_save(fig, plots / "transition_scores.png"))
 
-        # practice graded by the mentor (step 6) carries the mentor's grades, not the
-        # critic's: then the critic is shown on the learned skill's evaluation trials
-        by_mentor = all(r.get("graded_by") == "human" for r in records)
+        # trials the mentor graded (step 6) carry the mentor's grades, not the critic's: the
+        # critic is shown on the practice trials it graded, else on the learned skill's
+        # evaluation trials
+        by_critic = [r for r in records if r.get("graded_by", "critic") != "human"]
         rows = [
             r
             for r in load_records(run, "evaluation.jsonl")
             if r.get("skill") == "learned" and "critic_prob" in r
         ]
-        if by_mentor and rows:
+        if by_critic or not rows:
+            said_truth = np.array([r["truth_success"] for r in by_critic], float)
+            prob = np.array([r["success_prob"] for r in by_critic])
+            where = f"{len(by_critic)} practice trials it graded"
+        else:
             said_truth = np.array([r["success"] for r in rows], float)
             prob = np.array([r["critic_prob"] for r in rows])
             where = f"the learned skill's {len(rows)} evaluation trials"
-        else:
-            said_truth, prob = truth, np.array([r["success_prob"] for r in records])
-            where = f"{len(records)} practice trials"
         fig, ax = plt.subplots(figsize=(5, 3.5))
         jitter = np.random.default_rng(0).uniform(-0.08, 0.08, len(prob))
         ax.scatter(said_truth + jitter, prob, s=10, alpha=0.7)
