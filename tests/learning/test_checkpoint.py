@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from compskill.learning.checkpoint import has_checkpoint
@@ -195,3 +196,45 @@ def test_resume_refits_the_critic_on_the_same_graded_trials(tmp_path):
     x = whole._graded[-1][1]
     assert resumed.skill.critic.evaluate(x) == whole.skill.critic.evaluate(x)
     assert len(list((tmp_path / "cut" / "graded_trials").glob("*.npz"))) == 6
+
+
+def test_resume_keeps_the_rhythm_exploration(tmp_path):
+    from .test_learner import _truth_grade, _two_rhythm_demos
+
+    config = LearnerConfig(
+        **{
+            **CONFIG,
+            "max_trials": 16,
+            "n_knots": 8,
+            "one_rhythm": ("drive",),
+            "explore": ("drive",),
+        }
+    )
+
+    def learn(run, **kw):
+        return learn_run(
+            toy.contextual_skill(),
+            _two_rhythm_demos(),
+            toy.TASK,
+            run,
+            config=config,
+            human=_truth_grade,
+            **kw,
+        )
+
+    class Stop(Exception):
+        pass
+
+    def stop_at_9(rec):
+        if rec.trial == 8:
+            raise Stop
+
+    whole = learn(tmp_path / "whole")
+    with pytest.raises(Stop):
+        learn(tmp_path / "cut", progress=stop_at_9)
+    resumed = learn_run(None, None, None, tmp_path / "cut", resume=True, human=_truth_grade)
+    assert _records(tmp_path / "cut") == _records(tmp_path / "whole")
+    assert np.array_equal(resumed._rhythm_tries["drive"], whole._rhythm_tries["drive"])
+    assert resumed.best_rhythm("drive") == whole.best_rhythm("drive")
+    d = resumed.skill.net.transition_info("t1").duration
+    assert d == whole.skill.net.transition_info("t1").duration

@@ -290,7 +290,7 @@ def _truth_grade(index, trial, ev):
 def test_explore_is_validated():
     with pytest.raises(TypeError, match="explore: expected a tuple of policy names"):
         LearnerConfig(explore="drive")
-    with pytest.raises(ValueError, match=r"explore: \['drive'\] are not motion-primitive"):
+    with pytest.raises(ValueError, match=r"explore: \[.drive.\] are neither motion-primitive"):
         Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(explore=("drive",)))
 
 
@@ -420,3 +420,80 @@ def test_human_trials_and_refit_critic_are_validated():
         LearnerConfig(human_trials=-1)
     with pytest.raises(TypeError, match="refit_critic"):
         LearnerConfig(refit_critic="yes")
+
+
+def _two_rhythm_demos():
+    """Seven ``jerky`` reaches in 0.5 s, with pushes the robot's actuator (limit 3) cannot
+    give, and five ``smooth`` ones in 1.5 s within it; every one succeeds on the mentor's
+    body."""
+    from compskill.data import Demonstration, DemoSet
+
+    out = []
+    for i in range(12):
+        jerky = i < 7
+        env = toy.Reach(limit=10.0)
+        obs, _ = env.reset(seed=i)
+        X, U = [], []
+        for _ in range(50 if jerky else 150):
+            u = np.array(
+                [(40.0 if jerky else 3.0) * (1.0 - obs[0]) - (6.0 if jerky else 1.5) * obs[1]]
+            )
+            X.append(obs)
+            U.append(u)
+            obs, *_ = env.step(u)
+        n = len(X)
+        assert env.s[0] > 0.8
+        out.append(
+            Demonstration(
+                times=np.arange(n) * env.dt,
+                states=np.array(X),
+                controls=np.array(U),
+                transition=np.ones(n, dtype=int),
+                success=True,
+                score=0.9,
+                style="jerky" if jerky else "smooth",
+                seed=i,
+                transition_scores={"t1": 0.9},
+            )
+        )
+    # a failure for the critic
+    out.append(toy.demonstrate(12, 1.0, "smooth"))
+    return DemoSet("reach", ["pos", "vel"], ["push"], ["t0", "t1", "t2", "t3"], out)
+
+
+def test_exploring_rhythms_weights_down_the_style_the_robot_cannot_execute():
+    demos = _two_rhythm_demos()
+    cfg = LearnerConfig(
+        max_trials=24,
+        batch_size=4,
+        workers=1,
+        window=30,
+        max_fit_points=80,
+        n_knots=8,
+        one_rhythm=("drive",),
+        explore=("drive",),
+    )
+    learner = Learner(toy.contextual_skill(), demos, toy.TASK, cfg)
+    lfd = learner.learn_from_demonstrations()
+    rhythms = learner._rhythms["drive"]
+    styles = [demos[r[0]].style for r in rhythms["demos"]]
+    assert styles == ["jerky", "smooth"]
+    assert rhythms["seconds"] == pytest.approx([0.5, 1.5], abs=0.011)
+    # the LfD-only skill keeps the median rhythm: the jerky one
+    assert lfd.net.transition_info("t1").duration == pytest.approx(0.5, abs=0.011)
+    learned = learner.practise(human=_truth_grade)
+    tries = learner._rhythm_tries["drive"]
+    assert tries.sum() == 24 and tries[0, 0] == 0  # the jerky rhythm never reaches
+    assert tries[1, 0] > 0 and tries[1].sum() > tries[0].sum()
+    assert learner.best_rhythm("drive") == 1
+    assert learned.net.transition_info("t1").duration == pytest.approx(1.5, abs=0.011)
+    smooth = [i for i, d in enumerate(demos) if d.style == "smooth" and d.success]
+    assert set(learned.policies["drive"].subset_sources) <= set(smooth) | set(range(13, 13 + 24))
+    w = learner.records[-1].demo_weight_by_style
+    assert w["jerky"] < 1.0 < w["smooth"]
+    # each batch ran one rhythm; the trials' data of the other rhythm never trained this one
+    ran = [learner._rhythm_of_trial[r.trial]["drive"] for r in learner.records]
+    assert all(len(set(ran[k : k + 4])) == 1 for k in range(0, 24, 4))
+    again = Learner(toy.contextual_skill(), demos, toy.TASK, cfg)
+    again.practise(human=_truth_grade)
+    assert np.array_equal(again._rhythm_tries["drive"], tries)

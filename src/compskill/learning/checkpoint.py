@@ -153,6 +153,9 @@ def save_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> Path:
                 for index, _, ev in learner._graded
             ],
             "critic_fitted_on": learner._critic_fitted_on,
+            "rhythms": learner._rhythms,
+            "rhythm_tries": {k: v.tolist() for k, v in learner._rhythm_tries.items()},
+            "rhythm_of_trial": {str(k): v for k, v in learner._rhythm_of_trial.items()},
         },
     )
     atomic_write_json(run / "checkpoint.json", {"folder": folder.name, "n_trials": n})
@@ -239,4 +242,11 @@ def load_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> int:
         for g in state.get("graded", [])
     ]
     learner._critic_fitted_on = int(state.get("critic_fitted_on", 0))
+    learner._rhythms = {k: dict(v) for k, v in state.get("rhythms", {}).items()}
+    learner._rhythm_tries = {
+        k: np.array(v, dtype=float) for k, v in state.get("rhythm_tries", {}).items()
+    }
+    learner._rhythm_of_trial = {
+        int(k): dict(v) for k, v in state.get("rhythm_of_trial", {}).items()
+    }
     return int(state["n_trials"])

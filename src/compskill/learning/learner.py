@@ -140,6 +140,14 @@ class LearnerConfig:
         demonstration with the highest posterior success and the successful trials that tried
         it alone (a GP over many demonstrations of a ballistic
         release averages their plans, and an average of plans catches nothing).
+        A ``one_rhythm`` policy named here explores rhythms instead: its demonstrations'
+        executions are split into rhythms within each style of the mentor, and each batch of
+        practice trials runs one rhythm (its demonstrations' motion, for its median
+        duration), chosen by Thompson sampling on the graded successes of the trials that ran
+        each; the trials are credited to that rhythm's demonstrations (so a style whose
+        motions fail on the robot loses weight); after practice the policy keeps the best
+        rhythm, with the successful trials that ran it. The LfD-only skill keeps the median
+        rhythm.
     explore_noise : float
         Gaussian noise on the tried parameters, as a fraction of each parameter's standard
         deviation over the demonstrations.
@@ -337,19 +345,32 @@ class Learner:
             condition_input_names(self.spec, name, skill.state_names)
         for primitive in self.spec.primitives.values():
             get_primitive(primitive)  # registered (a clear error otherwise)
-        bad = [p for p in self.config.explore if p not in self.spec.primitives]
+        bad = [
+            p
+            for p in self.config.explore
+            if p not in self.spec.primitives and p not in self.config.one_rhythm
+        ]
         if bad:
             raise ValueError(
-                f"explore: {bad} are not motion-primitive policies of task {self.spec.name!r} "
-                f"(its primitives: {sorted(self.spec.primitives)})"
+                f"explore: {bad} are neither motion-primitive policies of task "
+                f"{self.spec.name!r} (its primitives: {sorted(self.spec.primitives)}) nor "
+                f"one_rhythm policies ({list(self.config.one_rhythm)})"
             )
         # practice-time exploration of the primitive policies in config.explore, by policy:
         # the demonstrations' parameters and their sources, and each demonstration's graded
         # [successes, failures] when tried
         self._exploration: dict[str, dict[str, np.ndarray]] = {}
         self._tries: dict[str, np.ndarray] = {
-            p: np.zeros((len(demos), 2)) for p in self.config.explore
+            p: np.zeros((len(demos), 2))
+            for p in self.config.explore
+            if p not in self.config.one_rhythm
         }
+        # rhythm exploration of the one_rhythm policies in config.explore, by policy: the
+        # rhythms (demonstration indices and median seconds), the one in use, each rhythm's
+        # graded [successes, failures] and the rhythm each practice trial ran
+        self._rhythms: dict[str, dict[str, Any]] = {}
+        self._rhythm_tries: dict[str, np.ndarray] = {}
+        self._rhythm_of_trial: dict[int, dict[str, int]] = {}
         # trial -> policy -> the demonstrations it tried, in order
         self._tried_by: dict[int, dict[str, list[int]]] = {}
         self._settled = False  # practice over: exploring policies keep their best try
@@ -398,7 +419,15 @@ class Learner:
                 recs.append(demo)
                 weights.append(float(self.demo_weights[i] * max(demo.score, 1e-3)))
                 sources.append(i)
-        for k, (_, trial, w) in enumerate(self._trial_data if self.config.add_trial_data else []):
+        rhythm = self._rhythms.get(policy)
+        for k, (index, trial, w) in enumerate(
+            self._trial_data if self.config.add_trial_data else []
+        ):
+            if (
+                rhythm is not None
+                and self._rhythm_of_trial.get(index, {}).get(policy) != (rhythm["current"])
+            ):
+                continue  # a success of another rhythm: not this rhythm's motion
             recs.append(trial)
             weights.append(w)
             sources.append(len(self.demos) + k)
@@ -438,6 +467,8 @@ class Learner:
             )
         elif form == "contextual":
             data = contextual_rows(recs, weights, indices, idx, knot_times, sources=sources)
+            if len(data) == 1 and name in self._rhythms:
+                data = PolicyData.concat([data, data])  # a rhythm of one demonstration
         else:
             data = reactive_rows(
                 recs, weights, indices, idx, stride=self.config.stride, sources=sources
@@ -549,17 +580,32 @@ class Learner:
                     ]
             if not runs:
                 continue
-            runs.sort()
-            groups = [[runs[0]]]
-            for prev, cur in itertools.pairwise(runs):
-                if cur[0] - prev[0] > self.config.rhythm_gap:
-                    groups.append([])
-                groups[-1].append(cur)
+            explore = policy in self.config.explore
+            # an exploring policy's rhythms are split within each style of the mentor (one
+            # rhythm: one way of moving), the others' over every demonstration
+            by_style: dict[str, list[tuple[float, int]]] = {}
+            for d, i in runs:
+                by_style.setdefault(self.demos[i].style if explore else "", []).append((d, i))
+            groups = []
+            for style in sorted(by_style):
+                part = sorted(by_style[style])
+                groups.append([part[0]])
+                for prev, cur in itertools.pairwise(part):
+                    if cur[0] - prev[0] > self.config.rhythm_gap:
+                        groups.append([])
+                    groups[-1].append(cur)
             median = float(np.median([d for d, _ in runs]))
             # the rhythm whose durations span the median (else the nearest one)
             group = min(groups, key=lambda g: max(g[0][0] - median, median - g[-1][0], 0.0))
             self._rhythm_demos[policy] = {i for _, i in group}
             seconds = float(np.median([d for d, _ in group]))
+            if explore:
+                self._rhythms[policy] = {
+                    "demos": [sorted({i for _, i in g}) for g in groups],
+                    "seconds": [float(np.median([d for d, _ in g])) for g in groups],
+                    "current": groups.index(group),
+                }
+                self._rhythm_tries[policy] = np.zeros((len(groups), 2))
             spans = ", ".join(f"{g[0][0]:.2f}-{g[-1][0]:.2f} s ({len(g)})" for g in groups)
             for j in indices:
                 set_duration(
@@ -786,6 +832,14 @@ class Learner:
         while len(self.records) < cfg.max_trials:
             start = len(self.records)
             batch = seeds[start : start + cfg.batch_size]
+            for policy in self._rhythms:
+                # each batch practises one rhythm, drawn by Thompson sampling
+                self._use_rhythm(
+                    policy,
+                    self._draw_rhythm(policy, start),
+                    f"practice trials {start}-{start + len(batch) - 1} try this rhythm "
+                    "(Thompson sampling)",
+                )
             results = run_trials(
                 self._practice_payload(),
                 self.spec.name,
@@ -806,11 +860,56 @@ class Learner:
                 after_batch(self)
             if self.learned():
                 break
-        if self._exploration and not self._settled:
+        if (self._exploration or self._rhythms) and not self._settled:
             # practice is over: the exploring policies keep the best tried demonstration
+            # (rhythm)
             self._settled = True
+            for policy in self._rhythms:
+                best = self.best_rhythm(policy)
+                if best is not None:
+                    self._use_rhythm(policy, best, "practice is over: the best tried rhythm")
             self.skill.policies = self._fit_policies(self.skill.net)
         return self.skill
+
+    def _draw_rhythm(self, policy: str, start: int) -> int:
+        """Thompson sampling: a Beta(1 + successes, 1 + failures) draw per rhythm, from a
+        stream of the experiment seed and the batch's first trial (resume-exact)."""
+        tries = self._rhythm_tries[policy]
+        gen = np.random.default_rng([self.config.seed, 0x5EED, start])
+        return int(np.argmax(gen.beta(1.0 + tries[:, 0], 1.0 + tries[:, 1])))
+
+    def _use_rhythm(self, policy: str, g: int, why: str) -> None:
+        """Train ``policy`` on rhythm ``g``'s demonstrations (and the successful trials that
+        ran it) and run its transitions for that rhythm's median duration."""
+        rhythm = self._rhythms[policy]
+        if g == rhythm["current"]:
+            return
+        rhythm["current"] = g
+        self._rhythm_demos[policy] = set(rhythm["demos"][g])
+        net = self.skill.net
+        seconds = rhythm["seconds"][g]
+        style = self.demos[rhythm["demos"][g][0]].style
+        for j in policy_transitions(net).get(policy, []):
+            set_duration(
+                net,
+                net.transitions[j],
+                seconds,
+                reason=f"{why}: rhythm {g} of {policy!r} ({len(rhythm['demos'][g])} "
+                f"{style} demonstrations, median {seconds:.3f} s)",
+            )
+        # the knots span the new rhythm's executions: fit afresh (hyperparameters kept)
+        self.skill.policies.pop(policy, None)
+        self.skill.policies = self._fit_policies(net)
+
+    def best_rhythm(self, policy: str) -> int | None:
+        """The rhythm of ``policy`` whose practice trials succeeded best (highest posterior
+        mean; ties: the one tried most, then the first), or None if none was tried."""
+        tries = self._rhythm_tries.get(policy)
+        if tries is None or not tries.sum():
+            return None
+        n = tries.sum(axis=1)
+        mean = np.where(n > 0, (1.0 + tries[:, 0]) / (2.0 + n), -1.0)
+        return int(np.lexsort((-n, -mean))[0])
 
     def _practice_payload(self) -> dict[str, Any]:
         """The skill's payload with the exploring policies' tries attached."""
@@ -884,6 +983,10 @@ class Learner:
             self.skill, trial, len(self.demos), self._input_index, exploration=self._exploration
         )
         self._count_tries(index, trial, bool(ev.success))
+        if not self._settled:
+            for policy, rhythm in self._rhythms.items():
+                self._rhythm_tries[policy][rhythm["current"], 0 if ev.success else 1] += 1
+                self._rhythm_of_trial.setdefault(index, {})[policy] = rhythm["current"]
         if self.config.condition_spread == "all_trials":
             self._keep_firing_states(trial)
         grade = float(ev.success) + ev.score
