@@ -132,6 +132,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--explore-noise", type=float, default=0.0)
     parser.add_argument(
+        "--explore-swing",
+        action="store_true",
+        help="the swing-up explores the rhythms (within each style) batch by batch "
+        "(LearnerConfig.explore with a one_rhythm policy)",
+    )
+    parser.add_argument(
         "--decision-period",
         type=float,
         default=0.001,
@@ -170,6 +176,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     config = learner_config(
         n_knots={"swing": args.swing_knots, "default": 10},
+        explore=("release", "swing") if args.explore_swing else ("release",),
         explore_noise=args.explore_noise,
         condition_n_std=args.condition_n_std,
         condition_spread=args.condition_spread,
@@ -283,12 +290,21 @@ def main(argv: list[str] | None = None) -> int:
     t2_after = learner.skill.net.condition("t2").describe()
     best = learner.best_tried("release")
     if best is not None:
-        tries = learner._tries["release"]
+        tries = learner._tries_now("release")  # under the kept rhythm, if rhythms explored
         print(
             f"release: best tried demonstration {best} (seed {demos[best].seed}, "
             f"{demos[best].style}): {int(tries[best, 0])} of {int(tries[best].sum())} trials; "
             f"{int((tries.sum(axis=1) > 0).sum())} demonstrations tried"
         )
+    for policy, rhythm in learner._rhythms.items():
+        tries = learner._rhythm_tries[policy]
+        for g, members in enumerate(rhythm["demos"]):
+            print(
+                f"{policy} rhythm {g}: {demos[members[0]].style}, {len(members)} demonstrations, "
+                f"{rhythm['seconds'][g]:.3f} s: caught in {int(tries[g, 0])} of "
+                f"{int(tries[g].sum())} practice trials"
+            )
+        print(f"{policy}: kept rhythm {learner.best_rhythm(policy)}")
     print(f"t2 condition before practice: {t2_before}")
     print(f"t2 condition after practice:  {t2_after}")
     print(f"lambda_2 after practice: {learner.skill.net.fire_prob('t2'):.3f}")
@@ -308,6 +324,8 @@ def main(argv: list[str] | None = None) -> int:
             demo_weight_by_style=weights,
             release_tries=learner._tries["release"].tolist(),
             release_best=best,
+            rhythms=learner._rhythms,
+            rhythm_tries={k: v.tolist() for k, v in learner._rhythm_tries.items()},
             trials=[r.to_dict() for r in recs],
             seconds=took,
         )

@@ -156,6 +156,10 @@ def save_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> Path:
             "rhythms": learner._rhythms,
             "rhythm_tries": {k: v.tolist() for k, v in learner._rhythm_tries.items()},
             "rhythm_of_trial": {str(k): v for k, v in learner._rhythm_of_trial.items()},
+            "tries_by_rhythm": {
+                p: {k: v.tolist() for k, v in d.items()}
+                for p, d in learner._tries_by_rhythm.items()
+            },
         },
     )
     atomic_write_json(run / "checkpoint.json", {"folder": folder.name, "n_trials": n})
@@ -245,6 +249,10 @@ def load_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> int:
     learner._rhythms = {k: dict(v) for k, v in state.get("rhythms", {}).items()}
     learner._rhythm_tries = {
         k: np.array(v, dtype=float) for k, v in state.get("rhythm_tries", {}).items()
+    }
+    learner._tries_by_rhythm = {
+        p: {k: np.array(v, dtype=float) for k, v in d.items()}
+        for p, d in state.get("tries_by_rhythm", {}).items()
     }
     learner._rhythm_of_trial = {
         int(k): dict(v) for k, v in state.get("rhythm_of_trial", {}).items()

@@ -147,7 +147,8 @@ class LearnerConfig:
         each; the trials are credited to that rhythm's demonstrations (so a style whose
         motions fail on the robot loses weight); after practice the policy keeps the best
         rhythm, with the successful trials that ran it. The LfD-only skill keeps the median
-        rhythm.
+        rhythm. While rhythms are explored, the exploring primitives count their tries per
+        rhythm in use and keep the best under the kept rhythm.
     explore_noise : float
         Gaussian noise on the tried parameters, as a fraction of each parameter's standard
         deviation over the demonstrations.
@@ -371,6 +372,8 @@ class Learner:
         self._rhythms: dict[str, dict[str, Any]] = {}
         self._rhythm_tries: dict[str, np.ndarray] = {}
         self._rhythm_of_trial: dict[int, dict[str, int]] = {}
+        # the exploring primitive policies' tries per rhythm key (see _tries_now)
+        self._tries_by_rhythm: dict[str, dict[str, np.ndarray]] = {}
         # trial -> policy -> the demonstrations it tried, in order
         self._tried_by: dict[int, dict[str, list[int]]] = {}
         self._settled = False  # practice over: exploring policies keep their best try
@@ -917,19 +920,36 @@ class Learner:
         policies = dict(payload["policies"])
         for name, ex in self._exploration.items():
             if name in policies:
-                tries = self._tries[name][ex["sources"]]
+                tries = self._tries_now(name)[ex["sources"]]
                 policies[name] = replace(
                     policies[name],
                     exploration={**ex, "alpha": 1.0 + tries[:, 0], "beta": 1.0 + tries[:, 1]},
                 )
         return {**payload, "policies": policies}
 
+    def _rhythm_key(self) -> str:
+        """The rhythms in use, e.g. ``"swing=1"`` (empty when no policy explores rhythms)."""
+        return ",".join(f"{p}={r['current']}" for p, r in sorted(self._rhythms.items()))
+
+    def _tries_now(self, policy: str) -> np.ndarray:
+        """``policy``'s tries under the rhythms in use: a plan that catches after one rhythm
+        need not after another, so with rhythms explored the counts are kept per rhythm."""
+        if not self._rhythms:
+            return self._tries[policy]
+        by_key = self._tries_by_rhythm.setdefault(policy, {})
+        return by_key.setdefault(self._rhythm_key(), np.zeros_like(self._tries[policy]))
+
     def best_tried(self, policy: str) -> int | None:
         """The demonstration whose parameters succeeded best when ``policy`` tried them
         (highest Beta(1 + successes, 1 + failures) posterior mean among those tried; ties: the
-        one tried most, then the first), or None if none was tried."""
-        tries = self._tries.get(policy)
-        if tries is None or not tries.sum():
+        one tried most, then the first), or None if none was tried. With rhythms explored, under
+        the rhythms in use (after practice: the kept ones)."""
+        if policy not in self._tries:
+            return None
+        tries = self._tries_now(policy)
+        if not tries.sum():
+            tries = self._tries[policy]
+        if not tries.sum():
             return None
         n = tries.sum(axis=1)
         mean = np.where(n > 0, (1.0 + tries[:, 0]) / (2.0 + n), -1.0)
@@ -965,6 +985,8 @@ class Learner:
                 continue
             srcs = [int(ex["sources"][int(j)]) for j in drawn[np.isfinite(drawn[:, 0]), 0]]
             self._tries[name][srcs[-1], 0 if success else 1] += 1
+            if self._rhythms:
+                self._tries_now(name)[srcs[-1], 0 if success else 1] += 1
             self._tried_by.setdefault(index, {})[name] = srcs
 
     def _learn_from_trial(self, index, seed, trial, human, progress) -> None:
