@@ -73,9 +73,14 @@ def test_nunchaku_demo_runs_the_whole_job(tmp_path, capsys, demos_file):
     assert len(summary["lfd_only_by_form"]) == 2
     baselines = [json.loads(line) for line in (out / "baselines.jsonl").read_text().splitlines()]
     assert sum(r["skill"] == "replay" for r in baselines) == 3
-    # the fast demonstration is recorded, the policies learn from back_and_forth ones only
-    assert len(load_demos(out / "recorded_demos.h5")) == 4
-    assert {d.style for d in load_demos(out / "demos.h5").successes} <= {"back_and_forth"}
+    # every style learns by default, the swing-up exploring the rhythms of each
+    recorded = load_demos(out / "recorded_demos.h5")
+    assert len(recorded) == 4
+    used = load_demos(out / "demos.h5")
+    assert {d.style for d in used.successes} == {d.style for d in recorded.successes}
+    assert set(summary["demo_weight_by_style"]) == {d.style for d in recorded.successes}
+    config = json.loads((out / "config.json").read_text())["learner"]
+    assert config["explore"] == ["release", "swing"]
     for name in ("success_rate", "fire_probs", "demo_weights", "critic", "net", "t2_condition"):
         assert (out / "plots" / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
     assert list((out / "videos").glob("*.gif"))
@@ -94,4 +99,8 @@ def test_nunchaku_demo_rejects_bad_arguments(tmp_path, capsys):
     assert "--demos-file: no such file" in capsys.readouterr().err
     assert main(["demo", "--task", "pendulum", "--out", str(out), "--robust", "3"]) == 2
     assert "--robust: nunchaku only" in capsys.readouterr().err
+    assert main(["demo", "--task", "pendulum", "--out", str(out), "--no-explore-swing"]) == 2
+    assert "--explore-swing: nunchaku only" in capsys.readouterr().err
+    assert main(["demo", "--out", str(out), "--styles", "lazy"]) == 2
+    assert "--styles: expected some of" in capsys.readouterr().err
     assert not out.exists()

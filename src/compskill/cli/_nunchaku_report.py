@@ -114,12 +114,24 @@ def _share(v: float | None) -> str:
     return "-" if v is None else f"{v:.0%}"
 
 
+def _rhythm_lines(r: dict | None) -> list[str]:
+    if not r:
+        return []
+    rows = [
+        f"rhythm {g} ({x['style']}, {x['demos']} demonstrations, {x['seconds']:.3f} s): "
+        f"caught {x['caught']} of {x['trials']}"
+        for g, x in enumerate(r["rhythms"])
+    ]
+    return [f"* The swing-up's rhythms in practice: {'; '.join(rows)}. Kept: rhythm {r['kept']}."]
+
+
 def _best(b: dict | None) -> str:
     if not b:
         return "-"
     return (
         f"demonstration {b['demo']} (seed {b['seed']}, {b['style']}), caught in "
-        f"{b['successes']} of the {b['tries']} practice trials that tried it; "
+        f"{b['successes']} of the {b['tries']} practice trials that tried it after the kept "
+        "swing-up; "
         f"{b['demos_tried']} demonstrations' plans were tried"
     )
 
@@ -176,6 +188,7 @@ def _markdown(out: Path, summary: dict, records: list[dict], audit: list[dict]) 
         f"* t2's condition before practice: `{summary.get('t2_condition_before')}`; after: "
         f"`{summary.get('t2_condition_after')}`.",
         f"* The release's best tried plan: {_best(summary.get('release_best_demo'))}.",
+        *_rhythm_lines(summary.get("swing_rhythms")),
         "* Critic against the ground truth: "
         f"{_share(summary.get('critic_agreement_mentor_trials'))} of the trials the mentor "
         "graded (the critic of the demonstrations, then refitted), "

@@ -27,7 +27,15 @@ __all__ = ["register", "run"]
 # the last 30 trials before it calls the skill learned (the library default is 90% over 20).
 DEFAULTS = {"demos": 40, "trials": 100, "max_trials": 100, "seed": 0, "target": 0.95, "window": 30}
 #: Options of the nunchaku job only.
-_NUNCHAKU_ONLY = ("robust", "forms_trials", "mentor_trials", "demos_file", "readme")
+_NUNCHAKU_ONLY = (
+    "robust",
+    "forms_trials",
+    "mentor_trials",
+    "styles",
+    "explore_swing",
+    "demos_file",
+    "readme",
+)
 
 
 def register(subparsers: Any) -> None:
@@ -92,6 +100,20 @@ def register(subparsers: Any) -> None:
         f"grades, grades the rest (default {NUNCHAKU['mentor_trials']})",
     )
     g.add_argument(
+        "--styles",
+        nargs="+",
+        default=None,
+        help="the mentor's styles whose demonstrations the policies learn from (default: "
+        f"{' '.join(NUNCHAKU['styles'])})",
+    )
+    g.add_argument(
+        "--explore-swing",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="the swing-up tries the demonstrations' rhythms (within each style) in practice "
+        f"(default: {'on' if NUNCHAKU['explore_swing'] else 'off'})",
+    )
+    g.add_argument(
         "--demos-file",
         type=Path,
         default=None,
@@ -148,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"compskill demo: {exc}", file=sys.stderr)
         return 2
     if args.task == "pendulum":
-        given = [f"--{n.replace('_', '-')}" for n in _NUNCHAKU_ONLY if getattr(args, n)]
+        given = [f"--{n.replace('_', '-')}" for n in _NUNCHAKU_ONLY if getattr(args, n) is not None]
         if given:
             print(f"compskill demo: {', '.join(given)}: nunchaku only", file=sys.stderr)
             return 2
@@ -157,7 +179,7 @@ def run(args: argparse.Namespace) -> int:
         from compskill.cli import demo_nunchaku
 
         defaults = demo_nunchaku.DEFAULTS
-        for name in ("robust", "forms_trials", "mentor_trials"):
+        for name in ("robust", "forms_trials", "mentor_trials", "styles", "explore_swing"):
             if getattr(args, name) is None:
                 setattr(args, name, defaults[name])
     for name in ("demos", "trials", "max_trials", "seed"):

@@ -41,7 +41,9 @@ DEFAULTS: dict[str, Any] = {
     "max_trials": 150,
     "robust": 100,
     "forms_trials": 20,
-    "mentor_trials": 12,
+    "mentor_trials": 80,
+    "styles": ("back_and_forth", "fast"),
+    "explore_swing": True,
     "mistimed_ms": (-15, 15),
 }
 
@@ -96,6 +98,12 @@ def _check(args: argparse.Namespace) -> str | None:
             return f"--{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}"
     if args.robust > args.trials or args.forms_trials > args.trials:
         return "--robust and --forms-trials must be at most --trials (they reuse its seeds)"
+    from compskill.mentors.nunchaku import STYLES
+
+    if not args.styles or len(set(args.styles)) != len(args.styles):
+        return f"--styles: expected distinct style names, got {args.styles}"
+    if any(s not in STYLES for s in args.styles):
+        return f"--styles: expected some of {list(STYLES)}, got {args.styles}"
     if args.demos_file is not None and not Path(args.demos_file).is_file():
         return f"--demos-file: no such file {args.demos_file}"
     return None
@@ -137,15 +145,18 @@ def run(args: argparse.Namespace) -> int:
         + ", ".join(f"{s} {ok_style[s]}/{n}" for s, n in sorted(by_style.items()))
     )
     skill_def = composite_skill()
+    styles = tuple(args.styles)
     demos = practice_demos(
         recorded,
+        styles,
         mistimed_ms=DEFAULTS["mistimed_ms"],
         workers=args.workers,
         transition_names=list(skill_def.net.transitions),
     )
     n_attempts = sum("attempt_of" in d.metadata for d in demos)
     print(
-        f"      learning from {len(demos.successes)} successful back_and_forth demonstrations, "
+        f"      learning from {len(demos.successes)} successful demonstrations "
+        f"({', '.join(styles)}), "
         f"{len(demos) - len(demos.successes) - n_attempts} failed demonstration(s) and "
         f"{n_attempts} failed mistimed attempts (+-15 ms, for the critic)"
     )
@@ -162,6 +173,7 @@ def run(args: argparse.Namespace) -> int:
         workers=args.workers,
         human_trials=args.mentor_trials,
         refit_critic=True,
+        explore=("release", "swing") if args.explore_swing else ("release",),
     )
     bar = _bar(args.max_trials, "practice")
     caught = Counter()
@@ -198,6 +210,7 @@ def run(args: argparse.Namespace) -> int:
     summary["critic_graded_trials"] = len(alone)
     summary.update(_t2_story(learner))
     summary["release_best_demo"] = _best_release(learner)
+    summary["swing_rhythms"] = _rhythms(learner)
     summary["demos_recorded"] = len(recorded)
     summary["demos_successful_by_style"] = dict(sorted(ok_style.items()))
     atomic_write_json(out / "summary.json", summary)
@@ -347,18 +360,44 @@ def _t2_story(learner: Any) -> dict[str, Any]:
     }
 
 
+def _rhythms(learner: Any) -> dict[str, Any] | None:
+    """The swing-up's rhythms, how practice fared with each, and the one kept."""
+    rhythm = learner._rhythms.get("swing")
+    if rhythm is None:
+        return None
+    tries = learner._rhythm_tries["swing"]
+    return {
+        "kept": learner.best_rhythm("swing"),
+        "rhythms": [
+            {
+                "style": learner.demos[members[0]].style,
+                "demos": len(members),
+                "seconds": seconds,
+                "caught": int(tries[g, 0]),
+                "trials": int(tries[g].sum()),
+            }
+            for g, (members, seconds) in enumerate(
+                zip(rhythm["demos"], rhythm["seconds"], strict=True)
+            )
+        ],
+    }
+
+
 def _best_release(learner: Any) -> dict[str, Any] | None:
     best = learner.best_tried("release")
     if best is None:
         return None
-    tries = learner._tries["release"]
+    tries = learner._tries["release"]  # over every trial
+    kept = learner._tries_now("release")  # under the kept rhythm (the same without rhythms)
     d = learner.demos[best]
     return {
         "demo": int(best),
         "seed": int(d.seed),
         "style": d.style,
-        "successes": int(tries[best, 0]),
-        "tries": int(tries[best].sum()),
+        "successes": int(kept[best, 0]),
+        "tries": int(kept[best].sum()),
+        "successes_all_rhythms": int(tries[best, 0]),
+        "tries_all_rhythms": int(tries[best].sum()),
         "demos_tried": int((tries.sum(axis=1) > 0).sum()),
     }
 
@@ -429,7 +468,10 @@ def _update_readme(readme: Path, out: Path, summary: dict[str, Any]) -> None:
         f"{summary['mentor_graded_trials']} practice trials; the critic, refitted on those "
         f"grades, graded the other {summary['critic_graded_trials']} as the ground truth did in "
         f"{_pct(summary['critic_agreement_own_trials'])} of them, and "
-        f"{summary['critic_accuracy']:.0%} of the evaluation trials. "
+        f"{summary['critic_accuracy']:.0%} of the evaluation trials. Demonstration weight per "
+        "style after practice (learned from how the trials they shaped fared): "
+        + ", ".join(f"{k} {v:.2f}" for k, v in summary["demo_weight_by_style"].items())
+        + ". "
         f"Whole job: {summary['demo_wall_s']:.0f} s on a {os.cpu_count()}-core machine; "
         f"the run's report: `{out.as_posix()}/report.md`.",
         "",
