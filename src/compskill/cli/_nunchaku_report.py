@@ -119,7 +119,7 @@ def _rhythm_lines(r: dict | None) -> list[str]:
         return []
     rows = [
         f"rhythm {g} ({x['style']}, {x['demos']} demonstrations, {x['seconds']:.3f} s): "
-        f"caught {x['caught']} of {x['trials']}"
+        f"graded a success in {x['graded_successes']} of {x['trials']} trials"
         for g, x in enumerate(r["rhythms"])
     ]
     return [f"* The swing-up's rhythms in practice: {'; '.join(rows)}. Kept: rhythm {r['kept']}."]

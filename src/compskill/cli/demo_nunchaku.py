@@ -55,10 +55,9 @@ README_START = "<!-- results:start (written by `make demo`) -->"
 README_END = "<!-- results:end -->"
 
 
-def _rows(seeds: list[int], results: list[Any], skill: str, critic: Any = None) -> list[dict]:
-    rows = []
-    for s, r in zip(seeds, results, strict=True):
-        row = {
+def _rows(seeds: list[int], results: list[Any], skill: str) -> list[dict]:
+    return [
+        {
             "seed": s,
             "skill": skill,
             "success": bool(r.success),
@@ -66,12 +65,8 @@ def _rows(seeds: list[int], results: list[Any], skill: str, critic: Any = None) 
             "duration_s": r.duration,
             "max_flip_deg": r.truth.get("max_flip_deg"),
         }
-        if critic is not None:
-            ev = critic.evaluate(r)
-            row["graded_success"] = bool(ev.success)
-            row["critic_prob"] = float(ev.success_prob)
-        rows.append(row)
-    return rows
+        for s, r in zip(seeds, results, strict=True)
+    ]
 
 
 def _rate(rows: list[dict]) -> dict[str, Any]:
@@ -294,7 +289,7 @@ def _baselines_and_robustness(
             f"{args.forms_trials} seeds"
         )
         file_skill = load_skill(builtin_skill(NUNCHAKU.skill))
-        lfd = Learner(file_skill, learner.demos, NUNCHAKU, learner_config_like(learner))
+        lfd = Learner(file_skill, learner.demos, NUNCHAKU, _file_forms_config(learner))
         skill = lfd.learn_from_demonstrations()
         bar = _bar(args.forms_trials, "skill-file forms")
         ev = evaluate_skill(
@@ -338,7 +333,7 @@ def _baselines_and_robustness(
     return result
 
 
-def learner_config_like(learner: Any) -> Any:
+def _file_forms_config(learner: Any) -> Any:
     """The learner's settings for the skill file's own forms: the same, without one_rhythm
     and explore (which name policies those forms do not have), conditions learned by Eq. (4)
     from the demonstrations (the skill file's t2 is a threshold to learn)."""
@@ -373,7 +368,7 @@ def _rhythms(learner: Any) -> dict[str, Any] | None:
                 "style": learner.demos[members[0]].style,
                 "demos": len(members),
                 "seconds": seconds,
-                "caught": int(tries[g, 0]),
+                "graded_successes": int(tries[g, 0]),
                 "trials": int(tries[g].sum()),
             }
             for g, (members, seconds) in enumerate(
