@@ -412,11 +412,14 @@ def _results_rows(summary: dict[str, Any]) -> list[tuple[str, str]]:
             f"{summary['replay_success_rate']:.2f}",
         ),
     ]
-    for key, r in (summary.get("robustness") or {}).items():
-        field, factor = key.split(" ")
+    robustness = summary.get("robustness") or {}
+    for field, factor in CHANGES:  # a fixed order (summary.json sorts its keys)
+        r = robustness.get(f"{field} x{factor:g}")
+        if r is None:
+            continue
         rows.append(
             (
-                f"compskill, {field.replace('_', ' ')} {factor} ({r['trials']} trials)",
+                f"compskill, {field.replace('_', ' ')} x{factor:g} ({r['trials']} trials)",
                 f"{r['success_rate']:.2f}",
             )
         )
