@@ -132,6 +132,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--explore-noise", type=float, default=0.0)
     parser.add_argument(
+        "--explore-prior",
+        type=float,
+        default=0.0,
+        help="strength of the pooled Beta prior of the Thompson draws (LearnerConfig)",
+    )
+    parser.add_argument(
         "--explore-swing",
         action="store_true",
         help="the swing-up explores the rhythms (within each style) batch by batch "
@@ -178,6 +184,7 @@ def main(argv: list[str] | None = None) -> int:
         n_knots={"swing": args.swing_knots, "default": 10},
         explore=("release", "swing") if args.explore_swing else ("release",),
         explore_noise=args.explore_noise,
+        explore_prior=args.explore_prior,
         condition_n_std=args.condition_n_std,
         condition_spread=args.condition_spread,
         blame=args.blame,

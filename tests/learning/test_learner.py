@@ -497,3 +497,30 @@ def test_exploring_rhythms_weights_down_the_style_the_robot_cannot_execute():
     again = Learner(toy.contextual_skill(), demos, toy.TASK, cfg)
     again.practise(human=_truth_grade)
     assert np.array_equal(again._rhythm_tries["drive"], tries)
+
+
+def test_pooled_exploration_prior_starts_every_arm_at_the_pooled_success_rate():
+    demos = _mixed_gain_demos()
+    cfg = dict(max_trials=12, batch_size=4, workers=1, window=30, max_fit_points=80)
+    uniform = Learner(
+        toy.contextual_skill(), demos, toy.PRIMITIVE, LearnerConfig(**cfg, explore=("drive",))
+    )
+    pooled = Learner(
+        toy.contextual_skill(),
+        demos,
+        toy.PRIMITIVE,
+        LearnerConfig(**cfg, explore=("drive",), explore_prior=4.0),
+    )
+    for learner in (uniform, pooled):
+        learner.practise(human=_truth_grade)
+    tries = pooled._tries["drive"]
+    p = (1.0 + tries[:, 0].sum()) / (2.0 + tries.sum())
+    ex = pooled._practice_payload()["policies"]["drive"].exploration
+    src = ex["sources"]
+    np.testing.assert_allclose(ex["alpha"], 4.0 * p + tries[src, 0])
+    np.testing.assert_allclose(ex["beta"], 4.0 * (1.0 - p) + tries[src, 1])
+    ex = uniform._practice_payload()["policies"]["drive"].exploration
+    t = uniform._tries["drive"][ex["sources"]]
+    np.testing.assert_allclose(ex["alpha"], 1.0 + t[:, 0])
+    with pytest.raises(ValueError, match="explore_prior"):
+        LearnerConfig(explore_prior=-1.0)

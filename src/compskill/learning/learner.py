@@ -149,6 +149,12 @@ class LearnerConfig:
         rhythm, with the successful trials that ran it. The LfD-only skill keeps the median
         rhythm. While rhythms are explored, the exploring primitives count their tries per
         rhythm in use and keep the best under the kept rhythm.
+    explore_prior : float
+        Strength of a pooled prior of the Thompson draws. 0: every demonstration (rhythm)
+        starts from Beta(1, 1), so while successes are rare an untried one (mean 1/2) is
+        drawn over one that caught once in five; s > 0: Beta(s p, s (1 - p)) before its own
+        tries, with p the Laplace-smoothed success rate of all the policy's tries so far
+        (for a primitive, under the rhythms in use).
     explore_noise : float
         Gaussian noise on the tried parameters, as a fraction of each parameter's standard
         deviation over the demonstrations.
@@ -204,6 +210,7 @@ class LearnerConfig:
     learn_conditions: bool = True
     add_trial_data: bool = True
     explore: tuple[str, ...] = ()
+    explore_prior: float = 0.0
     explore_noise: float = 0.0
     one_rhythm: tuple[str, ...] = ()
     rhythm_gap: float = 0.15
@@ -243,6 +250,7 @@ class LearnerConfig:
             raise TypeError(f"explore: expected a tuple of policy names, got {self.explore!r}")
         self.explore = tuple(self.explore)
         check_real(self.explore_noise, "explore_noise", low=0.0)
+        check_real(self.explore_prior, "explore_prior", low=0.0)
         if isinstance(self.one_rhythm, str) or not all(isinstance(p, str) for p in self.one_rhythm):
             raise TypeError(
                 f"one_rhythm: expected a tuple of policy names, got {self.one_rhythm!r}"
@@ -878,8 +886,17 @@ class Learner:
         """Thompson sampling: a Beta(1 + successes, 1 + failures) draw per rhythm, from a
         stream of the experiment seed and the batch's first trial (resume-exact)."""
         tries = self._rhythm_tries[policy]
+        a0, b0 = self._prior(tries)
         gen = np.random.default_rng([self.config.seed, 0x5EED, start])
-        return int(np.argmax(gen.beta(1.0 + tries[:, 0], 1.0 + tries[:, 1])))
+        return int(np.argmax(gen.beta(a0 + tries[:, 0], b0 + tries[:, 1])))
+
+    def _prior(self, tries: np.ndarray) -> tuple[float, float]:
+        """The Beta prior of every arm's Thompson draw (``config.explore_prior``)."""
+        s = self.config.explore_prior
+        if s <= 0:
+            return 1.0, 1.0
+        p = (1.0 + tries[:, 0].sum()) / (2.0 + tries.sum())
+        return s * p, s * (1.0 - p)
 
     def _use_rhythm(self, policy: str, g: int, why: str) -> None:
         """Train ``policy`` on rhythm ``g``'s demonstrations (and the successful trials that
@@ -921,9 +938,10 @@ class Learner:
         for name, ex in self._exploration.items():
             if name in policies:
                 tries = self._tries_now(name)[ex["sources"]]
+                a0, b0 = self._prior(tries)
                 policies[name] = replace(
                     policies[name],
-                    exploration={**ex, "alpha": 1.0 + tries[:, 0], "beta": 1.0 + tries[:, 1]},
+                    exploration={**ex, "alpha": a0 + tries[:, 0], "beta": b0 + tries[:, 1]},
                 )
         return {**payload, "policies": policies}
 
