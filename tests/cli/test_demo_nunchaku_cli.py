@@ -103,4 +103,9 @@ def test_nunchaku_demo_rejects_bad_arguments(tmp_path, capsys):
     assert "--explore-swing: nunchaku only" in capsys.readouterr().err
     assert main(["demo", "--out", str(out), "--styles", "lazy"]) == 2
     assert "--styles: expected some of" in capsys.readouterr().err
+    from tests.learning import toy
+
+    other = toy.demos(3).save(tmp_path / "reach.h5")
+    assert main(["demo", "--out", str(out), "--demos-file", str(other)]) == 2
+    assert "expected nunchaku demonstrations, got task 'reach'" in capsys.readouterr().err
     assert not out.exists()

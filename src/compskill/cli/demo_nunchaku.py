@@ -125,11 +125,19 @@ def run(args: argparse.Namespace) -> int:
         return 2
     t0 = time.perf_counter()
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     if args.demos_file is not None:
         print(f"[1/5] loading the demonstrations of {args.demos_file}")
         recorded = load_demos(args.demos_file)
+        if recorded.task != NUNCHAKU.name:
+            print(
+                f"compskill demo: --demos-file: expected nunchaku demonstrations, got task "
+                f"{recorded.task!r}",
+                file=sys.stderr,
+            )
+            return 2
+        out.mkdir(parents=True, exist_ok=True)
     else:
+        out.mkdir(parents=True, exist_ok=True)
         print(f"[1/5] recording {args.demos} demonstrations of the nunchaku flip (the mentor)")
         recorded = record_demos(args.demos, args.seed, workers=args.workers, progress=True)
     recorded.save(out / "recorded_demos.h5")
