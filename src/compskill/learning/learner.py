@@ -295,6 +295,17 @@ class TrialRecord:
         return asdict(self)
 
 
+def _best_arm(tries: np.ndarray) -> int | None:
+    """The arm (row of ``[successes, failures]``) with the highest Beta(1 + successes,
+    1 + failures) posterior mean among those tried; ties: the one tried most, then the first;
+    None if none was tried."""
+    n = tries.sum(axis=1)
+    if not n.sum():
+        return None
+    mean = np.where(n > 0, (1.0 + tries[:, 0]) / (2.0 + n), -1.0)
+    return int(np.lexsort((-n, -mean))[0])
+
+
 HumanCallback = Callable[[int, TrialResult, Evaluation], "Evaluation | None"]
 
 
@@ -925,11 +936,7 @@ class Learner:
         """The rhythm of ``policy`` whose practice trials succeeded best (highest posterior
         mean; ties: the one tried most, then the first), or None if none was tried."""
         tries = self._rhythm_tries.get(policy)
-        if tries is None or not tries.sum():
-            return None
-        n = tries.sum(axis=1)
-        mean = np.where(n > 0, (1.0 + tries[:, 0]) / (2.0 + n), -1.0)
-        return int(np.lexsort((-n, -mean))[0])
+        return None if tries is None else _best_arm(tries)
 
     def _practice_payload(self) -> dict[str, Any]:
         """The skill's payload with the exploring policies' tries attached."""
@@ -965,13 +972,7 @@ class Learner:
         if policy not in self._tries:
             return None
         tries = self._tries_now(policy)
-        if not tries.sum():
-            tries = self._tries[policy]
-        if not tries.sum():
-            return None
-        n = tries.sum(axis=1)
-        mean = np.where(n > 0, (1.0 + tries[:, 0]) / (2.0 + n), -1.0)
-        return int(np.lexsort((-n, -mean))[0])
+        return _best_arm(tries if tries.sum() else self._tries[policy])
 
     def _best_tried(self, name: str, data: PolicyData) -> PolicyData:
         """``data`` restricted to the best tried demonstration and the successful trials that
