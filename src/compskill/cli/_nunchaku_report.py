@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["write_nunchaku_report", "write_report_markdown"]
+__all__ = ["write_nunchaku_media", "write_report_markdown"]
 
 #: Simulation steps per video frame: 25 frames per second of video show 0.5 s of the 1 kHz
 #: simulation (half speed: the flip and the catch take about 0.3 s).
@@ -219,24 +219,28 @@ def _markdown(out: Path, summary: dict, records: list[dict], audit: list[dict]) 
     return "\n".join(lines)
 
 
-def write_nunchaku_report(out: str | Path, *, video: bool = True) -> list[Path]:
-    """Plots, videos and ``report.md`` of a nunchaku main-job run folder; returns the paths."""
+def _practice_audit(out: Path) -> list[dict]:
+    """The learned net's audit records after learning from demonstrations (practice's)."""
+    from compskill.learning.skill import LearnedSkill
+    from compskill.petri.definition import load_skill
+
+    n_lfd = len(load_skill(out / "lfd_skill" / "skill.yaml").net.audit)
+    return [a.to_dict() for a in LearnedSkill.load(out / "skill").net.audit[n_lfd:]]
+
+
+def write_nunchaku_media(out: str | Path, *, video: bool = True) -> list[Path]:
+    """Plots and videos of a nunchaku main-job run folder; returns the paths."""
     import sys
 
     from compskill.learning.report import write_plots
     from compskill.learning.run import load_records
-    from compskill.learning.skill import LearnedSkill
-    from compskill.petri.definition import load_skill
 
     out = Path(out)
     cfg = json.loads((out / "config.json").read_text())
     records = load_records(out)
-    skill = LearnedSkill.load(out / "skill")
-    n_lfd = len(load_skill(out / "lfd_skill" / "skill.yaml").net.audit)
-    audit = [a.to_dict() for a in skill.net.audit[n_lfd:]]
     paths = write_plots(out)
     if records:
-        paths.append(_t2_plot(out, records, audit))
+        paths.append(_t2_plot(out, records, _practice_audit(out)))
     if video:
         try:
             paths += _videos(out, float(cfg["learner"]["decision_period"]))
@@ -246,7 +250,6 @@ def write_nunchaku_report(out: str | Path, *, video: bool = True) -> list[Path]:
                 "egl or osmesa",
                 file=sys.stderr,
             )
-    paths.append(write_report_markdown(out))
     return paths
 
 
@@ -254,14 +257,9 @@ def write_report_markdown(out: str | Path) -> Path:
     """(Re)write ``report.md`` from the run folder's files (summary, trials, the net's audit)."""
     from compskill._io import atomic_write_text
     from compskill.learning.run import load_records
-    from compskill.learning.skill import LearnedSkill
-    from compskill.petri.definition import load_skill
 
     out = Path(out)
     summary = json.loads((out / "summary.json").read_text())
-    skill = LearnedSkill.load(out / "skill")
-    n_lfd = len(load_skill(out / "lfd_skill" / "skill.yaml").net.audit)
-    audit = [a.to_dict() for a in skill.net.audit[n_lfd:]]
     report = out / "report.md"
-    atomic_write_text(report, _markdown(out, summary, load_records(out), audit))
+    atomic_write_text(report, _markdown(out, summary, load_records(out), _practice_audit(out)))
     return report

@@ -179,8 +179,8 @@ def run(args: argparse.Namespace) -> int:
         from compskill.cli import demo_nunchaku
 
         defaults = demo_nunchaku.DEFAULTS
-        for name in ("robust", "forms_trials", "mentor_trials", "styles", "explore_swing"):
-            if getattr(args, name) is None:
+        for name in _NUNCHAKU_ONLY:
+            if getattr(args, name) is None and name in defaults:
                 setattr(args, name, defaults[name])
     for name in ("demos", "trials", "max_trials", "seed"):
         if getattr(args, name) is None:

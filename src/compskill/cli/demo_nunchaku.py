@@ -219,12 +219,12 @@ def run(args: argparse.Namespace) -> int:
     atomic_write_json(out / "summary.json", summary)
 
     print("[4/5] report")
-    from compskill.cli._nunchaku_report import write_nunchaku_report, write_report_markdown
+    from compskill.cli._nunchaku_report import write_nunchaku_media, write_report_markdown
 
-    paths = write_nunchaku_report(out, video=not args.no_video)
+    paths = write_nunchaku_media(out, video=not args.no_video)
     summary["demo_wall_s"] = time.perf_counter() - t0
     atomic_write_json(out / "summary.json", summary)
-    write_report_markdown(out)  # with the whole job's time
+    paths.append(write_report_markdown(out))  # with the whole job's time
     if args.readme is not None:
         print(f"[5/5] README: {args.readme}")
         _update_readme(Path(args.readme), out, summary)
