@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from tests.cli.test_learning_cli import SUMMARY_KEYS
 
 from compskill.cli import main
 from compskill.cli.demo_nunchaku import README_END, README_START
@@ -40,15 +41,7 @@ def test_nunchaku_demo_runs_the_whole_job(tmp_path, capsys, demos_file):
     summary = json.loads((out / "summary.json").read_text())
     # the pendulum's summary keys, and the nunchaku's
     for key in (
-        "trials",
-        "success_rate_final",
-        "eval_success_rate",
-        "eval_trials",
-        "lfd_only_success_rate",
-        "critic_accuracy",
-        "added_transitions",
-        "adaptations",
-        "wall_s",
+        *SUMMARY_KEYS,
         "demo_weight_by_style",
         "replay_success_rate",
         "robustness",

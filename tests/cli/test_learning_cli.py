@@ -8,6 +8,19 @@ import pytest
 
 from compskill.cli import main
 
+#: Keys of the main job's summary.json (the nunchaku's adds its own: test_demo_nunchaku_cli).
+SUMMARY_KEYS = (
+    "trials",
+    "success_rate_final",
+    "eval_success_rate",
+    "eval_trials",
+    "lfd_only_success_rate",
+    "critic_accuracy",
+    "added_transitions",
+    "adaptations",
+    "wall_s",
+)
+
 
 @pytest.mark.slow
 def test_demo_runs_the_whole_pipeline(tmp_path, capsys):
@@ -33,17 +46,7 @@ def test_demo_runs_the_whole_pipeline(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "eval_success_rate" in printed and "lfd_only_success_rate" in printed
     summary = json.loads((out / "summary.json").read_text())
-    for key in (
-        "trials",
-        "success_rate_final",
-        "eval_success_rate",
-        "eval_trials",
-        "lfd_only_success_rate",
-        "critic_accuracy",
-        "added_transitions",
-        "adaptations",
-        "wall_s",
-    ):
+    for key in SUMMARY_KEYS:
         assert key in summary, key
     assert summary["trials"] == 4 and summary["eval_trials"] == 4
     assert len((out / "trials.jsonl").read_text().splitlines()) == 4

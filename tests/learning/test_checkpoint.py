@@ -144,6 +144,27 @@ def test_saved_trial_data_keep_the_parameters_a_primitive_chose(tmp_path):
     np.testing.assert_array_equal(again.extras["gain"], trial.extras["gain"])
 
 
+class _Stop(Exception):
+    pass
+
+
+def _whole_and_resumed(tmp_path, learn, stop_after, **resume_kw):
+    """``learn`` uninterrupted into ``whole``; then into ``cut``, interrupted after trial
+    ``stop_after``, and resumed. Returns both learners, having checked that their records
+    match."""
+
+    def stop(rec):
+        if rec.trial == stop_after:
+            raise _Stop
+
+    whole = learn(tmp_path / "whole")
+    with pytest.raises(_Stop):
+        learn(tmp_path / "cut", progress=stop)
+    resumed = learn_run(None, None, None, tmp_path / "cut", resume=True, **resume_kw)
+    assert _records(tmp_path / "cut") == _records(tmp_path / "whole")
+    return whole, resumed
+
+
 def test_resume_keeps_an_exploring_policys_tries(tmp_path):
     from .test_learner import _mixed_gain_demos
 
@@ -154,18 +175,7 @@ def test_resume_keeps_an_exploring_policys_tries(tmp_path):
             toy.contextual_skill(), _mixed_gain_demos(), toy.PRIMITIVE, run, config=config, **kw
         )
 
-    class Stop(Exception):
-        pass
-
-    def stop_at_6(rec):
-        if rec.trial == 5:
-            raise Stop
-
-    whole = learn(tmp_path / "whole")
-    with pytest.raises(Stop):
-        learn(tmp_path / "cut", progress=stop_at_6)
-    resumed = learn_run(None, None, None, tmp_path / "cut", resume=True)
-    assert _records(tmp_path / "cut") == _records(tmp_path / "whole")
+    whole, resumed = _whole_and_resumed(tmp_path, learn, 5)
     assert (resumed._tries["drive"] == whole._tries["drive"]).all()
     assert resumed.best_tried("drive") == whole.best_tried("drive")
 
@@ -180,18 +190,7 @@ def test_resume_refits_the_critic_on_the_same_graded_trials(tmp_path):
             toy.skill(), toy.demos(), toy.TASK, run, config=config, human=_truth_grade, **kw
         )
 
-    class Stop(Exception):
-        pass
-
-    def stop_at_5(rec):
-        if rec.trial == 4:
-            raise Stop
-
-    whole = learn(tmp_path / "whole")
-    with pytest.raises(Stop):
-        learn(tmp_path / "cut", progress=stop_at_5)
-    resumed = learn_run(None, None, None, tmp_path / "cut", resume=True, human=_truth_grade)
-    assert _records(tmp_path / "cut") == _records(tmp_path / "whole")
+    whole, resumed = _whole_and_resumed(tmp_path, learn, 4, human=_truth_grade)
     assert [i for i, _, _ in resumed._graded] == [i for i, _, _ in whole._graded]
     x = whole._graded[-1][1]
     assert resumed.skill.critic.evaluate(x) == whole.skill.critic.evaluate(x)
@@ -222,18 +221,7 @@ def test_resume_keeps_the_rhythm_exploration(tmp_path):
             **kw,
         )
 
-    class Stop(Exception):
-        pass
-
-    def stop_at_9(rec):
-        if rec.trial == 8:
-            raise Stop
-
-    whole = learn(tmp_path / "whole")
-    with pytest.raises(Stop):
-        learn(tmp_path / "cut", progress=stop_at_9)
-    resumed = learn_run(None, None, None, tmp_path / "cut", resume=True, human=_truth_grade)
-    assert _records(tmp_path / "cut") == _records(tmp_path / "whole")
+    whole, resumed = _whole_and_resumed(tmp_path, learn, 8, human=_truth_grade)
     assert np.array_equal(resumed._rhythm_tries["drive"], whole._rhythm_tries["drive"])
     assert resumed.best_rhythm("drive") == whole.best_rhythm("drive")
     d = resumed.skill.net.transition_info("t1").duration
