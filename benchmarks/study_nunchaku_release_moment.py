@@ -1,0 +1,219 @@
+"""When should the learned nunchaku skill release, and can it tell from what it senses?
+
+A diagnostic of a learned skill (the main job's ``runs/demo/skill`` by default): on fresh
+starts, t2 (the release plan) is started a fixed delay of 0..``--max-delay`` ms after the
+swing-up's end (t2's condition replaced by :class:`~compskill.petri.conditions.SkillElapsed`,
+lambda_2 set to 1; the swing goes on while the net waits, ``TaskSpec.continue_motion``), one
+trial per (start, delay), graded on the ground truth. It reports
+
+* the success rate of each fixed delay, and of the best one (chosen on the same starts, so an
+  upper bound for one fixed delay);
+* the *oracle*: the starts on which some delay catches (a release timed from the true state);
+* release rules learned from the sensed state: a random forest (scikit-learn) classifies
+  "this moment catches" from the sensed state at the moment (``instant``) or from the wrist
+  load over the last 20 ms (``wrist 0/10/20 ms``), cross-validated with the starts held out
+  (``GroupKFold``); the rule fires at the moment of the highest predicted probability
+  (``argmax``) or at the first moment above 0.5 (``first > 0.5``), and its success rate is
+  read off the grid. The grouped ROC AUC says how well the sensed state separates the moments
+  that catch from those that do not.
+
+If the oracle is far above the best fixed delay and the learned rules are not, the release
+moment is what limits the skill, and the sensed state at hand does not tell it.
+
+Usage::
+
+    python benchmarks/study_nunchaku_release_moment.py --skill runs/demo/skill --starts 40 \\
+        --max-delay 40 --json runs/release_moment.json      # about 6 min on 2 cores
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _common import make_parser, print_table, write_json
+from compskill.learning.skill import LearnedSkill
+from compskill.learning.trials import run_trials, trial_seeds
+from compskill.petri.adapt import set_condition, set_fire_prob
+from compskill.petri.conditions import Always, SkillElapsed
+
+#: The evaluation seeds of the main job (``compskill demo``): never used in its learning.
+EVAL_SEED = (2028, 7919)
+WRIST = ("wrist_fx", "wrist_fy", "wrist_fz", "wrist_tx", "wrist_ty", "wrist_tz")
+
+
+def _skill_released_at(folder: str, condition) -> LearnedSkill:
+    """The saved skill with t2's condition replaced and lambda_2 set to 1."""
+    skill = LearnedSkill.load(folder)
+    if "t2" not in skill.net.transitions:
+        raise ValueError(f"--skill: {folder} has no transition 't2' (not a nunchaku skill?)")
+    set_fire_prob(skill.net, "t2", 1.0, reason="study: release moment")
+    set_condition(skill.net, "t2", condition, reason="study: release moment")
+    return skill
+
+
+def _t2_start(result) -> float:
+    for e in result.trace.events:
+        if e.transition == "t2" and e.event == "start":
+            return float(e.time)
+    raise RuntimeError(f"seed {result.seed}: t2 never started")
+
+
+def _run(skill: LearnedSkill, seeds: list[int], workers: int):
+    return run_trials(skill.payload(), skill.task, seeds, workers=workers, decision_period=0.001)
+
+
+def grid(folder: str, seeds: list[int], delays: np.ndarray, workers: int) -> dict:
+    """Success and failure per (delay, start); the sensed history of every start."""
+    first = _run(_skill_released_at(folder, Always()), seeds, workers)
+    t_end = next(
+        e.time for e in first[0].trace.events if e.transition == "t1" and e.event == "complete"
+    )
+    success, failure = [], []
+    for d in delays:
+        res = _run(_skill_released_at(folder, SkillElapsed(t_end + d / 1000)), seeds, workers)
+        for r in res:
+            t = _t2_start(r)
+            if abs(t - (t_end + d / 1000)) > 1.5e-3:
+                raise RuntimeError(f"seed {r.seed}: t2 started at {t:.4f} s, not {d} ms late")
+        success.append([bool(r.success) for r in res])
+        failure.append([str(r.truth.get("failure")) for r in res])
+        print(f"  delay {d:3d} ms: {sum(success[-1])}/{len(seeds)}", flush=True)
+    # the last (longest) delay's trials hold every shorter delay's history: the runs are the
+    # same up to t2's start
+    history = [(r.times, r.states) for r in res]
+    return {
+        "t_end": t_end,
+        "success": np.array(success),
+        "failure": np.array(failure),
+        "history": history,
+    }
+
+
+def _features(g: dict, delays: np.ndarray, cols: list[int], lags: list[int]) -> np.ndarray:
+    """Per (start, delay), the sensed columns ``cols`` at the release and ``lags`` ms before."""
+    rows = []
+    for times, states in g["history"]:
+        for d in delays:
+            k = int(np.searchsorted(times, g["t_end"] + d / 1000 - 1e-7))
+            rows.append(np.concatenate([states[k - lag, cols] for lag in lags]))
+    return np.array(rows)
+
+
+def learned_rules(g: dict, names: list[str], delays: np.ndarray, seed: int) -> list[dict]:
+    """Grouped-CV release rules from the sensed state (module docstring)."""
+    from sklearn.ensemble import RandomForestClassifier
+    from sklearn.metrics import roc_auc_score
+    from sklearn.model_selection import GroupKFold, cross_val_predict
+
+    S = g["success"]
+    n_delays, n_starts = S.shape
+    y = S.T.reshape(-1)
+    groups = np.repeat(np.arange(n_starts), n_delays)
+    wrist = [names.index(n) for n in WRIST]
+    cases = {
+        "instant (every sensed variable)": (list(range(len(names))), [0]),
+        "wrist 0/10/20 ms": (wrist, [0, 10, 20]),
+    }
+    out = []
+    for label, (cols, lags) in cases.items():
+        X = _features(g, delays, cols, lags)
+        if y.all() or not y.any():
+            out.append({"rule": label, "auc": None, "argmax": None, "first > 0.5": None})
+            continue
+        clf = RandomForestClassifier(300, min_samples_leaf=3, random_state=seed, n_jobs=2)
+        cv = GroupKFold(min(8, n_starts))
+        p = cross_val_predict(clf, X, y, groups=groups, cv=cv, method="predict_proba")[:, 1]
+        P = p.reshape(n_starts, n_delays)
+        best = np.argmax(P, axis=1)
+        above = [np.flatnonzero(row > 0.5) for row in P]
+        first = [a[0] if len(a) else n_delays - 1 for a in above]
+        out.append(
+            {
+                "rule": label,
+                "auc": float(roc_auc_score(y, p)),
+                "argmax": float(np.mean([S[k, i] for i, k in enumerate(best)])),
+                "first > 0.5": float(np.mean([S[k, i] for i, k in enumerate(first)])),
+            }
+        )
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = make_parser(__doc__.split("\n")[0])
+    parser.add_argument("--skill", default="runs/demo/skill", help="a saved nunchaku skill")
+    parser.add_argument("--starts", type=int, default=40, help="fresh starts (evaluation seeds)")
+    parser.add_argument("--max-delay", type=int, default=40, help="latest release delay (ms)")
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.starts, args.max_delay = 6, 4
+    if args.starts < 2:
+        parser.error("--starts: expected at least 2")
+    if not 0 <= args.max_delay <= 500:
+        parser.error("--max-delay: expected 0..500 ms")
+    if not Path(args.skill).is_dir():
+        parser.error(f"--skill: {args.skill} is not a saved skill (run `make demo` first)")
+    t0 = time.perf_counter()
+    seeds = trial_seeds(np.random.SeedSequence(list(EVAL_SEED)), args.starts)
+    delays = np.arange(args.max_delay + 1)
+    names = list(LearnedSkill.load(args.skill).net.state_names)
+    g = grid(args.skill, seeds, delays, args.workers)
+    S = g["success"]
+    per_delay = S.mean(axis=1)
+    best = int(np.argmax(per_delay))
+    records = [
+        {"rule": "release as the swing-up ends (0 ms)", "success": float(per_delay[0])},
+        {
+            "rule": f"best fixed delay ({delays[best]} ms, chosen on these starts)",
+            "success": float(per_delay[best]),
+        },
+        {"rule": "oracle: some delay catches", "success": float(S.any(axis=0).mean())},
+    ]
+    for r in learned_rules(g, names, delays, seed=0):
+        records.append(
+            {"rule": f"learned, {r['rule']}, argmax", "success": r["argmax"], "auc": r["auc"]}
+        )
+        records.append(
+            {
+                "rule": f"learned, {r['rule']}, first > 0.5",
+                "success": r["first > 0.5"],
+                "auc": r["auc"],
+            }
+        )
+    elapsed = time.perf_counter() - t0
+    print_table(
+        records,
+        ["rule", "success", "auc"],
+        title=f"release moment, {args.starts} starts x {len(delays)} delays ({elapsed:.0f} s)",
+    )
+    rows = [
+        "".join(
+            "#" if s else ("m" if f == "missed_catch" else ".")
+            for s, f in zip(S[:, i], g["failure"][:, i], strict=True)
+        )
+        for i in range(S.shape[1])
+    ]
+    print("per start, delay 0 -> max ('#' catch, 'm' missed_catch, '.' other failure):")
+    print("\n".join(rows))
+    if args.json:
+        write_json(
+            args.json,
+            records,
+            skill=args.skill,
+            starts=args.starts,
+            delays_ms=delays.tolist(),
+            success_per_delay=per_delay.tolist(),
+            grid=rows,
+            seconds=elapsed,
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
