@@ -461,18 +461,15 @@ def _two_rhythm_demos():
     return DemoSet("reach", ["pos", "vel"], ["push"], ["t0", "t1", "t2", "t3"], out)
 
 
+def _rhythm_config(**kw):
+    """24 trials in batches of 4, the ``drive`` policy exploring its rhythms."""
+    cfg = dict(max_trials=24, batch_size=4, workers=1, window=30, max_fit_points=80, n_knots=8)
+    return LearnerConfig(**cfg, one_rhythm=("drive",), **kw)
+
+
 def test_exploring_rhythms_weights_down_the_style_the_robot_cannot_execute():
     demos = _two_rhythm_demos()
-    cfg = LearnerConfig(
-        max_trials=24,
-        batch_size=4,
-        workers=1,
-        window=30,
-        max_fit_points=80,
-        n_knots=8,
-        one_rhythm=("drive",),
-        explore=("drive",),
-    )
+    cfg = _rhythm_config(explore=("drive",))
     learner = Learner(toy.contextual_skill(), demos, toy.TASK, cfg)
     lfd = learner.learn_from_demonstrations()
     rhythms = learner._rhythms["drive"]
@@ -524,3 +521,33 @@ def test_pooled_exploration_prior_starts_every_arm_at_the_pooled_success_rate():
     np.testing.assert_allclose(ex["alpha"], 1.0 + t[:, 0])
     with pytest.raises(ValueError, match="explore_prior"):
         LearnerConfig(explore_prior=-1.0)
+
+
+def test_a_plan_explored_under_explored_rhythms_is_counted_and_kept_per_rhythm():
+    # t1 (drive) explores two rhythms batch by batch, t4 (kick) one demonstrated gain per trial
+    demos = toy.two_part_demos()
+    cfg = _rhythm_config(explore=("drive", "kick"))
+    learner = Learner(toy.two_part_skill(), demos, toy.TWO_PART, cfg)
+    learner.learn_from_demonstrations()
+    assert sorted(learner._rhythms["drive"]["seconds"]) == pytest.approx([0.4, 1.2], abs=0.011)
+    learned = learner.practise(human=_truth_grade)
+    by_rhythm = learner._tries_by_rhythm["kick"]
+    pooled = learner._tries["kick"]
+    assert pooled.sum() == 24 and len(by_rhythm) == 2
+    np.testing.assert_array_equal(sum(by_rhythm.values()), pooled)
+    # each trial's grade went to the table of the rhythm its batch ran
+    ran = [learner._rhythm_of_trial[r.trial]["drive"] for r in learner.records]
+    for g in set(ran):
+        assert by_rhythm[f"drive={g}"].sum() == ran.count(g)
+    # the skill keeps the best rhythm and, under it, the best plan by that rhythm's trials alone
+    kept = learner.best_rhythm("drive")
+    table = by_rhythm[f"drive={kept}"]
+    mean = (1 + table[:, 0]) / (2 + table.sum(axis=1))
+    best = learner.best_tried("kick")
+    assert table[best].sum() > 0 and mean[best] == mean[table.sum(axis=1) > 0].max()
+    assert set(learned.policies["kick"].subset_sources) <= {best} | set(range(12, 12 + 24))
+    again = Learner(toy.two_part_skill(), demos, toy.TWO_PART, cfg)
+    again.practise(human=_truth_grade)
+    assert again._tries_by_rhythm["kick"].keys() == by_rhythm.keys()
+    for key, t in by_rhythm.items():
+        np.testing.assert_array_equal(again._tries_by_rhythm["kick"][key], t)

@@ -176,3 +176,77 @@ def contextual_skill():
     d = skill().to_dict()
     d["transitions"]["t1"]["form"] = "contextual"
     return skill_from_dict(d)
+
+
+# A reach in two parts, for a swing-like rhythm policy followed by a release-like primitive:
+# t1 (``drive``, contextual) brings the position near 0.5 in one of two rhythms, t4 (``kick``,
+# the one-parameter GainPrimitive) finishes the reach from there.
+TWO_PART = TaskSpec(
+    **{
+        **TASK.__dict__,
+        "name": "reach-two-part",
+        "skill": "reach-two-part",
+        "primitives": {"kick": "toy_gain"},
+        "max_seconds": 4.0,
+    }
+)
+register_task(TWO_PART)
+
+
+def two_part_skill():
+    """:func:`contextual_skill` with t4 (``kick``, contextual, 1 s) between P2 and a new P3."""
+    from compskill.petri import skill_from_dict
+
+    d = contextual_skill().to_dict()
+    d["name"] = "reach-two-part"
+    d["places"]["P3"] = {}
+    for t in ("t2", "t3"):
+        d["transitions"][t]["inputs"] = ["P3"]
+    d["transitions"]["t4"] = {
+        "inputs": ["P2"],
+        "outputs": ["P3"],
+        "policy": "kick",
+        "form": "contextual",
+        "duration": 1.0,
+    }
+    return skill_from_dict(d)
+
+
+def two_part_demos() -> DemoSet:
+    """Twelve two-part reaches: ``short`` drives of 0.4 s (seeds 0-5) and ``long`` ones of
+    1.2 s (6-11), then a kick of 1 s with gain 12 (even seeds) or 1 (odd), recorded in
+    ``extras["gain"]`` at the kick's first step. The weak kicks fall short."""
+    out = []
+    for i in range(12):
+        env = Reach(limit=10.0)
+        obs, _ = env.reset(seed=i)
+        n_drive = 40 if i < 6 else 120
+        gain = 12.0 if i % 2 == 0 else 1.0
+        X, U, T = [], [], []
+        for k in range(n_drive + 100):
+            if k < n_drive:
+                u = np.array([(20.0 if i < 6 else 4.0) * (0.5 - obs[0]) - 4.0 * obs[1]])
+            else:
+                u = np.array([gain * (1.0 - obs[0]) - 2.0 * obs[1]])
+            X.append(obs)
+            U.append(u)
+            T.append(1 if k < n_drive else 2)
+            obs, *_ = env.step(u)
+        extras = np.full((len(X), 1), np.nan)
+        extras[n_drive] = gain
+        success = bool(env.s[0] > 0.8)
+        out.append(
+            Demonstration(
+                times=np.arange(len(X)) * env.dt,
+                states=np.array(X),
+                controls=np.array(U),
+                transition=np.array(T),
+                success=success,
+                score=0.9 if success else 0.1,
+                style="short" if i < 6 else "long",
+                seed=i,
+                transition_scores={"t1": 0.9, "t4": 0.9 if success else 0.1},
+                extras={"gain": extras},
+            )
+        )
+    return DemoSet("reach-two-part", ["pos", "vel"], ["push"], ["t0", "t1", "t4", "t2", "t3"], out)
