@@ -15,10 +15,15 @@ trial per (start, delay), graded on the ground truth. It reports
   (``GroupKFold``); the rule fires at the moment of the highest predicted probability
   (``argmax``) or at the first moment above 0.5 (``first > 0.5``), and its success rate is
   read off the grid. The grouped ROC AUC says how well the sensed state separates the moments
-  that catch from those that do not.
+  that catch from those that do not;
+* the same rules learned from the nunchaku's *true* state at the moment (chain angles and
+  rates, stick 2's angle; the robot does not sense them), alone and with the sensed state:
+  if they do no better, what limits the rule is not the sensing but how irregular the map
+  from the state at the release to the catch is for the data at hand.
 
 If the oracle is far above the best fixed delay and the learned rules are not, the release
-moment is what limits the skill, and the sensed state at hand does not tell it.
+moment is what limits the skill, and neither the sensed state nor (with this much data) the
+true one tells it.
 
 Usage::
 
@@ -32,12 +37,14 @@ import sys
 import time
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _common import make_parser, print_table, write_json
 from compskill.learning.skill import LearnedSkill
+from compskill.learning.tasks import get_task
 from compskill.learning.trials import run_trials, trial_seeds
 from compskill.petri.adapt import set_condition, set_fire_prob
 from compskill.petri.conditions import Always, SkillElapsed
@@ -95,6 +102,48 @@ def grid(folder: str, seeds: list[int], delays: np.ndarray, workers: int) -> dic
     }
 
 
+class _RecordTruth(gym.Wrapper):
+    """Keeps the nunchaku's true state (chain angles and rates, stick 2's angle) at each step:
+    what the robot does *not* sense, to tell a sensing limit from a learning one."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.physics = env.unwrapped.physics
+        self.dt = env.unwrapped.dt
+        self.log: list[np.ndarray] = []
+
+    def reset(self, **kwargs):
+        self.log = []
+        return super().reset(**kwargs)
+
+    def step(self, action):
+        out = super().step(action)
+        info = out[-1]
+        self.log.append(
+            np.r_[info["time"], info["chain_angles"], info["chain_rates"], info["stick2_angle"]]
+        )
+        return out
+
+
+def true_states(folder: str, seeds: list[int], g: dict, delays: np.ndarray) -> np.ndarray:
+    """The true nunchaku state at each (start, delay)'s release, shape (starts * delays, f):
+    the longest delay's trials rerun in this process with :class:`_RecordTruth`."""
+    from compskill.learning.skill import build_executor
+
+    skill = _skill_released_at(folder, SkillElapsed(g["t_end"] + delays[-1] / 1000))
+    env = _RecordTruth(get_task(skill.task).make_env())
+    ex = build_executor(skill.task, skill.net, skill.policies, env, decision_period=0.001)
+    rows = []
+    for seed in seeds:
+        ex.run(seed)
+        log = np.array(env.log)
+        for d in delays:
+            # the state after the step before t2's start: what the sensed state shows then
+            k = int(np.searchsorted(log[:, 0], g["t_end"] + d / 1000 - 1e-7))
+            rows.append(log[k - 1, 1:])
+    return np.array(rows)
+
+
 def _features(g: dict, delays: np.ndarray, cols: list[int], lags: list[int]) -> np.ndarray:
     """Per (start, delay), the sensed columns ``cols`` at the release and ``lags`` ms before."""
     rows = []
@@ -105,7 +154,9 @@ def _features(g: dict, delays: np.ndarray, cols: list[int], lags: list[int]) -> 
     return np.array(rows)
 
 
-def learned_rules(g: dict, names: list[str], delays: np.ndarray, seed: int) -> list[dict]:
+def learned_rules(
+    g: dict, names: list[str], delays: np.ndarray, seed: int, truth: np.ndarray
+) -> list[dict]:
     """Grouped-CV release rules from the sensed state (module docstring)."""
     from sklearn.ensemble import RandomForestClassifier
     from sklearn.metrics import roc_auc_score
@@ -116,13 +167,15 @@ def learned_rules(g: dict, names: list[str], delays: np.ndarray, seed: int) -> l
     y = S.T.reshape(-1)
     groups = np.repeat(np.arange(n_starts), n_delays)
     wrist = [names.index(n) for n in WRIST]
+    instant = _features(g, delays, list(range(len(names))), [0])
     cases = {
-        "instant (every sensed variable)": (list(range(len(names))), [0]),
-        "wrist 0/10/20 ms": (wrist, [0, 10, 20]),
+        "instant (every sensed variable)": instant,
+        "wrist 0/10/20 ms": _features(g, delays, wrist, [0, 10, 20]),
+        "true nunchaku state (not sensed)": truth,
+        "true nunchaku state + every sensed variable": np.c_[truth, instant],
     }
     out = []
-    for label, (cols, lags) in cases.items():
-        X = _features(g, delays, cols, lags)
+    for label, X in cases.items():
         if y.all() or not y.any():
             out.append({"rule": label, "auc": None, "argmax": None, "first > 0.5": None})
             continue
@@ -175,7 +228,8 @@ def main(argv: list[str] | None = None) -> int:
         },
         {"rule": "oracle: some delay catches", "success": float(S.any(axis=0).mean())},
     ]
-    for r in learned_rules(g, names, delays, seed=0):
+    truth = true_states(args.skill, seeds, g, delays)
+    for r in learned_rules(g, names, delays, seed=0, truth=truth):
         records.append(
             {"rule": f"learned, {r['rule']}, argmax", "success": r["argmax"], "auc": r["auc"]}
         )
