@@ -8,14 +8,14 @@ trial per (start, delay), graded on the ground truth. It reports
 
 * the success rate of each fixed delay, and of the best one (chosen on the same starts, so an
   upper bound for one fixed delay);
-* the *oracle*: the starts on which some delay catches (a release timed from the true state);
+* the *oracle*: the starts on which some delay catches (a release rule that knew the moment);
 * release rules learned from the sensed state: a random forest (scikit-learn) classifies
   "this moment catches" from the sensed state at the moment (``instant``) or from the wrist
   load over the last 20 ms (``wrist 0/10/20 ms``), cross-validated with the starts held out
   (``GroupKFold``); the rule fires at the moment of the highest predicted probability
-  (``argmax``) or at the first moment above 0.5 (``first > 0.5``), and its success rate is
-  read off the grid. The grouped ROC AUC says how well the sensed state separates the moments
-  that catch from those that do not;
+  (``argmax``) or at the first moment above 0.5 (``first > 0.5``; the latest if none is),
+  and its success rate is read off the grid. The grouped ROC AUC says how well the sensed
+  state separates the moments that catch from those that do not;
 * the same rules learned from the nunchaku's *true* state at the moment (chain angles and
   rates, stick 2's angle; the robot does not sense them), alone and with the sensed state:
   if they do no better, what limits the rule is not the sensing but how irregular the map
@@ -138,9 +138,9 @@ def true_states(folder: str, seeds: list[int], g: dict, delays: np.ndarray) -> n
         ex.run(seed)
         log = np.array(env.log)
         for d in delays:
-            # the state after the step before t2's start: what the sensed state shows then
+            # the state after the step that ends at t2's start, which the robot senses then
             k = int(np.searchsorted(log[:, 0], g["t_end"] + d / 1000 - 1e-7))
-            rows.append(log[k - 1, 1:])
+            rows.append(log[k, 1:])
     return np.array(rows)
 
 
