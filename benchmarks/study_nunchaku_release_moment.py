@@ -21,6 +21,11 @@ trial per (start, delay), graded on the ground truth. It reports
   if they do no better, what limits the rule is not the sensing but how irregular the map
   from the state at the release to the catch is for the data at hand.
 
+* ``--start-noise``: the learned skill as it is (its own t2 condition and lambda_2) on
+  ``--noise-trials`` evaluation seeds with the environment's start spread (``start_noise``,
+  default 0.01: +-1 cm on the fist, +-0.1 rad on the chain) made smaller: how much of the
+  failure the spread of the starts explains.
+
 If the oracle is far above the best fixed delay and the learned rules are not, the release
 moment is what limits the skill, and neither the sensed state nor (with this much data) the
 true one tells it.
@@ -28,7 +33,7 @@ true one tells it.
 Usage::
 
     python benchmarks/study_nunchaku_release_moment.py --skill runs/demo/skill --starts 40 \\
-        --max-delay 40 --json runs/release_moment.json      # about 6 min on 2 cores
+        --max-delay 40 --json runs/release_moment.json      # about 7 min on 2 cores
 """
 
 from __future__ import annotations
@@ -43,6 +48,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _common import make_parser, print_table, write_json
+from compskill.learning.evaluate import evaluate_skill
 from compskill.learning.skill import LearnedSkill
 from compskill.learning.tasks import get_task
 from compskill.learning.trials import run_trials, trial_seeds
@@ -203,9 +209,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--starts", type=int, default=40, help="fresh starts (evaluation seeds)")
     parser.add_argument("--max-delay", type=int, default=40, help="latest release delay (ms)")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument(
+        "--start-noise",
+        default="0.01,0.005,0.0025,0.001",
+        help="comma-separated start spreads for the learned skill as it is ('' to skip)",
+    )
+    parser.add_argument("--noise-trials", type=int, default=100, help="trials per start spread")
     args = parser.parse_args(argv)
     if args.quick:
-        args.starts, args.max_delay = 6, 4
+        args.starts, args.max_delay, args.noise_trials = 6, 4, 4
+    try:
+        spreads = [float(v) for v in args.start_noise.split(",") if v.strip()]
+    except ValueError:
+        parser.error(f"--start-noise: expected comma-separated numbers, got {args.start_noise!r}")
+    if any(not 0 <= v <= 0.05 for v in spreads):
+        parser.error(f"--start-noise: expected spreads in 0..0.05, got {spreads}")
+    if args.noise_trials < 1:
+        parser.error("--noise-trials: expected at least 1")
     if args.starts < 2:
         parser.error("--starts: expected at least 2")
     if not 0 <= args.max_delay <= 500:
@@ -240,6 +260,24 @@ def main(argv: list[str] | None = None) -> int:
                 "auc": r["auc"],
             }
         )
+    if spreads:
+        skill = LearnedSkill.load(args.skill)
+        noise_seeds = trial_seeds(np.random.SeedSequence(list(EVAL_SEED)), args.noise_trials)
+        for spread in spreads:
+            ev = evaluate_skill(
+                skill,
+                noise_seeds,
+                workers=args.workers,
+                env_overrides={"start_noise": spread},
+                decision_period=0.001,
+            )
+            records.append(
+                {
+                    "rule": f"the learned skill as it is, start spread {spread:g} "
+                    f"({args.noise_trials} trials)",
+                    "success": ev["success_rate"],
+                }
+            )
     elapsed = time.perf_counter() - t0
     print_table(
         records,
