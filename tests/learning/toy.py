@@ -215,7 +215,7 @@ def two_part_skill():
 def two_part_demos() -> DemoSet:
     """Twelve two-part reaches: ``short`` drives of 0.4 s (seeds 0-5) and ``long`` ones of
     1.2 s (6-11), then a kick of 1 s with gain 12 (even seeds) or 1 (odd), recorded in
-    ``extras["gain"]`` at the kick's first step. The weak kicks fall short."""
+    ``extras["gain"]`` at the kick's first step. Four of the six weak kicks fall short."""
     out = []
     for i in range(12):
         env = Reach(limit=10.0)
