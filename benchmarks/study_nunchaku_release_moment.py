@@ -48,15 +48,18 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _common import make_parser, print_table, write_json
+from compskill.cli.demo_nunchaku import DEFAULTS
 from compskill.learning.evaluate import evaluate_skill
+from compskill.learning.run import evaluation_seeds
 from compskill.learning.skill import LearnedSkill
 from compskill.learning.tasks import get_task
-from compskill.learning.trials import run_trials, trial_seeds
+from compskill.learning.trials import run_trials
 from compskill.petri.adapt import set_condition, set_fire_prob
 from compskill.petri.conditions import Always, SkillElapsed
 
-#: The evaluation seeds of the main job (``compskill demo``): never used in its learning.
-EVAL_SEED = (2028, 7919)
+#: The seed of the main job's evaluation trials (``compskill demo``: its seed + 1), never used
+#: in its learning.
+EVAL_SEED = DEFAULTS["seed"] + 1
 WRIST = ("wrist_fx", "wrist_fy", "wrist_fz", "wrist_tx", "wrist_ty", "wrist_tz")
 
 
@@ -233,7 +236,7 @@ def main(argv: list[str] | None = None) -> int:
     if not Path(args.skill).is_dir():
         parser.error(f"--skill: {args.skill} is not a saved skill (run `make demo` first)")
     t0 = time.perf_counter()
-    seeds = trial_seeds(np.random.SeedSequence(list(EVAL_SEED)), args.starts)
+    seeds = evaluation_seeds(EVAL_SEED, args.starts)
     delays = np.arange(args.max_delay + 1)
     names = list(LearnedSkill.load(args.skill).net.state_names)
     g = grid(args.skill, seeds, delays, args.workers)
@@ -262,7 +265,7 @@ def main(argv: list[str] | None = None) -> int:
         )
     if spreads:
         skill = LearnedSkill.load(args.skill)
-        noise_seeds = trial_seeds(np.random.SeedSequence(list(EVAL_SEED)), args.noise_trials)
+        noise_seeds = evaluation_seeds(EVAL_SEED, args.noise_trials)
         for spread in spreads:
             ev = evaluate_skill(
                 skill,

@@ -66,6 +66,13 @@ def test_nunchaku_demo_runs_the_whole_job(tmp_path, capsys, demos_file):
     assert len(summary["lfd_only_by_form"]) == 2
     baselines = [json.loads(line) for line in (out / "baselines.jsonl").read_text().splitlines()]
     assert sum(r["skill"] == "replay" for r in baselines) == 3
+    # the baselines ran on the evaluation's trials
+    evaluated = [json.loads(line) for line in (out / "evaluation.jsonl").read_text().splitlines()]
+    learned_seeds = [r["seed"] for r in evaluated if r["skill"] == "learned"]
+    assert [r["seed"] for r in baselines if r["skill"] == "replay"] == learned_seeds
+    assert [r["seed"] for r in baselines if r.get("change") == "chain_length x1.1"] == (
+        learned_seeds[:2]
+    )
     # every style learns by default, the swing-up exploring the rhythms of each
     recorded = load_demos(out / "recorded_demos.h5")
     assert len(recorded) == 4

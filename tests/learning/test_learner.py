@@ -551,3 +551,16 @@ def test_a_plan_explored_under_explored_rhythms_is_counted_and_kept_per_rhythm()
     assert again._tries_by_rhythm["kick"].keys() == by_rhythm.keys()
     for key, t in by_rhythm.items():
         np.testing.assert_array_equal(again._tries_by_rhythm["kick"][key], t)
+
+
+def test_evaluation_seeds_are_a_stream_of_their_own():
+    from compskill.learning.run import evaluation_seeds
+
+    seeds = evaluation_seeds(1, 20)
+    assert seeds == evaluation_seeds(1, 20) and len(set(seeds)) == 20
+    assert seeds[:5] == evaluation_seeds(1, 5)
+    assert evaluation_seeds(2, 20) != seeds
+    with pytest.raises(ValueError, match="trials"):
+        evaluation_seeds(1, 0)
+    with pytest.raises(ValueError, match="seed"):
+        evaluation_seeds(-1, 5)

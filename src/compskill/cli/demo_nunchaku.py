@@ -135,11 +135,10 @@ def run(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
             return 2
-        out.mkdir(parents=True, exist_ok=True)
     else:
-        out.mkdir(parents=True, exist_ok=True)
         print(f"[1/5] recording {args.demos} demonstrations of the nunchaku flip (the mentor)")
         recorded = record_demos(args.demos, args.seed, workers=args.workers, progress=True)
+    out.mkdir(parents=True, exist_ok=True)  # after the checks: bad input writes nothing
     recorded.save(out / "recorded_demos.h5")
     by_style = Counter(d.style for d in recorded)
     ok_style = Counter(d.style for d in recorded.successes)
@@ -161,7 +160,9 @@ def run(args: argparse.Namespace) -> int:
         f"      learning from {len(demos.successes)} successful demonstrations "
         f"({', '.join(styles)}), "
         f"{len(demos) - len(demos.successes) - n_attempts} failed demonstration(s) and "
-        f"{n_attempts} failed mistimed attempts (+-15 ms, for the critic)"
+        f"{n_attempts} failed mistimed attempts ("
+        + ", ".join(f"{v:+d}" for v in DEFAULTS["mistimed_ms"])
+        + " ms, for the critic)"
     )
 
     n_mentor = min(args.mentor_trials, args.max_trials)
@@ -246,13 +247,12 @@ def _baselines_and_robustness(
     from compskill.envs.nunchaku import NunchakuFlipEnv
     from compskill.learning import Learner, evaluate_skill
     from compskill.learning.nunchaku_task import NUNCHAKU
-    from compskill.learning.run import _jsonl
+    from compskill.learning.run import _jsonl, evaluation_seeds
     from compskill.learning.skill import LearnedSkill
-    from compskill.learning.trials import trial_seeds
     from compskill.mentors.nunchaku import replay_trials
     from compskill.petri.definition import builtin_skill, load_skill
 
-    seeds = trial_seeds(np.random.SeedSequence([args.seed + 1, 7919]), args.trials)
+    seeds = evaluation_seeds(args.seed + 1, args.trials)  # evaluate_run's trials
     dp = learner.config.decision_period
     rows: list[dict] = []
     result: dict[str, Any] = {}

@@ -35,7 +35,14 @@ from compskill.learning.tasks import TaskSpec, get_task, task_names
 from compskill.learning.trials import trial_seeds
 from compskill.petri import SkillDefinition, load_skill, save_skill
 
-__all__ = ["evaluate_run", "learn_run", "load_records", "resolve_task", "summarise"]
+__all__ = [
+    "evaluate_run",
+    "evaluation_seeds",
+    "learn_run",
+    "load_records",
+    "resolve_task",
+    "summarise",
+]
 
 
 def resolve_task(name: str) -> TaskSpec:
@@ -214,6 +221,14 @@ def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
     return old
 
 
+def evaluation_seeds(seed: int, trials: int) -> list[int]:
+    """The seeds of :func:`evaluate_run`'s ``trials`` evaluation trials: children of
+    ``SeedSequence([seed, 7919])``, a stream the learner's practice (``SeedSequence(
+    config.seed)``) never uses. Baselines compared on the same trials take them from here."""
+    seed = check_int(seed, "seed", low=0)
+    return trial_seeds(np.random.SeedSequence([seed, 7919]), check_int(trials, "trials", low=1))
+
+
 def evaluate_run(
     run: str | os.PathLike[str],
     trials: int = 100,
@@ -225,9 +240,8 @@ def evaluate_run(
 ) -> dict[str, Any]:
     """Evaluate a run's learned skill (and its LfD-only baseline) on fresh seeds.
 
-    The evaluation seeds come from ``SeedSequence([seed, 7919])``, a stream the learner's
-    practice (``SeedSequence(config.seed)``) never uses. Results go to ``evaluation.jsonl``
-    and ``summary.json``.
+    The evaluation seeds are :func:`evaluation_seeds` of ``seed``. Results go to
+    ``evaluation.jsonl`` and ``summary.json``.
 
     Returns
     -------
@@ -236,8 +250,7 @@ def evaluate_run(
     """
     t0 = time.perf_counter()
     run = Path(run)
-    trials = check_int(trials, "trials", low=1)
-    seeds = trial_seeds(np.random.SeedSequence([check_int(seed, "seed", low=0), 7919]), trials)
+    seeds = evaluation_seeds(seed, trials)
     skill = LearnedSkill.load(run / "skill")
     cfg = json.loads((run / "config.json").read_text())
     dp = float(cfg["learner"]["decision_period"])
@@ -261,7 +274,7 @@ def evaluate_run(
     summary.update(
         {
             "eval_success_rate": learned["success_rate"],
-            "eval_trials": trials,
+            "eval_trials": len(seeds),
             "eval_seed": seed,
             "critic_accuracy": learned["critic_accuracy"],
             "eval_failures": learned["failures"],
