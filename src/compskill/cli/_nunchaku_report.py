@@ -136,7 +136,7 @@ def _best(b: dict | None) -> str:
     )
 
 
-def _markdown(out: Path, summary: dict, records: list[dict], audit: list[dict]) -> str:
+def _markdown(summary: dict, records: list[dict], audit: list[dict]) -> str:
     from compskill.cli.demo_nunchaku import _results_table
 
     n = len(records)
@@ -261,5 +261,5 @@ def write_report_markdown(out: str | Path) -> Path:
     out = Path(out)
     summary = json.loads((out / "summary.json").read_text())
     report = out / "report.md"
-    atomic_write_text(report, _markdown(out, summary, load_records(out), _practice_audit(out)))
+    atomic_write_text(report, _markdown(summary, load_records(out), _practice_audit(out)))
     return report

@@ -894,8 +894,9 @@ class Learner:
         return self.skill
 
     def _draw_rhythm(self, policy: str, start: int) -> int:
-        """Thompson sampling: a Beta(1 + successes, 1 + failures) draw per rhythm, from a
-        stream of the experiment seed and the batch's first trial (resume-exact)."""
+        """Thompson sampling: a Beta draw per rhythm (the prior of :meth:`_prior` plus its
+        graded successes and failures), from a stream of the experiment seed and the batch's
+        first trial (resume-exact)."""
         tries = self._rhythm_tries[policy]
         a0, b0 = self._prior(tries)
         gen = np.random.default_rng([self.config.seed, 0x5EED, start])
