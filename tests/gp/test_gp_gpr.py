@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from numpy.linalg import LinAlgError
+from scipy import sparse
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 from sklearn.gaussian_process import GaussianProcessRegressor
@@ -208,27 +209,40 @@ def test_cholesky_failure_says_what_to_change():
 
 
 @pytest.mark.parametrize(
-    ("X", "U", "w", "params", "exc", "match"),
+    ("X", "y", "w", "params", "exc", "match"),
     [
-        (np.zeros(5), np.zeros(5), None, {}, ValueError, "X: expected a 2-D array"),
-        (np.zeros((5, 2)), np.zeros(4), None, {}, ValueError, "U: expected 5 rows"),
-        (np.zeros((5, 2)), np.zeros((5, 2, 1)), None, {}, ValueError, "U: expected a 1-D or 2-D"),
+        # X and y: scikit-learn's validate_data and its messages.
+        (np.zeros(5), np.zeros(5), None, {}, ValueError, "Expected 2D array, got 1D array"),
+        (np.zeros((5, 0)), np.zeros(5), None, {}, ValueError, r"0 feature\(s\)"),
+        (np.zeros((5, 2)), None, None, {}, ValueError, "requires y to be passed"),
+        (np.zeros((5, 2)), np.zeros(4), None, {}, ValueError, r"inconsistent numbers.*\[5, 4\]"),
+        (np.zeros((5, 2)), np.zeros((5, 2, 1)), None, {}, ValueError, "Found array with dim 3"),
         (
             np.r_[[[np.nan, 0]], np.zeros((4, 2))],
             np.zeros(5),
             None,
             {},
             ValueError,
-            "X: expected finite values",
+            "Input X contains NaN",
         ),
-        (np.eye(5, 2), np.r_[np.inf, 0, 0, 0, 0], None, {}, ValueError, "U: expected finite"),
+        (np.eye(5, 2), np.r_[np.inf, 0, 0, 0, 0], None, {}, ValueError, "Input y contains inf"),
+        (np.eye(5, 2) + 1j, np.zeros(5), None, {}, ValueError, "Complex data not supported"),
+        (sparse.csr_array(np.eye(5, 2)), np.zeros(5), None, {}, TypeError, "Sparse data"),
         (
             np.eye(5, 2),
             np.zeros(5),
             np.r_[1, 1, -1, 1, 1],
             {},
             ValueError,
-            "sample_weight: expected positive weights, got minimum -1.0 at index 2",
+            "sample_weight: expected positive weights, got minimum -1.0 at index 2$",
+        ),
+        (
+            np.eye(5, 2),
+            np.zeros(5),
+            np.r_[1, 0, 1, 1, 1],
+            {},
+            ValueError,
+            r"got minimum 0.0 at index 1 \(a zero weight would mean infinite noise\)",
         ),
         (np.eye(5, 2), np.zeros(5), np.ones(3), {}, ValueError, r"sample_weight: expected shape"),
         (
@@ -280,9 +294,9 @@ def test_cholesky_failure_says_what_to_change():
         (np.eye(5, 2), np.zeros(5), None, {"random_state": "x"}, TypeError, "random_state:"),
     ],
 )
-def test_bad_fit_input_names_the_argument(X, U, w, params, exc, match):
+def test_bad_fit_input_is_rejected_with_a_clear_message(X, y, w, params, exc, match):
     with pytest.raises(exc, match=match):
-        GPPolicy(**params).fit(X, U, sample_weight=w)
+        GPPolicy(**params).fit(X, y, sample_weight=w)
 
 
 def test_query_errors():
@@ -292,10 +306,13 @@ def test_query_errors():
     with pytest.raises(NotFittedError):
         pol.compile()
     pol.fit(np.eye(5, 2), np.arange(5.0))
-    with pytest.raises(ValueError, match=r"X: expected shape \(n, 2\), got shape \(1, 3\)"):
+    with pytest.raises(ValueError, match="X has 3 features, but GPPolicy is expecting 2"):
         pol.predict(np.zeros((1, 3)))
-    with pytest.raises(ValueError, match="X: expected finite"):
+    with pytest.raises(ValueError, match="Reshape your data"):
+        pol.predict(np.zeros(2))
+    with pytest.raises(ValueError, match="Input X contains NaN"):
         pol.predict(np.array([[np.nan, 0.0]]))
+    assert pol.predict(np.zeros((0, 2))).shape == (0,)
     with pytest.raises(ValueError, match="return_std, return_cov"):
         pol.predict(np.zeros((1, 2)), return_std=True, return_cov=True)
 

@@ -9,7 +9,7 @@ Model
 -----
 Inputs are standardised inside (``Z = (X - X_mean_) / X_scale_``) so that one isotropic length
 scale, as in Eq. (5), suits inputs of different units; outputs are centred and scaled per
-component (``Y = (U - y_mean_) / y_scale_``). All ``k`` outputs share the hyperparameters
+component (``Y = (y - y_mean_) / y_scale_``). All ``k`` outputs share the hyperparameters
 ``sigma, l, sigma_n`` (fitted on the summed log marginal likelihood of the scaled outputs): one
 Cholesky factor serves every output, which makes fitting and queries as cheap as for one output.
 Sample ``i`` with weight ``w_i`` has noise variance ``sigma_n**2 / w_i``.
@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 from scipy.linalg import LinAlgError, cho_solve, cholesky, solve_triangular
 from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.utils.validation import check_is_fitted
+from sklearn.utils.validation import check_is_fitted, validate_data
 
 from compskill._validation import (
     as_float_array,
@@ -58,6 +58,18 @@ from compskill.gp.kernels import _check_length_scale, se_kernel
 __all__ = ["CONDITIONING", "GPPolicy"]
 
 CONDITIONING = ("rrqr", "pivoted_cholesky", "random", "none")
+
+# scikit-learn estimator checks that do not apply to GPPolicy, with the reason: pass as
+# ``expected_failed_checks`` to ``check_estimator`` / ``parametrize_with_checks``.
+_EXPECTED_FAILED_CHECKS = {
+    "check_sample_weight_equivalence_on_dense_data": (
+        "sample_weight is a noise precision (sample i has noise variance noise**2 / w_i), not "
+        "a repetition count: a zero weight is rejected (infinite noise), and the "
+        "standardisation of X and y, the marginal-likelihood fit of the hyperparameters and "
+        "the subset selection count points, so weight k is not k repeated points (only the "
+        "posterior of fixed hyperparameters on unstandardised data is equivalent)"
+    ),
+}
 
 
 def _standardise(A: np.ndarray, on: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -141,7 +153,12 @@ class GPPolicy(RegressorMixin, BaseEstimator):
     Attributes
     ----------
     n_features_in_ : int
+        Number of features of the training ``X``.
+    feature_names_in_ : ndarray of shape (n_features,)
+        Column names of the training ``X``; only set when they were all strings (a data
+        frame).
     n_outputs_ : int
+        Number of outputs (1 for 1-D ``y``).
     X_mean_, X_scale_ : ndarray of shape (n_features,)
     y_mean_, y_scale_ : ndarray of shape (n_outputs,)
     subset_indices_ : ndarray of shape (m,)
@@ -166,6 +183,12 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         ``K_y^-1 y_train_``, the weights of Eq. (8).
     log_marginal_likelihood_value_ : float
         Of ``y_train_`` under the fitted hyperparameters.
+
+    Notes
+    -----
+    The estimator passes scikit-learn's ``check_estimator`` (run by the test suite) except the
+    checks listed, each with the reason it does not apply, in the module's
+    ``_EXPECTED_FAILED_CHECKS``. Its tags declare multi-output support.
     """
 
     def __init__(
@@ -206,6 +229,11 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         self.normalize_X = normalize_X
         self.normalize_y = normalize_y
         self.random_state = random_state
+
+    def __sklearn_tags__(self) -> Any:
+        tags = super().__sklearn_tags__()
+        tags.target_tags.multi_output = True
+        return tags
 
     # ------------------------------------------------------------------ fit
     def _check_params(self, n: int, d: int) -> dict[str, Any]:
@@ -256,17 +284,19 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         p["n_subset"], p["subset_tol"] = m, tol
         return p
 
-    def fit(self, X: Any, U: Any, sample_weight: Any | None = None) -> GPPolicy:
-        """Fit the policy to states ``X`` and controls ``U``.
+    def fit(self, X: Any, y: Any, sample_weight: Any | None = None) -> GPPolicy:
+        """Fit the policy to states ``X`` and controls ``y``.
 
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            States.
-        U : array-like of shape (n_samples,) or (n_samples, n_outputs)
-            Controls (targets).
+            States (converted to float64; sparse, complex and non-numeric input is rejected).
+        y : array-like of shape (n_samples,) or (n_samples, n_outputs)
+            Controls (targets). With 1-D ``y``, :meth:`predict` returns 1-D arrays; a column
+            ``(n_samples, 1)`` is kept 2-D.
         sample_weight : array-like of shape (n_samples,), optional
-            Positive finite weights; sample ``i`` gets noise variance ``noise**2 / w_i``.
+            Positive finite weights; sample ``i`` gets noise variance ``noise**2 / w_i`` (so a
+            weight is a noise precision, not a repetition count, and zero is rejected).
 
         Returns
         -------
@@ -275,36 +305,37 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         Raises
         ------
         ValueError
-            If the shapes disagree, the data hold NaN or infinite values, a weight is not
-            positive, or a constructor parameter is out of range (``n_subset > n_samples``...).
+            If the shapes disagree, ``X`` has no sample or no feature, ``y`` is missing, the
+            data hold NaN or infinite values, a weight is not positive, or a constructor
+            parameter is out of range (``n_subset > n_samples``...).
+        TypeError
+            If ``X`` is sparse or ``X``, ``y`` cannot be converted to numbers.
         numpy.linalg.LinAlgError
             If the covariance of the selected points is not positive definite (the message
             says what to change).
         """
-        Xa = as_float_array(X, "X", ndim=2)
+        # Sets n_features_in_ (and feature_names_in_ for data frames); checks X and y.
+        Xa, ya = validate_data(self, X, y, dtype=np.float64, multi_output=True, y_numeric=True)
+        ya = np.asarray(ya, dtype=np.float64)
         n, d = Xa.shape
-        if n < 1 or d < 1:
-            raise ValueError(f"X: expected at least one sample and one feature, got {Xa.shape}")
-        Ua = as_float_array(U, "U", ndim=(1, 2))
-        if Ua.shape[0] != n:
-            raise ValueError(f"U: expected {n} rows to match X.shape[0]={n}, got shape {Ua.shape}")
-        U2 = Ua.reshape(n, -1)
+        y2 = ya.reshape(n, -1)
         if sample_weight is None:
             w = np.ones(n)
         else:
             w = as_float_array(sample_weight, "sample_weight", shape=(n,))
             if np.any(w <= 0):
+                zero = " (a zero weight would mean infinite noise)" if w.min() == 0 else ""
                 raise ValueError(
                     "sample_weight: expected positive weights, got minimum "
-                    f"{float(w.min())!r} at index {int(np.argmin(w))}"
+                    f"{float(w.min())!r} at index {int(np.argmin(w))}{zero}"
                 )
         p = self._check_params(n, d)
         rng = as_generator(self.random_state, "random_state")
 
         X_mean, X_scale = _standardise(Xa, self.normalize_X)
-        y_mean, y_scale = _standardise(U2, self.normalize_y)
+        y_mean, y_scale = _standardise(y2, self.normalize_y)
         Z = (Xa - X_mean) / X_scale
-        Y = (U2 - y_mean) / y_scale
+        Y = (y2 - y_mean) / y_scale
         inv_w = 1.0 / w
         ls = p["length_scale"]
         theta = np.concatenate(
@@ -366,9 +397,8 @@ class GPPolicy(RegressorMixin, BaseEstimator):
         L = _cholesky_or_explain(Ky, noise)
         alpha = cho_solve((L, True), Ys, check_finite=False)
 
-        self.n_features_in_ = d
-        self.n_outputs_ = U2.shape[1]
-        self._y_1d = Ua.ndim == 1
+        self.n_outputs_ = y2.shape[1]
+        self._y_1d = ya.ndim == 1
         self.X_mean_, self.X_scale_ = X_mean, X_scale
         self.y_mean_, self.y_scale_ = y_mean, y_scale
         self.subset_indices_ = np.asarray(S, dtype=np.intp)
@@ -402,23 +432,27 @@ class GPPolicy(RegressorMixin, BaseEstimator):
 
         Returns
         -------
-        U_mean : ndarray of shape (n_queries,) or (n_queries, n_outputs)
-            Shaped like the training ``U``.
-        U_std : ndarray of shape (n_queries,) or (n_queries, n_outputs), optional
-        U_cov : ndarray of shape (n_queries, n_queries) or (n_queries, n_queries, n_outputs)
+        y_mean : ndarray of shape (n_queries,) or (n_queries, n_outputs)
+            1-D when the training ``y`` was 1-D, else 2-D.
+        y_std : ndarray of shape (n_queries,) or (n_queries, n_outputs), optional
+            Returned with ``return_std``.
+        y_cov : ndarray of shape (n_queries, n_queries) or (n_queries, n_queries, n_outputs)
+            Returned with ``return_cov``.
 
         Raises
         ------
         sklearn.exceptions.NotFittedError
             If the policy has not been fitted.
         ValueError
-            If ``X`` has the wrong number of features or non-finite values, or both
-            ``return_std`` and ``return_cov`` are asked.
+            If ``X`` is not 2-D, has another number of features than the training ``X`` or
+            non-finite values, or both ``return_std`` and ``return_cov`` are asked.
+        TypeError
+            If ``X`` is sparse or cannot be converted to numbers.
         """
         check_is_fitted(self, "alpha_")
         if return_std and return_cov:
             raise ValueError("return_std, return_cov: at most one may be True, got both")
-        Xq = as_float_array(X, "X", shape=(None, self.n_features_in_))
+        Xq = validate_data(self, X, reset=False, dtype=np.float64, ensure_min_samples=0)
         Zq = (Xq - self.X_mean_) / self.X_scale_
         Ks = se_kernel(Zq, self.X_train_, sigma=self.sigma_, length_scale=self.length_scale_)
         mean = (Ks @ self.alpha_) * self.y_scale_ + self.y_mean_
