@@ -18,7 +18,7 @@ Two data sets of ``n`` candidate (state, control) pairs with 12-D states:
 * ``arm6_hold_wide`` and ``arm6_hold_narrow``: the same arm, controller and initial states,
   but each demonstration is recorded until the arm has stayed within 0.01 rad and 0.05 rad/s
   of the set-point for 1.5 s, the hold the project's pendulum mentor records before it counts
-  a success (``compskill.mentors.pendulum.HOLD_SECONDS``), as real demonstrations of a
+  a success (``compskill.tasks.pendulum.mentor.HOLD_SECONDS``), as real demonstrations of a
   feedback controller include the settling and holding phase. Demonstrations are recorded
   until ``n`` states are reached (the last one cut there); test states: every 10th state of
   other demonstrations recorded the same way.

@@ -26,7 +26,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _common import make_parser, print_table, write_json
-from compskill.envs.nunchaku import NunchakuFlipEnv
+from compskill.tasks.nunchaku.env import NunchakuFlipEnv
 
 
 def _time_actions(env, actions: np.ndarray, seed: int) -> tuple[float, int]:
@@ -43,7 +43,7 @@ def _time_actions(env, actions: np.ndarray, seed: int) -> tuple[float, int]:
 
 
 def _swing_actions(n: int, seed: int) -> np.ndarray:
-    from compskill.mentors._nunchaku_swing import SwingParams, SwingUp
+    from compskill.tasks.nunchaku._swing import SwingParams, SwingUp
 
     env = NunchakuFlipEnv()
     env.reset(seed=seed)
@@ -62,7 +62,7 @@ def _swing_actions(n: int, seed: int) -> np.ndarray:
 
 
 def _flip_demo(seed: int):
-    from compskill.mentors.nunchaku import demonstrate
+    from compskill.tasks.nunchaku.mentor import demonstrate
 
     return demonstrate(seed, "back_and_forth", margin_check=False)
 
@@ -104,8 +104,8 @@ def main(argv: list[str] | None = None) -> int:
         rec["demo_success"] = demo.success
         records.append(rec)
 
-    if importlib.util.find_spec("compskill.envs.pendulum") is not None:
-        from compskill.envs.pendulum import PendulumSwingUpEnv
+    if importlib.util.find_spec("compskill.tasks.pendulum.env") is not None:
+        from compskill.tasks.pendulum.env import PendulumSwingUpEnv
 
         pend = PendulumSwingUpEnv()
         force = float(pend.action_space.high[0])

@@ -18,8 +18,8 @@ from _common import make_parser, print_table, write_json
 from compskill.learning.learner import Learner, LearnerConfig
 from compskill.learning.tasks import get_task
 from compskill.learning.trials import trial_seeds
-from compskill.mentors.pendulum import record_demos
 from compskill.petri import builtin_skill, load_skill
+from compskill.tasks.pendulum.mentor import record_demos
 
 
 def main() -> None:

@@ -3,7 +3,8 @@
 What a *trial* is depends on ``--trial``:
 
 * ``demo`` (default): one pendulum swing-up demonstration,
-  :func:`compskill.mentors.pendulum.demonstrate` with its own seed, a MuJoCo rollout at 1 kHz of
+  :func:`compskill.tasks.pendulum.mentor.demonstrate` with its own seed, a MuJoCo rollout at
+  1 kHz of
   2-5 s of simulated time with the mentor's controller in the loop (the recording workload);
 * ``skill``: one practice trial of a learned pendulum skill,
   ``compskill.learning.trials.run_trial``, the skill executed at 1 kHz behind its safety layer
@@ -55,7 +56,6 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _common import make_parser, print_table, write_json
-from compskill.mentors.pendulum import demonstrate
 from compskill.parallel import (
     NO_SHARED,
     JobExecutor,
@@ -64,6 +64,7 @@ from compskill.parallel import (
     default_workers,
     map_jobs,
 )
+from compskill.tasks.pendulum.mentor import demonstrate
 
 PAYLOAD_MB = 8
 
@@ -97,8 +98,8 @@ def learned_payload() -> dict[str, Any]:
     """The payload of a pendulum skill learned from 16 demonstrations (seed 0)."""
     from compskill.learning.learner import Learner, LearnerConfig
     from compskill.learning.tasks import get_task
-    from compskill.mentors.pendulum import record_demos
     from compskill.petri import builtin_skill, load_skill
+    from compskill.tasks.pendulum.mentor import record_demos
 
     spec = get_task(_SKILL_TASK)
     demos = record_demos(16, 0, progress=False)

@@ -22,7 +22,7 @@ seeds with :func:`evaluate_skill`:
     the end of the swing-up.
 
 The task's ``release`` policy is the ``nunchaku_plan`` motion primitive
-(:mod:`compskill.learning.nunchaku_primitive`) wherever t2 is contextual, so in
+(:mod:`compskill.tasks.nunchaku.primitive`) wherever t2 is contextual, so in
 ``skill_forms`` too, where it runs for the skill file's 0.15 s and the contextual back-palm
 and regrasp policies (controls at knots) follow.
 
@@ -68,13 +68,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import make_parser, print_table, write_json
 from compskill.data import DemoSet, load_demos
 from compskill.learning import Learner, LearnerConfig, evaluate_skill
-from compskill.learning.nunchaku_task import NUNCHAKU, align_demos
 from compskill.learning.policy_data import segments
 from compskill.learning.trials import trial_seeds
-from compskill.mentors.nunchaku import record_demos, replay_on_robot
 from compskill.petri import skill_from_dict
 from compskill.petri.definition import builtin_skill, load_skill
 from compskill.runtime.policy import ContextualPolicy
+from compskill.tasks.nunchaku.mentor import record_demos, replay_on_robot
+from compskill.tasks.nunchaku.spec import NUNCHAKU, align_demos
 
 VARIANTS = ("skill_forms", "all_reactive")
 #: The ballistic chain after the trigger, in the order the mentor runs it.

@@ -7,7 +7,7 @@ Three diagnostics on one set of labelled demonstrations (recorded, or loaded wit
     A reactive GP policy (Eq. (8), :class:`compskill.gp.GPPolicy` on RRQR-conditioned
     ``t1`` steps of the ``back_and_forth`` demonstrations, the style the robot can execute)
     drives the robot from fresh starts, hand closed. Measured on ground truth: the largest
-    swing angle of stick 2 (``psi``, :func:`compskill.mentors._nunchaku_swing.swing_angle`;
+    swing angle of stick 2 (``psi``, :func:`compskill.tasks.nunchaku._swing.swing_angle`;
     180 deg is straight up) and whether it reached the mentor's trigger (psi past 100 deg,
     rising, with the energy to reach 175 deg) within ``--swing-seconds``. Input sets: with the
     joint speeds (the velocity servos' speeds echo the last command, so a regression that
@@ -48,7 +48,7 @@ Three diagnostics on one set of labelled demonstrations (recorded, or loaded wit
     best (plan, offset) pair, the best plan at the mean trigger, and the starts that some pair
     catches on.
 ``transfer``
-    The mentor's plans (:class:`compskill.mentors._nunchaku_plan.Plan`: release delay, close
+    The mentor's plans (:class:`compskill.tasks.nunchaku._plan.Plan`: release delay, close
     delay and fist-pose knots) moved between the robot states at the trigger of the
     ``back_and_forth`` demonstrations: plan j tracked from trigger state i on the robot body
     (each demonstration's swing-up replayed on the robot up to its trigger). The diagonal is
@@ -75,16 +75,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _common import make_parser, print_table, write_json
 from compskill.data import DemoSet, load_demos
-from compskill.envs._nunchaku_physics import NunchakuPhysics
-from compskill.envs.nunchaku import OBSERVATION_NAMES, NunchakuFlipEnv
 from compskill.gp import GPPolicy
-from compskill.learning.nunchaku_task import NUNCHAKU
 from compskill.learning.tasks import condition_input_names
-from compskill.mentors._nunchaku_plan import Plan, plan_bounds, rollout
-from compskill.mentors._nunchaku_swing import natural_frequency2, swing_angle
-from compskill.mentors.nunchaku import record_demos
 from compskill.petri import PrototypeCondition
 from compskill.petri.definition import builtin_skill, load_skill
+from compskill.tasks.nunchaku._physics import NunchakuPhysics
+from compskill.tasks.nunchaku._plan import Plan, plan_bounds, rollout
+from compskill.tasks.nunchaku._swing import natural_frequency2, swing_angle
+from compskill.tasks.nunchaku.env import OBSERVATION_NAMES, NunchakuFlipEnv
+from compskill.tasks.nunchaku.mentor import record_demos
+from compskill.tasks.nunchaku.spec import NUNCHAKU
 
 _IDX = {n: i for i, n in enumerate(OBSERVATION_NAMES)}
 _ANGLES = ("q2", "q3", "q4")

@@ -44,17 +44,17 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _common import make_parser, print_table, write_json
 from compskill.learning import Learner, evaluate_skill
-from compskill.learning.nunchaku_recipe import (
+from compskill.learning.skill import LearnedSkill
+from compskill.learning.tasks import get_task, register_task
+from compskill.learning.trials import trial_seeds
+from compskill.petri import Always, set_condition, set_duration, set_fire_prob
+from compskill.tasks.nunchaku.recipe import (
     MentorGrade,
     composite_skill,
     learner_config,
     practice_demos,
 )
-from compskill.learning.nunchaku_task import NUNCHAKU
-from compskill.learning.skill import LearnedSkill
-from compskill.learning.tasks import get_task, register_task
-from compskill.learning.trials import trial_seeds
-from compskill.petri import Always, set_condition, set_duration, set_fire_prob
+from compskill.tasks.nunchaku.spec import NUNCHAKU
 from study_nunchaku_phases import _demos  # record, or load the --demos-file
 
 

@@ -48,7 +48,6 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _common import make_parser, print_table, write_json
-from compskill.cli.demo_nunchaku import DEFAULTS
 from compskill.learning.evaluate import evaluate_skill
 from compskill.learning.run import evaluation_seeds
 from compskill.learning.skill import LearnedSkill
@@ -56,6 +55,7 @@ from compskill.learning.tasks import get_task
 from compskill.learning.trials import run_trials
 from compskill.petri.adapt import set_condition, set_fire_prob
 from compskill.petri.conditions import Always, SkillElapsed
+from compskill.tasks.nunchaku.demo import DEFAULTS
 
 #: The seed of the main job's evaluation trials (``compskill demo``: its seed + 1), never used
 #: in its learning.

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from compskill.mentors.pendulum import demonstrate
 from compskill.parallel import LocalExecutor, RayExecutor, map_jobs, use_executor
+from compskill.tasks.pendulum.mentor import demonstrate
 
 pytestmark = pytest.mark.ray
 

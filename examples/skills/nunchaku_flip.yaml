@@ -1,1 +1,1 @@
-../../src/compskill/skills/nunchaku_flip.yaml
+../../src/compskill/tasks/nunchaku/nunchaku_flip.yaml

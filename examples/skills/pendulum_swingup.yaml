@@ -1,1 +1,1 @@
-../../src/compskill/skills/pendulum_swingup.yaml
+../../src/compskill/tasks/pendulum/pendulum_swingup.yaml

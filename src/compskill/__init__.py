@@ -10,6 +10,10 @@ The method follows "Robot Composite Learning and the Nunchaku Flipping Challenge
   grade and improve its own trials (:mod:`compskill.evaluation`, :mod:`compskill.learning`).
 """
 
+from compskill._gym_ids import register_when_gymnasium_loads
+
 __version__ = "0.1.0"
 
 __all__ = ["__version__"]
+
+register_when_gymnasium_loads()

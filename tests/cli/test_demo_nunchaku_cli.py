@@ -9,10 +9,10 @@ import pytest
 from tests.cli.test_learning_cli import SUMMARY_KEYS
 
 from compskill.cli import main
-from compskill.cli.demo_nunchaku import README_END, README_START
 from compskill.data import DemoSet, load_demos
-from compskill.envs.nunchaku import ACTION_NAMES, OBSERVATION_NAMES
-from compskill.mentors.nunchaku import TRANSITION_NAMES, demonstrate
+from compskill.tasks.nunchaku.demo import README_END, README_START
+from compskill.tasks.nunchaku.env import ACTION_NAMES, OBSERVATION_NAMES
+from compskill.tasks.nunchaku.mentor import TRANSITION_NAMES, demonstrate
 
 
 @pytest.fixture(scope="module")

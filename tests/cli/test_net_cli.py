@@ -6,12 +6,13 @@ import pytest
 import yaml
 
 from compskill.cli import main
-from compskill.petri import builtin_skill, load_skill
+from compskill.learning.tasks import skill_file
+from compskill.petri import load_skill
 
 
 @pytest.fixture
 def bad_skill(tmp_path):
-    d = yaml.safe_load(builtin_skill("pendulum_swingup").read_text())
+    d = yaml.safe_load(skill_file("pendulum_swingup").read_text())
     d["transitions"]["t2"]["fire_prob"] = 1.5
     d["transitions"]["t3"]["inputs"] = ["P7"]
     path = tmp_path / "bad.yaml"
@@ -85,7 +86,7 @@ def test_import_round_trip_and_plain_defaults(tmp_path, capsys):
     out = tmp_path / "skill.yaml"
     assert main(["net", "import", str(pnml), "-o", str(out)]) == 0
     assert "0 defaults applied" in capsys.readouterr().out
-    assert load_skill(out) == load_skill(builtin_skill("pendulum_swingup"))
+    assert load_skill(out) == load_skill(skill_file("pendulum_swingup"))
 
     plain = tmp_path / "plain.pnml"
     plain.write_text(
@@ -119,7 +120,7 @@ def test_import_of_an_unusable_net_writes_nothing(tmp_path, capsys):
 
 
 def test_validate_prints_structural_warnings_but_succeeds(tmp_path, capsys):
-    d = yaml.safe_load(builtin_skill("pendulum_swingup").read_text())
+    d = yaml.safe_load(skill_file("pendulum_swingup").read_text())
     d["places"]["P9"] = {}
     path = tmp_path / "warn.yaml"
     path.write_text(yaml.safe_dump(d, sort_keys=False))

@@ -35,7 +35,6 @@ def test_existing_output_is_kept_unless_forced(tmp_path, capsys):
     [
         ({"demos": "0"}, "--demos/-n: must be >= 1, got 0"),
         ({"demos": "many"}, "--demos/-n: expected an integer, got 'many'"),
-        ({"task": "juggling"}, "invalid choice: 'juggling'"),
     ],
 )
 def test_bad_arguments_give_clear_errors_and_write_nothing(tmp_path, capsys, argv_kwargs, message):
@@ -44,6 +43,14 @@ def test_bad_arguments_give_clear_errors_and_write_nothing(tmp_path, capsys, arg
         main(_argv(path, **argv_kwargs))
     assert exc.value.code == 2
     assert message in capsys.readouterr().err
+    assert not path.exists()
+
+
+def test_an_unknown_task_exits_2_and_lists_the_known_ones(tmp_path, capsys):
+    path = tmp_path / "demos.h5"
+    assert main(_argv(path, task="juggling")) == 2
+    err = capsys.readouterr().err
+    assert "unknown task 'juggling'" in err and "nunchaku" in err and "pendulum" in err
     assert not path.exists()
 
 
@@ -60,17 +67,23 @@ def test_bad_seed_and_workers_are_rejected(tmp_path, capsys):
 
 
 def test_missing_mentor_module_says_the_task_is_not_available(tmp_path, capsys, monkeypatch):
-    monkeypatch.setitem(record_cli.TASKS, "nunchaku", "compskill.mentors._absent:record_demos")
+    import dataclasses
+
+    from compskill.learning import tasks
+
+    spec = tasks.get_task("nunchaku")
+    absent = dataclasses.replace(spec, record="compskill.tasks._absent:record_demos")
+    monkeypatch.setitem(tasks._TASKS, "nunchaku", absent)
     path = tmp_path / "demos.h5"
     assert main(_argv(path, task="nunchaku")) == 1
     err = capsys.readouterr().err
-    assert "task 'nunchaku' is not available" in err and "compskill.mentors._absent" in err
+    assert "task 'nunchaku' is not available" in err and "compskill.tasks._absent" in err
     assert not path.exists()
 
 
 def test_load_recorder_resolves_the_pendulum_and_rejects_unknown_tasks():
-    from compskill.mentors.pendulum import record_demos
+    from compskill.tasks.pendulum.mentor import record_demos
 
     assert record_cli.load_recorder("pendulum") is record_demos
-    with pytest.raises(ValueError, match="task: must be one of"):
+    with pytest.raises(ValueError, match="task: unknown task .juggling.; known:"):
         record_cli.load_recorder("juggling")

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import compskill.envs  # noqa: F401 - registers the ids
-from compskill.envs._nunchaku_kinematics import hand_fk, hand_ik
-from compskill.envs.nunchaku import (
+import compskill  # noqa: F401 - registers the ids
+from compskill.tasks.nunchaku._kinematics import hand_fk, hand_ik
+from compskill.tasks.nunchaku.env import (
     ACTION_NAMES,
     OBSERVATION_NAMES,
     NunchakuFlipEnv,

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import compskill.envs  # noqa: F401 - registers the ids
-from compskill.envs.pendulum import (
+import compskill  # noqa: F401 - registers the ids
+from compskill.tasks.pendulum.env import (
     OBSERVATION_NAMES,
     PendulumPhysics,
     PendulumSwingUpEnv,

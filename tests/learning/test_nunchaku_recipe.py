@@ -9,16 +9,16 @@ import numpy as np
 import pytest
 
 from compskill.data import Demonstration, DemoSet
-from compskill.envs.nunchaku import ACTION_NAMES, OBSERVATION_NAMES
 from compskill.evaluation import Evaluation
-from compskill.learning.nunchaku_recipe import (
+from compskill.tasks.nunchaku.env import ACTION_NAMES, OBSERVATION_NAMES
+from compskill.tasks.nunchaku.mentor import TRANSITION_NAMES
+from compskill.tasks.nunchaku.recipe import (
     RELEASE_SECONDS,
     MentorGrade,
     composite_skill,
     learner_config,
     practice_demos,
 )
-from compskill.mentors.nunchaku import TRANSITION_NAMES
 
 
 def test_composite_skill_forms():

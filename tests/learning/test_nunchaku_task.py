@@ -6,20 +6,20 @@ import numpy as np
 import pytest
 
 from compskill.data import Demonstration, DemoSet
-from compskill.envs.nunchaku import ACTION_NAMES, OBSERVATION_NAMES
 from compskill.learning import get_task, resolve_task
-from compskill.learning.nunchaku_task import NUNCHAKU, NunchakuJudge, align_demos
 from compskill.learning.tasks import condition_input_names, policy_input_names
-from compskill.mentors.nunchaku import TRANSITION_NAMES
-from compskill.petri.definition import builtin_skill, load_skill
+from compskill.petri.definition import load_skill
 from compskill.runtime.executor import SkillExecutor
 from compskill.runtime.policy import FunctionPolicy
 from compskill.runtime.safety import SafetyLayer
+from compskill.tasks.nunchaku.env import ACTION_NAMES, OBSERVATION_NAMES
+from compskill.tasks.nunchaku.mentor import TRANSITION_NAMES
+from compskill.tasks.nunchaku.spec import NUNCHAKU, NunchakuJudge, align_demos
 
 
 @pytest.fixture(scope="module")
 def skill():
-    return load_skill(builtin_skill(NUNCHAKU.skill))
+    return load_skill(NUNCHAKU.skill)
 
 
 @pytest.fixture(scope="module")
@@ -149,13 +149,15 @@ def test_short_run_of_a_hand_made_skill(skill, env):
 
 
 def test_release_policy_tracks_the_mentors_plan(env, skill):
-    from compskill.learning.nunchaku_primitive import GRIP_AFTER, NunchakuPlanPrimitive
-    from compskill.mentors._nunchaku_library import PLAN_LIBRARY
-    from compskill.mentors._nunchaku_plan import READY
     from compskill.runtime.primitives import get_primitive
+    from compskill.tasks.nunchaku._library import PLAN_LIBRARY
+    from compskill.tasks.nunchaku._plan import READY
+    from compskill.tasks.nunchaku.primitive import GRIP_AFTER, NunchakuPlanPrimitive
 
-    assert NUNCHAKU.primitives == {"release": "nunchaku_plan"}
-    prim = get_primitive("nunchaku_plan")
+    assert NUNCHAKU.primitives == {
+        "release": f"{NunchakuPlanPrimitive.__module__}:NunchakuPlanPrimitive"
+    }
+    prim = get_primitive(NUNCHAKU.primitives["release"])
     assert isinstance(prim, NunchakuPlanPrimitive) and prim.extras_key == "plan_params"
     theta = np.array(PLAN_LIBRARY[0], dtype=float)
     theta[0], theta[1] = 0.1, 0.3  # release after 0.1 s, cup after 0.3 s
@@ -186,8 +188,8 @@ def test_composite_nunchaku_learner_runs_end_to_end(tmp_path):
     """One rhythm's contextual swing-up, the planned release exploring the demonstrations'
     plans, practice graded by the critic, on three recorded demonstrations (about 15 s)."""
     from compskill.learning import LearnedSkill, Learner
-    from compskill.learning.nunchaku_recipe import composite_skill, learner_config
-    from compskill.mentors.nunchaku import demonstrate, mistimed
+    from compskill.tasks.nunchaku.mentor import demonstrate, mistimed
+    from compskill.tasks.nunchaku.recipe import composite_skill, learner_config
 
     demos = [demonstrate(s, "back_and_forth", budget=8, margin_check=False) for s in (3, 5, 8)]
     ok = [d for d in demos if d.success]

@@ -4,15 +4,15 @@ import numpy as np
 import pytest
 
 from compskill.data import Demonstration, DemoSet, load_demos
-from compskill.envs._nunchaku_kinematics import hand_fk
-from compskill.envs._nunchaku_physics import NunchakuPhysics
-from compskill.envs.nunchaku import ACTION_NAMES, OBSERVATION_NAMES, NunchakuFlipEnv
-from compskill.mentors import nunchaku as mentor
-from compskill.mentors._nunchaku_library import PLAN_LIBRARY
-from compskill.mentors._nunchaku_plan import PLAN_NAMES, Plan, plan_bounds, rollout
-from compskill.mentors._nunchaku_replay import _shift_release
-from compskill.mentors._nunchaku_search import search_plan
-from compskill.mentors._nunchaku_swing import SwingParams, SwingUp
+from compskill.tasks.nunchaku import mentor
+from compskill.tasks.nunchaku._kinematics import hand_fk
+from compskill.tasks.nunchaku._library import PLAN_LIBRARY
+from compskill.tasks.nunchaku._physics import NunchakuPhysics
+from compskill.tasks.nunchaku._plan import PLAN_NAMES, Plan, plan_bounds, rollout
+from compskill.tasks.nunchaku._replay import _shift_release
+from compskill.tasks.nunchaku._search import search_plan
+from compskill.tasks.nunchaku._swing import SwingParams, SwingUp
+from compskill.tasks.nunchaku.env import ACTION_NAMES, OBSERVATION_NAMES, NunchakuFlipEnv
 
 
 def _triggered(speed_scale=3.0, seed=0, jerk=False):

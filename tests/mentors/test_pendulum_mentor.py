@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 
 from compskill.data import load_demos
-from compskill.envs.pendulum import DEFAULT_OBS_NOISE, OBSERVATION_NAMES, PendulumSwingUpEnv
-from compskill.mentors._common import demo_seeds, format_summary, summarize
-from compskill.mentors.pendulum import (
+from compskill.data.recording import demo_seeds, format_summary, summarize
+from compskill.tasks.pendulum.env import DEFAULT_OBS_NOISE, OBSERVATION_NAMES, PendulumSwingUpEnv
+from compskill.tasks.pendulum.mentor import (
     STYLES,
     TRANSITION_NAMES,
     PendulumMentor,

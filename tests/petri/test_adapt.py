@@ -8,6 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from petri_strategies import nets
 
+from compskill.learning.tasks import skill_file
 from compskill.petri import (
     Above,
     AdaptivePetriNet,
@@ -16,7 +17,6 @@ from compskill.petri import (
     adapt_transition,
     add_place,
     add_transition,
-    builtin_skill,
     decay_fire_prob,
     drop_place,
     drop_transition,
@@ -31,7 +31,7 @@ from compskill.petri import (
 
 @pytest.fixture
 def pendulum() -> AdaptivePetriNet:
-    return load_skill(builtin_skill("pendulum_swingup")).net
+    return load_skill(skill_file("pendulum_swingup")).net
 
 
 def test_decay_is_eq3_and_logged(pendulum):
@@ -89,7 +89,7 @@ def test_update_condition_with_reset_value_and_explicit_vars(pendulum):
 
 @pytest.fixture
 def nunchaku() -> AdaptivePetriNet:
-    return load_skill(builtin_skill("nunchaku_flip")).net
+    return load_skill(skill_file("nunchaku_flip")).net
 
 
 def _touch_back_states(net: AdaptivePetriNet, values) -> np.ndarray:
@@ -242,7 +242,7 @@ def test_compiled_conditions_follow_an_edit(pendulum):
 def test_set_duration_is_logged_saved_and_validated(tmp_path):
     from compskill.petri import save_skill
 
-    skill = load_skill(builtin_skill("pendulum_swingup"))
+    skill = load_skill(skill_file("pendulum_swingup"))
     net = skill.net
     old = net.transition_info("t1").duration
     set_duration(net, "t1", 1.25, reason="the kept rhythm's median", trial=None)

@@ -12,6 +12,7 @@ import yaml
 from hypothesis import given, settings
 from petri_strategies import skills
 
+from compskill.learning.tasks import skill_file, skill_names
 from compskill.petri import (
     AdaptivePetriNet,
     Below,
@@ -19,8 +20,6 @@ from compskill.petri import (
     SkillFileError,
     adapt_transition,
     add_transition,
-    builtin_skill,
-    builtin_skills,
     check_skill_file,
     dump_skill,
     load_skill,
@@ -34,21 +33,21 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def _base() -> dict:
-    return yaml.safe_load(builtin_skill("pendulum_swingup").read_text())
+    return yaml.safe_load(skill_file("pendulum_swingup").read_text())
 
 
 def test_builtin_skills_ship_and_examples_link_to_them():
-    assert set(builtin_skills()) >= {"nunchaku_flip", "pendulum_swingup"}
+    assert set(skill_names()) >= {"nunchaku_flip", "pendulum_swingup"}
     for name in ("nunchaku_flip", "pendulum_swingup"):
         link = REPO / "examples" / "skills" / f"{name}.yaml"
         assert link.is_symlink() and not os.path.isabs(os.readlink(link))
-        assert link.resolve() == builtin_skill(name).resolve()
+        assert link.resolve() == skill_file(name).resolve()
     with pytest.raises(ValueError, match="unknown built-in skill 'juggle'"):
-        builtin_skill("juggle")
+        skill_file("juggle")
 
 
 def test_nunchaku_net_is_fig5():
-    skill = load_skill(builtin_skill("nunchaku_flip"))
+    skill = load_skill(skill_file("nunchaku_flip"))
     net = skill.net
     arcs = {t: (tuple(net.inputs(t)), tuple(net.outputs(t))) for t in net.transitions}
     assert arcs == {
@@ -73,7 +72,7 @@ def test_nunchaku_net_is_fig5():
 
 
 def test_pendulum_skill_names():
-    skill = load_skill(builtin_skill("pendulum_swingup"))
+    skill = load_skill(skill_file("pendulum_swingup"))
     assert skill.state_names == (
         "cart_pos",
         "cart_vel",
@@ -166,7 +165,7 @@ def test_every_problem_is_reported_at_once():
 
 
 def test_duplicate_names_in_yaml_are_reported_with_lines():
-    text = builtin_skill("pendulum_swingup").read_text()
+    text = skill_file("pendulum_swingup").read_text()
     text = text.replace("  P2: {description: balancing upright}", "  P2: {}\n  P1: {}")
     with pytest.raises(SkillFileError, match=r"places.P1: duplicate name \(lines \d+ and \d+\)"):
         loads_skill(text)
@@ -183,7 +182,7 @@ def test_not_a_skill_file(text, message):
 
 @pytest.mark.parametrize("name", ["nunchaku_flip", "pendulum_swingup"])
 def test_round_trip(tmp_path, name):
-    skill = load_skill(builtin_skill(name))
+    skill = load_skill(skill_file(name))
     save_skill(skill, tmp_path / "a.yaml")
     again = load_skill(tmp_path / "a.yaml")
     assert again == skill
@@ -198,7 +197,7 @@ def test_yaml_round_trip_of_random_skills(skill):
 
 
 def test_round_trip_after_adaptation_keeps_prototypes_and_audit(tmp_path):
-    skill = load_skill(builtin_skill("nunchaku_flip"))
+    skill = load_skill(skill_file("nunchaku_flip"))
     net = skill.net
     rng = np.random.default_rng(3)
     states = rng.normal(20.0, 2.0, size=(5, len(net.state_names)))
@@ -222,7 +221,7 @@ def test_round_trip_after_adaptation_keeps_prototypes_and_audit(tmp_path):
 
 
 def test_invalid_skill_is_never_written(tmp_path):
-    good = load_skill(builtin_skill("pendulum_swingup")).net
+    good = load_skill(skill_file("pendulum_swingup")).net
     net = AdaptivePetriNet(good.places, good.transitions, good.pre, good.post, good.initial_marking)
     bad = SkillDefinition("no_success", net)  # every place is "normal": no success place
     target = tmp_path / "out" / "skill.yaml"
@@ -239,8 +238,8 @@ def test_dict_copy_is_not_mutated_by_loading():
 
 
 def test_shipped_skills_have_no_structural_warnings():
-    for name in builtin_skills():
-        assert skill_warnings(load_skill(builtin_skill(name))) == []
+    for name in skill_names():
+        assert skill_warnings(load_skill(skill_file(name))) == []
 
 
 def test_structural_warnings_name_dead_ends_and_unreachable_nodes():

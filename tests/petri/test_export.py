@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given, settings
 from petri_strategies import nets, skills
 
+from compskill.learning.tasks import skill_file
 from compskill.petri import (
     SkillFileError,
     adapt_transition,
-    builtin_skill,
     load_skill,
     skill_from_dict,
 )
@@ -60,13 +60,13 @@ PLAIN = """<?xml version="1.0"?>
 
 @pytest.mark.parametrize("name", ["nunchaku_flip", "pendulum_swingup"])
 def test_pnml_round_trip_of_the_shipped_skills(name):
-    skill = load_skill(builtin_skill(name))
+    skill = load_skill(skill_file(name))
     back, defaults = from_pnml(to_pnml(skill))
     assert back == skill and defaults == []
 
 
 def test_pnml_keeps_descriptions_verbatim():
-    skill = load_skill(builtin_skill("pendulum_swingup"))
+    skill = load_skill(skill_file("pendulum_swingup"))
     d = skill.to_dict()
     d["description"] = "  two\nlines <&> "
     d["places"]["P1"]["description"] = " swinging\t"
@@ -76,7 +76,7 @@ def test_pnml_keeps_descriptions_verbatim():
 
 
 def test_pnml_round_trip_after_adaptation(tmp_path):
-    skill = load_skill(builtin_skill("nunchaku_flip"))
+    skill = load_skill(skill_file("nunchaku_flip"))
     states = np.random.default_rng(0).normal(21, 1, size=(4, len(skill.state_names)))
     adapt_transition(
         skill.net,
@@ -100,7 +100,7 @@ def test_pnml_round_trip_of_random_skills(skill):
 
 
 def test_pnml_is_a_ptnet_with_markings_and_inscriptions():
-    skill = load_skill(builtin_skill("pendulum_swingup"))
+    skill = load_skill(skill_file("pendulum_swingup"))
     root = ET.fromstring(to_pnml(skill))
     net = root.find("p:net", NS)
     assert net.get("type") == PTNET_TYPE
@@ -165,7 +165,7 @@ def test_bad_pnml_is_reported(edit, message):
 
 
 def test_dot_lists_places_transitions_and_arcs():
-    skill = load_skill(builtin_skill("nunchaku_flip"))
+    skill = load_skill(skill_file("nunchaku_flip"))
     dot = to_dot(skill)
     assert dot.startswith('digraph "nunchaku_flip" {') and dot.rstrip().endswith("}")
     assert '"P0" [shape=circle' in dot and 'label="P0\\n\u25cf"' in dot
@@ -177,7 +177,7 @@ def test_dot_lists_places_transitions_and_arcs():
 
 def test_png_is_drawn_without_graphviz(tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path))  # no `dot` binary reachable
-    path = write_png(load_skill(builtin_skill("nunchaku_flip")), tmp_path / "net.png")
+    path = write_png(load_skill(skill_file("nunchaku_flip")), tmp_path / "net.png")
     data = path.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
 
@@ -185,7 +185,7 @@ def test_png_is_drawn_without_graphviz(tmp_path, monkeypatch):
 def test_drawing_has_one_circle_per_place_and_one_bar_per_transition():
     from matplotlib.patches import Circle, Rectangle
 
-    skill = load_skill(builtin_skill("pendulum_swingup"))
+    skill = load_skill(skill_file("pendulum_swingup"))
     fig = draw_net(skill, marking=[0, 0, 5, 0, 0])
     ax = fig.axes[0]
     rings = [p for p in ax.patches if isinstance(p, Circle) and p.get_radius() > 0.2]

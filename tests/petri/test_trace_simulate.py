@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compskill.petri import FiringTrace, builtin_skill, load_skill, simulate
+from compskill.learning.tasks import skill_file
+from compskill.petri import FiringTrace, load_skill, simulate
 
 
 def _pendulum_signal(rise: float = 4.0):
@@ -16,7 +17,7 @@ def _pendulum_signal(rise: float = 4.0):
 
 
 def test_pendulum_run_follows_the_definition():
-    net = load_skill(builtin_skill("pendulum_swingup")).net
+    net = load_skill(skill_file("pendulum_swingup")).net
     trace = simulate(net, _pendulum_signal(), rng=0)
     fired = trace.fired()
     assert fired[0] == "t0" and fired[-2:] == ["t2", "t3"]
@@ -36,7 +37,7 @@ def test_pendulum_run_follows_the_definition():
 
 
 def test_pendulum_that_never_rises_times_out():
-    net = load_skill(builtin_skill("pendulum_swingup")).net
+    net = load_skill(skill_file("pendulum_swingup")).net
     trace = simulate(net, lambda t, r: np.array([0, 0, -1.0, 0, 0, 0]), rng=0, max_time=20)
     assert trace.fired()[-1] == "t5"
     assert trace.times_at("t5")[0] >= 15.0
@@ -44,7 +45,7 @@ def test_pendulum_that_never_rises_times_out():
 
 
 def test_same_seed_same_trace_and_other_seed_differs():
-    net = load_skill(builtin_skill("nunchaku_flip")).net
+    net = load_skill(skill_file("nunchaku_flip")).net
     i = net.state_names.index("wrist_force")
 
     def signal(t, running):
@@ -61,7 +62,7 @@ def test_same_seed_same_trace_and_other_seed_differs():
 
 def test_place_clock_survives_self_loops():
     """t7 (2 s in P2) fires although the self-loop t3 keeps handing the token back to P2."""
-    net = load_skill(builtin_skill("nunchaku_flip")).net
+    net = load_skill(skill_file("nunchaku_flip")).net
     iw, ib = net.state_names.index("wrist_force"), net.state_names.index("touch_back")
 
     def signal(t, running):
@@ -80,7 +81,7 @@ def test_place_clock_survives_self_loops():
 
 
 def test_trace_jsonl_round_trip(tmp_path):
-    net = load_skill(builtin_skill("pendulum_swingup")).net
+    net = load_skill(skill_file("pendulum_swingup")).net
     trace = simulate(net, _pendulum_signal(), rng=0)
     path = trace.save(tmp_path / "trace.jsonl")
     assert FiringTrace.load(path) == trace

@@ -28,7 +28,12 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("skill", metavar="SKILL", nargs="?", help="skill file or built-in skill name")
     p.add_argument("demos", metavar="DEMOS", type=Path, nargs="?", help="demonstration file (HDF5)")
-    p.add_argument("--env", help="task name or environment id")
+    p.add_argument(
+        "--task",
+        "--env",
+        dest="env",
+        help="task: a name, module:attr of a TaskSpec, or an environment id",
+    )
     p.add_argument("--output", "-o", type=Path, help="run folder")
     p.add_argument(
         "--resume",
@@ -59,23 +64,11 @@ def register(subparsers: Any) -> None:
     s.set_defaults(func=run_report)
 
 
-def _skill_path(name: str) -> Path:
-    from compskill.petri import builtin_skill, builtin_skills
-
-    path = Path(name)
-    if path.exists():
-        return path
-    if name in builtin_skills():
-        return builtin_skill(name)
-    raise FileNotFoundError(
-        f"SKILL: no such file or built-in skill {name!r} (built-in: {builtin_skills()})"
-    )
-
-
 def run_learn(args: argparse.Namespace) -> int:
     """``compskill learn``."""
     from tqdm import tqdm
 
+    from compskill.cli.net import resolve_skill
     from compskill.learning.learner import LearnerConfig
     from compskill.learning.run import learn_run, resolve_task
 
@@ -95,7 +88,7 @@ def run_learn(args: argparse.Namespace) -> int:
                 for n, v in (
                     ("SKILL", args.skill),
                     ("DEMOS", args.demos),
-                    ("--env", args.env),
+                    ("--task", args.env),
                     ("--output", args.output),
                 )
                 if v is None
@@ -104,7 +97,7 @@ def run_learn(args: argparse.Namespace) -> int:
                 raise ValueError(f"{', '.join(missing)} required (or --resume RUN)")
             out = args.output
             spec = resolve_task(args.env)
-            skill = _skill_path(args.skill)
+            skill = resolve_skill(args.skill)
             demos = args.demos
             if not demos.exists():
                 raise FileNotFoundError(f"DEMOS: no such file {demos}")

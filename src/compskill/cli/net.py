@@ -46,15 +46,15 @@ def resolve_skill(text: str) -> Path:
     FileNotFoundError
         If it is neither.
     """
-    from compskill.petri import builtin_skill, builtin_skills
+    from compskill.learning.tasks import skill_file, skill_names
 
     path = Path(text)
     if path.is_file():
         return path
-    if text in builtin_skills():
-        return builtin_skill(text)
+    if text in skill_names():
+        return skill_file(text)
     raise FileNotFoundError(
-        f"skill file not found: {text} (built-in skills: {', '.join(builtin_skills())})"
+        f"skill file not found: {text} (built-in skills: {', '.join(skill_names())})"
     )
 
 

@@ -92,10 +92,10 @@ def run_demo(out: Path, seed: int = 0, episodes: int = 8) -> list[dict[str, Any]
         If the built-in skill does not validate.
     """
     from compskill._io import atomic_write_json
+    from compskill.learning.tasks import skill_file
     from compskill.petri import (
         SkillFileError,
         adapt_transition,
-        builtin_skill,
         check_skill_file,
         load_skill,
         save_skill,
@@ -103,7 +103,7 @@ def run_demo(out: Path, seed: int = 0, episodes: int = 8) -> list[dict[str, Any]
     from compskill.petri.draw import write_png
     from compskill.petri.export import write_dot, write_pnml
 
-    path = builtin_skill("nunchaku_flip")
+    path = skill_file("nunchaku_flip")
     problems = check_skill_file(path)
     if problems:
         raise SkillFileError(problems, str(path))

@@ -4,8 +4,9 @@ Records labelled demonstrations of a task with its simulated mentor and writes t
 file (:mod:`compskill.data.demos`), then prints a per-style summary table. The demonstrations
 run on a local process pool (default) or as Ray tasks (``--executor ray``, on a local Ray
 instance or on the cluster given by ``--address``); the file does not depend on where they ran.
-A task names a ``record_demos(n_demos, seed, *, workers, progress, env_kwargs) -> DemoSet``
-function in :data:`TASKS`.
+TASK is a task name or ``module:attr`` (:func:`compskill.learning.tasks.get_task`); its
+:attr:`~compskill.learning.tasks.TaskSpec.record` names the mentor's ``record_demos(n_demos,
+seed, *, workers, progress, env_kwargs) -> DemoSet``.
 """
 
 from __future__ import annotations
@@ -22,13 +23,7 @@ from compskill.cli._executor import add_executor_args, executor_from_args, posit
 from compskill.data import DemoSet
 from compskill.parallel import use_executor
 
-__all__ = ["TASKS", "load_recorder", "register", "run"]
-
-#: Task name -> ``"module:function"`` of its mentor's ``record_demos``.
-TASKS: dict[str, str] = {
-    "pendulum": "compskill.mentors.pendulum:record_demos",
-    "nunchaku": "compskill.mentors.nunchaku:record_demos",
-}
+__all__ = ["load_recorder", "register", "run"]
 
 
 class TaskUnavailableError(RuntimeError):
@@ -36,18 +31,29 @@ class TaskUnavailableError(RuntimeError):
 
 
 def load_recorder(task: str) -> Callable[..., DemoSet]:
-    """Return the ``record_demos`` function of ``task``.
+    """Return the ``record_demos`` function of ``task`` (its :attr:`TaskSpec.record`).
+
+    Parameters
+    ----------
+    task : str
+        A task name or ``"module:attr"`` (:func:`compskill.learning.tasks.get_task`).
 
     Raises
     ------
     ValueError
-        If ``task`` is not a key of :data:`TASKS`.
+        If there is no such task.
     TaskUnavailableError
-        If the task's mentor is not installed in this version of compskill.
+        If the task names no mentor, or its mentor module or function does not import.
     """
-    if task not in TASKS:
-        raise ValueError(f"task: must be one of {sorted(TASKS)}, got {task!r}")
-    module_name, func_name = TASKS[task].split(":")
+    from compskill.learning.tasks import get_task
+
+    spec = get_task(task)
+    module_name, _, func_name = spec.record.partition(":")
+    if not module_name or not func_name:
+        raise TaskUnavailableError(
+            f"task {task!r} has no mentor to record with (TaskSpec.record is {spec.record!r}; "
+            "expected 'module:function')"
+        )
     try:
         module = importlib.import_module(module_name)
     except ModuleNotFoundError as exc:
@@ -81,7 +87,15 @@ def register(subparsers: Any) -> None:
         help="record labelled demonstrations with a simulated mentor",
         description=__doc__.split("\n\n")[1] if __doc__ else None,
     )
-    p.add_argument("task", metavar="TASK", choices=sorted(TASKS), help="one of: %(choices)s")
+    from compskill.learning.tasks import task_names
+
+    p.add_argument(
+        "task",
+        metavar="TASK",
+        nargs="?",
+        help=f"task name ({', '.join(task_names())}) or module:attr of a TaskSpec",
+    )
+    p.add_argument("--task", dest="task_option", metavar="TASK", help="the same as TASK")
     p.add_argument("--demos", "-n", type=positive_int, required=True, help="number of demos")
     p.add_argument("--seed", "-s", type=_seed, required=True, help="experiment seed (>= 0)")
     p.add_argument("--output", "-o", type=Path, required=True, help="HDF5 file to write")
@@ -93,9 +107,13 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Record, save and summarise; return the exit status (0 ok, 1 error)."""
-    from compskill.mentors._common import format_summary, summarize
+    from compskill.data.recording import format_summary, summarize
 
     out: Path = args.output
+    task = args.task if args.task_option is None else args.task_option
+    if task is None or (args.task is not None and args.task_option not in (None, args.task)):
+        print("error: TASK: give the task once (TASK or --task)", file=sys.stderr)
+        return 2
     if out.exists() and not args.force:
         print(f"error: --output: {out} exists (use --force to overwrite)", file=sys.stderr)
         return 1
@@ -103,8 +121,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"error: --output: {out} is a directory", file=sys.stderr)
         return 1
     try:
-        record = load_recorder(args.task)
-    except (ValueError, TaskUnavailableError) as exc:
+        record = load_recorder(task)
+    except (ValueError, TypeError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except TaskUnavailableError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     try:
@@ -122,5 +143,5 @@ def run(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - start
     demos.save(out)
     print(format_summary(summarize(demos)))
-    print(f"\n{len(demos)} demonstrations of {args.task!r} in {elapsed:.1f} s -> {out}")
+    print(f"\n{len(demos)} demonstrations of {task!r} in {elapsed:.1f} s -> {out}")
     return 0

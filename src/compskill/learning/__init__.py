@@ -5,11 +5,10 @@
 * :class:`LearnedSkill`: the adapted net, its GP policies and the critic, saved as a folder;
 * :func:`learn_run`, :func:`evaluate_run`: the same into a checkpointed run folder;
 * tasks (:class:`TaskSpec`, :func:`get_task`): what the learner needs to know of an
-  environment.
+  environment, found by name, entry point or ``"module:attr"`` (the built-in ones are in
+  :mod:`compskill.tasks`).
 """
 
-# Built-in tasks beyond the pendulum register themselves on import.
-from compskill.learning import nunchaku_task as _nunchaku_task  # noqa: F401
 from compskill.learning.learner import (
     Learner,
     LearnerConfig,
@@ -19,7 +18,15 @@ from compskill.learning.learner import (
 )
 from compskill.learning.run import evaluate_run, learn_run, resolve_task, summarise
 from compskill.learning.skill import LearnedSkill, PolicyModel
-from compskill.learning.tasks import HoldJudge, TaskSpec, get_task, register_task, task_names
+from compskill.learning.tasks import (
+    HoldJudge,
+    TaskSpec,
+    get_task,
+    register_task,
+    skill_file,
+    skill_names,
+    task_names,
+)
 
 __all__ = [
     "HoldJudge",
@@ -36,6 +43,8 @@ __all__ = [
     "learn_run",
     "register_task",
     "resolve_task",
+    "skill_file",
+    "skill_names",
     "summarise",
     "task_names",
 ]

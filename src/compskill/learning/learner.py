@@ -59,8 +59,8 @@ from compskill.learning.policy_data import (
 from compskill.learning.skill import LearnedSkill, PolicyModel
 from compskill.learning.tasks import (
     TaskSpec,
+    as_task,
     condition_input_names,
-    get_task,
     input_index,
     policy_input_names,
 )
@@ -335,7 +335,7 @@ class Learner:
         task: TaskSpec | str,
         config: LearnerConfig | None = None,
     ) -> None:
-        self.spec = get_task(task) if isinstance(task, str) else task
+        self.spec = as_task(task)
         self.config = config or LearnerConfig()
         if list(demos.state_names) != list(skill.state_names):
             raise ValueError(
@@ -696,7 +696,7 @@ class Learner:
         policies = self._fit_policies(net)
         self.skill = LearnedSkill(
             skill,
-            self.spec.name,
+            self.spec.key,
             policies,
             critic,
             self.demo_weights.copy(),
@@ -705,7 +705,7 @@ class Learner:
         )
         self.lfd_skill = LearnedSkill(
             skill.copy(),
-            self.spec.name,
+            self.spec.key,
             dict(policies),
             critic,
             self.demo_weights.copy(),
@@ -864,7 +864,7 @@ class Learner:
                 )
             results = run_trials(
                 self._practice_payload(),
-                self.spec.name,
+                self.spec.key,
                 batch,
                 workers=cfg.workers,
                 decision_period=cfg.decision_period,

@@ -46,13 +46,16 @@ __all__ = [
 
 
 def resolve_task(name: str) -> TaskSpec:
-    """A task by task name or by its environment's Gymnasium id.
+    """A task by name, by reference (``"module:attr"``, :func:`get_task`) or by its
+    environment's Gymnasium id.
 
     Raises
     ------
     ValueError
-        If no registered task has that name or environment id.
+        If no known task has that name or environment id, or the reference does not import.
     """
+    if ":" in name or name in task_names():
+        return get_task(name)
     for task in task_names():
         spec = get_task(task)
         if name in (spec.name, spec.env_id):
@@ -140,7 +143,7 @@ def learn_run(
         atomic_write_json(
             out / "config.json",
             {
-                "task": spec.name,
+                "task": spec.key,
                 "skill": definition.name,
                 "demos": str(demos_path),
                 "n_demos": len(demo_set),

@@ -4,13 +4,19 @@ A :class:`TaskSpec` names the environment and its arguments, the observation's c
 which state variables the policies read, the safety limits, and the ground-truth judge used for
 metrics. Ground truth never reaches the robot: policies and the critic see observations only.
 
-Built-in tasks: ``"pendulum"`` (:data:`PENDULUM`). Others register with :func:`register_task`.
+Tasks are plug-ins: :func:`get_task` finds one by name (registered in this process with
+:func:`register_task`, or offered by an installed package through the entry-point group
+:data:`ENTRY_POINT_GROUP`) or by reference (``"module:attr"``), so that a new task needs no
+edit of compskill. This module knows no task; the built-in ones live in :mod:`compskill.tasks`.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import importlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -19,14 +25,17 @@ import numpy as np
 from compskill.runtime.safety import SafetyLimits
 
 __all__ = [
-    "PENDULUM",
+    "ENTRY_POINT_GROUP",
     "HoldJudge",
     "TaskSpec",
+    "as_task",
     "condition_input_names",
     "get_task",
     "input_index",
     "policy_input_names",
     "register_task",
+    "skill_file",
+    "skill_names",
     "task_names",
 ]
 
@@ -101,7 +110,8 @@ class TaskSpec:
         other policy. Leave out the actuators' own effort readings: a regression that may read
         the last control learns to repeat it.
     skill : str
-        Name of the built-in skill file.
+        Path of the task's skill file (YAML, :mod:`compskill.petri.definition`); its name
+        without ``.yaml`` is the skill's built-in name (:func:`skill_file`).
     safety : callable
         ``safety(env) -> SafetyLimits``.
     judge : callable
@@ -109,7 +119,11 @@ class TaskSpec:
     max_seconds : float
         Trial length limit.
     record : str
-        ``"module:function"`` recording demonstrations for the task.
+        ``"module:function"`` of the mentor's ``record_demos(n_demos, seed, *, workers,
+        progress, env_kwargs) -> DemoSet`` (``compskill record``).
+    demo : str
+        ``"module"`` of the task's main job (``compskill demo --task``): it offers
+        ``add_arguments(group)``, ``DEFAULTS`` and ``run(args) -> int``; empty for none.
     idle_control : tuple of float, optional
         The control while the net waits in a place with no action running (default zeros;
         a hand that must keep holding needs its closure here).
@@ -128,6 +142,9 @@ class TaskSpec:
         :func:`compskill.runtime.primitives.register_primitive`) whose parameters a contextual
         policy predicts, by policy name, where the skill makes that policy contextual; the
         other contextual policies predict their controls at knots.
+    ref : str
+        How worker processes find the task again (``"module:attr"``); set by :func:`get_task`
+        for a task found by reference, empty for one found by name.
     """
 
     name: str
@@ -145,71 +162,155 @@ class TaskSpec:
     primitives: dict[str, str] = field(default_factory=dict)
     continue_motion: bool | tuple[str, ...] = False
     extra: dict[str, Any] = field(default_factory=dict)
+    demo: str = ""
+    ref: str = ""
+
+    @property
+    def key(self) -> str:
+        """What :func:`get_task` finds this task by in any process (``ref``, else ``name``)."""
+        return self.ref or self.name
 
     def make_env(self, **overrides: Any) -> gym.Env:
         """The robot's environment (``env_kwargs`` updated with ``overrides``)."""
-        import compskill.envs  # noqa: F401 - registers the environments
+        from compskill._gym_ids import register_envs
+
+        register_envs()
 
         return gym.make(self.env_id, **{**self.env_kwargs, **overrides}).unwrapped
 
 
-def _pendulum_safety(env: Any) -> SafetyLimits:
-    lim = float(env.force_limit)
-    rail = float(env.rail_limit)
-    return SafetyLimits([-lim], [lim], state_bounds={"cart_pos": (-0.95 * rail, 0.95 * rail)})
+#: Entry-point group through which installed packages offer tasks (``name = "module:attr"``).
+ENTRY_POINT_GROUP = "compskill.tasks"
 
-
-def _pendulum_judge() -> HoldJudge:
-    from compskill.mentors.pendulum import HOLD_SECONDS
-
-    return HoldJudge("upright", HOLD_SECONDS)
-
-
-PENDULUM = TaskSpec(
-    name="pendulum",
-    env_id="compskill/PendulumSwingUp-v0",
-    env_kwargs={"max_episode_seconds": 20.0},
-    observation_names=("cart_pos", "cart_vel", "pole_cos", "pole_sin", "pole_vel", "effort"),
-    # Swinging needs the pole's height (cos) and speed; balancing near upright reads the small
-    # angle (sin) instead, cos being about 1 there and carrying only noise.
-    policy_inputs={
-        "default": ("cart_pos", "cart_vel", "pole_cos", "pole_sin", "pole_vel"),
-        "swing": ("cart_pos", "cart_vel", "pole_cos", "pole_sin", "pole_vel"),
-        "balance": ("cart_pos", "cart_vel", "pole_sin", "pole_vel"),
-    },
-    skill="pendulum_swingup",
-    safety=_pendulum_safety,
-    judge=_pendulum_judge,
-    max_seconds=20.0,
-    record="compskill.mentors.pendulum:record_demos",
-)
-
-_TASKS: dict[str, TaskSpec] = {"pendulum": PENDULUM}
+# Tasks registered in this process (register_task) and those loaded by reference, by key.
+_TASKS: dict[str, TaskSpec] = {}
 
 
 def register_task(spec: TaskSpec) -> None:
-    """Make ``spec`` available to :func:`get_task` (replacing one of the same name)."""
+    """Make ``spec`` available to :func:`get_task` by its name (replacing one of that name).
+
+    A task registered this way is known to this process and to the worker processes that fork
+    from it; for spawned or Ray workers, offer it by ``module:attr`` or an entry point instead.
+    """
     if not isinstance(spec, TaskSpec):
         raise TypeError(f"spec: expected a TaskSpec, got {type(spec).__name__}")
     _TASKS[spec.name] = spec
 
 
+def _entry_points() -> dict[str, Any]:
+    from importlib.metadata import entry_points
+
+    return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+
+
 def task_names() -> list[str]:
-    """Names of the registered tasks."""
-    return sorted(_TASKS)
+    """Names of the known tasks: those registered in this process and the entry points'."""
+    return sorted(set(_TASKS) | set(_entry_points()))
+
+
+def _load_ref(ref: str) -> TaskSpec:
+    module_name, _, attr = ref.partition(":")
+    if not module_name or not attr:
+        raise ValueError(f"task: expected 'module:attr', got {ref!r}")
+    try:
+        module = importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        raise ValueError(f"task {ref!r}: cannot import module {module_name!r} ({exc})") from exc
+    spec = module
+    for part in attr.split("."):
+        spec = getattr(spec, part, None)
+        if spec is None:
+            raise ValueError(f"task {ref!r}: module {module_name!r} has no attribute {attr!r}")
+    if callable(spec) and not isinstance(spec, TaskSpec):
+        spec = spec()
+    if not isinstance(spec, TaskSpec):
+        raise TypeError(f"task {ref!r}: expected a TaskSpec, got {type(spec).__name__}")
+    return spec
 
 
 def get_task(name: str) -> TaskSpec:
-    """The registered task ``name``.
+    """The task ``name``: a registered name, an entry point of :data:`ENTRY_POINT_GROUP`, or a
+    reference ``"module:attr"`` to a :class:`TaskSpec` (or to a function returning one).
+
+    A task found by reference keeps it in :attr:`TaskSpec.ref`, so that worker processes,
+    however started, find it again by :attr:`TaskSpec.key`.
 
     Raises
     ------
     ValueError
-        If no task of that name is registered.
+        If there is no such task (the message lists the known names) or the reference does
+        not import.
+    TypeError
+        If ``name`` is not a string or the reference is not a TaskSpec.
     """
-    if name not in _TASKS:
-        raise ValueError(f"task: unknown task {name!r}; known: {task_names()}")
-    return _TASKS[name]
+    if not isinstance(name, str) or not name:
+        raise TypeError(f"task: expected a task name or 'module:attr', got {name!r}")
+    if name in _TASKS:
+        return _TASKS[name]
+    if ":" in name:
+        spec = dataclasses.replace(_load_ref(name), ref=name)
+    else:
+        ep = _entry_points().get(name)
+        if ep is None:
+            raise ValueError(
+                f"task: unknown task {name!r}; known: {task_names()} (or give 'module:attr')"
+            )
+        spec = _load_ref(ep.value)
+        if spec.name != name:
+            raise ValueError(
+                f"task {name!r}: the entry point {ep.value!r} gives a task named {spec.name!r}"
+            )
+    _TASKS[name] = spec
+    return spec
+
+
+def as_task(task: TaskSpec | str) -> TaskSpec:
+    """``task`` as a :class:`TaskSpec`: one given by name or reference is found with
+    :func:`get_task`; one given as an object that its :attr:`~TaskSpec.key` does not find is
+    registered in this process, so that forked workers find it too.
+
+    Raises
+    ------
+    TypeError, ValueError
+        As :func:`get_task`.
+    """
+    if isinstance(task, str):
+        return get_task(task)
+    if not isinstance(task, TaskSpec):
+        raise TypeError(f"task: expected a TaskSpec or a task name, got {type(task).__name__}")
+    try:
+        get_task(task.key)
+    except ValueError:
+        register_task(task)
+    return task
+
+
+def _shipped_skills() -> dict[str, Path]:
+    files: dict[str, Path] = {}
+    for t in task_names():
+        path = Path(get_task(t).skill)
+        if path.suffix in (".yaml", ".yml") and path.is_file():
+            files.setdefault(path.stem, path)
+    return files
+
+
+def skill_names() -> list[str]:
+    """Names of the skill files that the known tasks ship (each file's name without .yaml)."""
+    return sorted(_shipped_skills())
+
+
+def skill_file(name: str) -> Path:
+    """Path of the skill file ``name`` that a known task ships (for example ``"nunchaku_flip"``).
+
+    Raises
+    ------
+    ValueError
+        If no known task ships a skill file of that name; the message lists those there are.
+    """
+    path = _shipped_skills().get(name)
+    if path is not None:
+        return path
+    raise ValueError(f"name: unknown built-in skill {name!r}, expected one of {skill_names()}")
 
 
 def policy_input_names(spec: TaskSpec, policy: str) -> tuple[str, ...]:

@@ -44,8 +44,6 @@ from compskill.petri.conditions import (
 from compskill.petri.definition import (
     SkillDefinition,
     SkillFileError,
-    builtin_skill,
-    builtin_skills,
     check_skill_file,
     dump_skill,
     load_skill,
@@ -91,8 +89,6 @@ __all__ = [
     "adapt_transition",
     "add_place",
     "add_transition",
-    "builtin_skill",
-    "builtin_skills",
     "check_skill_file",
     "condition_from_dict",
     "decay_fire_prob",

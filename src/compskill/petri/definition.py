@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -56,8 +55,6 @@ __all__ = [
     "FORMAT_VERSION",
     "SkillDefinition",
     "SkillFileError",
-    "builtin_skill",
-    "builtin_skills",
     "check_skill_file",
     "dump_skill",
     "load_skill",
@@ -336,23 +333,3 @@ def save_skill(skill: SkillDefinition, path: str | os.PathLike[str]) -> Path:
     text = dump_skill(skill)
     atomic_write_text(path, text)
     return Path(path)
-
-
-def builtin_skills() -> list[str]:
-    """Names of the skill files shipped with compskill."""
-    root = resources.files("compskill") / "skills"
-    return sorted(p.name[: -len(".yaml")] for p in root.iterdir() if p.name.endswith(".yaml"))
-
-
-def builtin_skill(name: str) -> Path:
-    """Path of the shipped skill file ``name`` (for example ``"nunchaku_flip"``).
-
-    Raises
-    ------
-    ValueError
-        If there is no such skill; the message lists those there are.
-    """
-    available = builtin_skills()
-    if name not in available:
-        raise ValueError(f"name: unknown built-in skill {name!r}, expected one of {available}")
-    return Path(str(resources.files("compskill") / "skills" / f"{name}.yaml"))

@@ -7,7 +7,7 @@ default form, :class:`~compskill.runtime.policy.ContextualPolicy`, takes ``theta
 controls at fixed knots and interpolates them in time. A :class:`MotionPrimitive` gives
 ``theta`` another meaning: the parameters of a motion that a controller tracks on the sensed
 state, such as the nunchaku mentor's release plan (release and close delays and fist-pose
-knots, :mod:`compskill.learning.nunchaku_primitive`). The knots form cannot carry a motion
+knots, :mod:`compskill.tasks.nunchaku.primitive`). The knots form cannot carry a motion
 whose timing must be exact to a millisecond, because it interpolates the hand command between
 knots 30-40 ms apart (``docs/nunchaku_lfd.md``).
 
@@ -16,11 +16,15 @@ The demonstrations must record the parameters they used: a demonstration's
 learner's training rows), and the executor writes the parameters a policy chose into the
 trial's ``extras`` under the same key, so that successful trials can join the data.
 
-Primitives register by name (:func:`register_primitive`); a learned skill stores the name.
+A primitive is found by reference, ``"module:attr"`` of a :class:`MotionPrimitive` subclass
+or instance, which a task names and a learned skill stores, so that any worker process (forked,
+spawned or on a Ray node) finds it by importing it; primitives registered in this process by
+name (:func:`register_primitive`) are found too.
 """
 
 from __future__ import annotations
 
+import importlib
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
 
@@ -120,18 +124,36 @@ def primitive_names() -> list[str]:
 
 
 def get_primitive(name: str) -> MotionPrimitive:
-    """The registered primitive ``name``.
+    """The primitive ``name``: a reference ``"module:attr"`` to a :class:`MotionPrimitive`
+    subclass (instantiated without arguments) or instance, or a name registered in this
+    process.
 
     Raises
     ------
     ValueError
-        If none of that name is registered.
+        If the reference does not import or no primitive of that name is registered.
+    TypeError
+        If the reference is not a motion primitive.
     """
-    if name not in _PRIMITIVES:
+    if name in _PRIMITIVES:
+        return _PRIMITIVES[name]
+    if not isinstance(name, str) or ":" not in name:
         raise ValueError(
-            f"primitive: unknown motion primitive {name!r}; known: {primitive_names()}"
+            f"primitive: unknown motion primitive {name!r}; expected 'module:attr' or one of "
+            f"the registered {primitive_names()}"
         )
-    return _PRIMITIVES[name]
+    module_name, _, attr = name.partition(":")
+    try:
+        found = getattr(importlib.import_module(module_name), attr)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f"primitive {name!r}: cannot import it ({exc})") from exc
+    if isinstance(found, type) and issubclass(found, MotionPrimitive):
+        found = found()
+    if not isinstance(found, MotionPrimitive):
+        raise TypeError(f"primitive {name!r}: expected a MotionPrimitive, got {found!r}")
+    register_primitive(found)
+    _PRIMITIVES[name] = found
+    return found
 
 
 class PrimitivePolicy:

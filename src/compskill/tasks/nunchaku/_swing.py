@@ -13,7 +13,7 @@ away from stick 2 (up and back) at ``jerk_speed`` for ``jerk_time``; in recorded
 demonstrations its joint commands peak at about 2.3x the robot's limits.
 
 The hand pose reference is integrated from the commanded fist velocity and turned into joint
-velocity commands by the analytic inverse kinematics of :mod:`compskill.envs._nunchaku_kinematics`,
+velocity commands by the analytic inverse kinematics of :mod:`compskill.tasks.nunchaku._kinematics`,
 a feed-forward term plus a position loop, capped at ``cap`` times the body's speed limits.
 """
 
@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compskill.envs._nunchaku_kinematics import hand_ik
-from compskill.envs._nunchaku_physics import NunchakuPhysics
+from compskill.tasks.nunchaku._kinematics import hand_ik
+from compskill.tasks.nunchaku._physics import NunchakuPhysics
 
 __all__ = [
     "SwingParams",

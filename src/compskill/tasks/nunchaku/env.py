@@ -5,7 +5,7 @@ speed limits holds one stick of a nunchaku in a five-finger rounded fist. The tr
 free stick up, release the held stick so that the chain rolls over the back of the hand and the
 released stick flips around the fist, and catch it again (Fig. 4: swing-up, chain rolling,
 regrasp). The model, its simplifications and the grasp rule are documented in
-:mod:`compskill.envs._nunchaku_model` and :mod:`compskill.envs._nunchaku_physics`.
+:mod:`compskill.tasks.nunchaku._model` and :mod:`compskill.tasks.nunchaku._physics`.
 
 Control at 1 kHz (one 1 ms MuJoCo step per action)
     ``action = (dq1_cmd, ..., dq6_cmd, hand_cmd)``: joint velocity commands for velocity servos
@@ -48,14 +48,14 @@ import numpy as np
 from gymnasium import spaces
 
 from compskill._validation import as_float_array, check_choice, check_int, check_real
-from compskill.envs._nunchaku_kinematics import PITCH0, hand_fk, hand_ik
-from compskill.envs._nunchaku_model import (
+from compskill.tasks.nunchaku._kinematics import PITCH0, hand_fk, hand_ik
+from compskill.tasks.nunchaku._model import (
     AUBO_SPEED_LIMITS,
     AUBO_TORQUE_LIMITS,
     BodyLimits,
     NunchakuParams,
 )
-from compskill.envs._nunchaku_physics import CatchRule, NunchakuPhysics
+from compskill.tasks.nunchaku._physics import CatchRule, NunchakuPhysics
 
 __all__ = [
     "ACTION_NAMES",
@@ -115,7 +115,7 @@ class NunchakuFlipEnv(gym.Env):
         Joint speed limits (rad/s); default the AUBO i5's 150/150/150/180/180/180 deg/s.
     torque_limits : array-like of shape (6,), optional
         Joint torque limits (N m); default 150 (J1-J3) and 28 (J4-J6), see
-        :data:`compskill.envs._nunchaku_model.AUBO_TORQUE_LIMITS`.
+        :data:`compskill.tasks.nunchaku._model.AUBO_TORQUE_LIMITS`.
     speed_scale : float, default 1.0
         Factor on the speed limits (a human mentor's body: about 3).
     catch_rule : CatchRule or mapping, optional

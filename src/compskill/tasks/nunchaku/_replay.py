@@ -14,9 +14,9 @@ import numpy as np
 
 from compskill._validation import check_int, check_real
 from compskill.data import Demonstration
-from compskill.envs.nunchaku import ACTION_NAMES, NunchakuFlipEnv
-from compskill.mentors._common import check_env_kwargs
-from compskill.mentors._nunchaku_search import COMMAND_NOISE, SHIFT_MS
+from compskill.data.recording import check_env_kwargs
+from compskill.tasks.nunchaku._search import COMMAND_NOISE, SHIFT_MS
+from compskill.tasks.nunchaku.env import ACTION_NAMES, NunchakuFlipEnv
 
 __all__ = ["MENTOR_SPEED_SCALE", "check_margin", "mentor_env_kwargs", "replay", "replay_on_robot"]
 

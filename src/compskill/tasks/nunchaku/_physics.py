@@ -41,7 +41,7 @@ import mujoco
 import numpy as np
 
 from compskill._validation import check_real
-from compskill.envs._nunchaku_model import (
+from compskill.tasks.nunchaku._model import (
     A2,
     A3,
     D1,
@@ -158,7 +158,7 @@ class NunchakuPhysics:
     # ------------------------------------------------------------------ set-up
     def _settle_fingers(self) -> None:
         """Find the closed fingers' pose on the held stick, so that a reset starts gripping."""
-        from compskill.envs._nunchaku_kinematics import PITCH0, hand_ik
+        from compskill.tasks.nunchaku._kinematics import PITCH0, hand_ik
 
         q, _ = hand_ik(np.array([0.45, 0.55, PITCH0]))
         chain = np.zeros(self.params.n_links + 1)

@@ -1,4 +1,4 @@
-"""The nunchaku flipping challenge as a learner task (``"nunchaku"``), registered on import.
+"""The nunchaku flipping challenge as a learner task (``"nunchaku"``).
 
 :data:`NUNCHAKU` tells the composite learner how to practise the Fig. 5 skill
 (``nunchaku_flip``) on ``compskill/NunchakuFlip-v0``: the observation's names, which sensed
@@ -17,7 +17,7 @@ Safety
     [0, 1]). A trial stops when a moving joint (J2, J3, J4, J6) comes within 0.05 rad of its
     +-3.05 rad range, or turns faster than 1.5 times its speed cap (the servos overshoot their
     cap by 15-20 % under load; beyond 1.5x the physics has gone wrong). The fist's workspace box
-    of the mentor (:data:`compskill.mentors._nunchaku_plan.WORKSPACE`) is not a bound here: the
+    of the mentor (:data:`compskill.tasks.nunchaku._plan.WORKSPACE`) is not a bound here: the
     fist's position is not a state variable (it is a function of the sensed joint angles, which
     :class:`~compskill.runtime.safety.SafetyLimits` cannot express).
 Waiting
@@ -38,7 +38,7 @@ Release trigger
     inside its learned band at rest (``docs/nunchaku_lfd.md``).
 Release motion
     The contextual release policy predicts the mentor's plan parameters (release and close
-    delays, fist-pose knots: :class:`~compskill.learning.nunchaku_primitive.NunchakuPlanPrimitive`)
+    delays, fist-pose knots: :class:`~compskill.tasks.nunchaku.primitive.NunchakuPlanPrimitive`)
     and tracks them on the sensed joint angles, in place of controls at knots.
 Transition order
     The mentor labels its demonstrations with the transition names ``t0..t8`` in numerical
@@ -50,15 +50,15 @@ Transition order
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from compskill.data import DemoSet
-from compskill.envs.nunchaku import OBSERVATION_NAMES
-from compskill.learning.nunchaku_primitive import NunchakuPlanPrimitive
-from compskill.learning.tasks import TaskSpec, register_task
+from compskill.learning.tasks import TaskSpec
 from compskill.runtime.safety import SafetyLimits
+from compskill.tasks.nunchaku.env import OBSERVATION_NAMES
 
 __all__ = [
     "JOINT_MARGIN",
@@ -185,15 +185,16 @@ NUNCHAKU = TaskSpec(
         "regrasp": (*_ARM, "hand_closure", *_WRIST_PLANE, *_TOUCH),
         "stop_motion": (*_ARM, "hand_closure", "touch_fingers"),
     },
-    skill="nunchaku_flip",
+    skill=str(Path(__file__).with_name("nunchaku_flip.yaml")),
     safety=_nunchaku_safety,
     judge=_nunchaku_judge,
     max_seconds=5.0,
-    record="compskill.mentors.nunchaku:record_demos",
+    record="compskill.tasks.nunchaku.mentor:record_demos",
     condition_inputs={"t2": _RELEASE_TRIGGER},
-    primitives={"release": NunchakuPlanPrimitive.name},
+    primitives={"release": "compskill.tasks.nunchaku.primitive:NunchakuPlanPrimitive"},
     idle_control=(0.0,) * 6 + (1.0,),
     continue_motion=("swing",),
+    demo="compskill.tasks.nunchaku.demo",
 )
 
 
@@ -220,6 +221,3 @@ def align_demos(demos: DemoSet, transition_names: Sequence[str]) -> DemoSet:
         If the two name lists are not permutations of each other.
     """
     return demos.relabel(transition_names)
-
-
-register_task(NUNCHAKU)

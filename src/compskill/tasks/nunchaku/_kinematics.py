@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compskill.envs._nunchaku_model import A2, A3, D1, D5
+from compskill.tasks.nunchaku._model import A2, A3, D1, D5
 
 __all__ = ["PITCH0", "WRIST_SHARE", "hand_fk", "hand_ik"]
 

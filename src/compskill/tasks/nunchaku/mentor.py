@@ -1,7 +1,7 @@
 """A simulated mentor for the nunchaku flipping challenge, and replays of its demonstrations.
 
 The mentor demonstrates on its own body: the same simulated arm, hand and nunchaku as the
-robot (:class:`compskill.envs.nunchaku.NunchakuFlipEnv`) with joint speed limits
+robot (:class:`compskill.tasks.nunchaku.env.NunchakuFlipEnv`) with joint speed limits
 :data:`MENTOR_SPEED_SCALE` = 3 times the robot's (a human wrist is about three times faster
 than the robot's joints). It has two styles (paper Section IV):
 
@@ -17,7 +17,7 @@ Each demonstration swings up under closed-loop control on ground truth (with per
 random variation of the pumping gain, the trigger angle and the jerk), and at the trigger
 (stick 2 rising past horizontal) searches, on a private copy of the model started from the
 current state, for the release time and post-release fist motion that flip and catch stick 1
-*with margin* (:mod:`compskill.mentors._nunchaku_search`): a candidate must also catch with the
+*with margin* (:mod:`compskill.tasks.nunchaku._search`): a candidate must also catch with the
 release 5 ms earlier or later and under two draws of noise on its joint commands. The decision
 therefore depends on the state, as it must: one fixed motion does not transfer between
 swing-ups.
@@ -51,12 +51,11 @@ import numpy as np
 
 from compskill._validation import check_choice, check_int
 from compskill.data import Demonstration, DemoSet
-from compskill.envs._nunchaku_physics import NunchakuPhysics
-from compskill.envs.nunchaku import ACTION_NAMES, OBSERVATION_NAMES, NunchakuFlipEnv
-from compskill.mentors._common import check_env_kwargs, demo_seeds, run_jobs
-from compskill.mentors._nunchaku_library import PLAN_LIBRARY
-from compskill.mentors._nunchaku_plan import GRIP_DELAY, PLAN_NAMES, READY, Plan
-from compskill.mentors._nunchaku_replay import (
+from compskill.data.recording import check_env_kwargs, demo_seeds, run_jobs
+from compskill.tasks.nunchaku._library import PLAN_LIBRARY
+from compskill.tasks.nunchaku._physics import NunchakuPhysics
+from compskill.tasks.nunchaku._plan import GRIP_DELAY, PLAN_NAMES, READY, Plan
+from compskill.tasks.nunchaku._replay import (
     MENTOR_SPEED_SCALE,
     _shift_release,
     check_margin,
@@ -65,8 +64,9 @@ from compskill.mentors._nunchaku_replay import (
     replay,
     replay_on_robot,
 )
-from compskill.mentors._nunchaku_search import search_plan
-from compskill.mentors._nunchaku_swing import SwingParams, SwingUp, natural_frequency2
+from compskill.tasks.nunchaku._search import search_plan
+from compskill.tasks.nunchaku._swing import SwingParams, SwingUp, natural_frequency2
+from compskill.tasks.nunchaku.env import ACTION_NAMES, OBSERVATION_NAMES, NunchakuFlipEnv
 
 __all__ = [
     "DEFAULT_BUDGET",

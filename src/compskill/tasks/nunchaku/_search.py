@@ -1,7 +1,7 @@
 """The mentor's search for a post-trigger plan with margin (cross-entropy method).
 
 At the trigger the mentor snapshots the physics and searches, on its private copy of the model,
-for the plan (:mod:`compskill.mentors._nunchaku_plan`) that flips and catches stick 1 *with
+for the plan (:mod:`compskill.tasks.nunchaku._plan`) that flips and catches stick 1 *with
 margin*. A candidate's robust score is::
 
     nominal rollout fails:   score(nominal) in [0, 1)
@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compskill.envs._nunchaku_physics import NunchakuPhysics
-from compskill.mentors._nunchaku_plan import (
+from compskill.tasks.nunchaku._physics import NunchakuPhysics
+from compskill.tasks.nunchaku._plan import (
     GRIP_DELAY,
     Plan,
     RolloutResult,

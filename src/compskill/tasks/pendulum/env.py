@@ -20,7 +20,7 @@ Structure (dm_control habit): :class:`PendulumPhysics` wraps the MuJoCo model an
 offers named accessors (:meth:`~PendulumPhysics.pole_angle`, :meth:`~PendulumPhysics.cart_position`,
 ...); :class:`PendulumSwingUpEnv` holds the task (observation, reward, termination).
 
-The model is built from ``assets/pendulum.xml`` with :class:`mujoco.MjSpec`: the constructor's
+The model is built from ``pendulum.xml`` with :class:`mujoco.MjSpec`: the constructor's
 body and physics arguments overwrite the nominal numbers of the file (masses, pole length,
 damping, friction loss, rail range, actuator ``ctrlrange``, timestep) before compilation, so the
 inertia follows the pole's geometry and mass.
@@ -42,7 +42,7 @@ from compskill._validation import as_float_array, check_choice, check_int, check
 
 __all__ = ["OBSERVATION_NAMES", "PendulumPhysics", "PendulumSwingUpEnv", "PhysicsError"]
 
-ASSET = Path(__file__).with_name("assets") / "pendulum.xml"
+ASSET = Path(__file__).with_name("pendulum.xml")
 
 OBSERVATION_NAMES: tuple[str, ...] = (
     "cart_pos",
@@ -68,7 +68,7 @@ class PendulumPhysics:
     Parameters
     ----------
     model : mujoco.MjModel
-        A model compiled from ``assets/pendulum.xml``.
+        A model compiled from ``pendulum.xml``.
     """
 
     def __init__(self, model: mujoco.MjModel) -> None:

@@ -1,7 +1,7 @@
 """The nunchaku release as a motion primitive: the mentor's plan, tracked on the robot's senses.
 
 From the moment the release transition (t2) fires, the mentor follows a *plan* of 14 numbers
-(:data:`compskill.mentors._nunchaku_plan.PLAN_NAMES`, recorded in each demonstration's
+(:data:`compskill.tasks.nunchaku._plan.PLAN_NAMES`, recorded in each demonstration's
 ``extras["plan_params"]`` from its trigger step on): the delay after which the hand opens, the
 delay after which it cups (the mentor cups on the flip angle, which the robot cannot sense, and
 records the delay instead), and four fist-pose knots (x, z offsets and pitch) that a cubic
@@ -9,7 +9,7 @@ spline joins to the fist's pose and speed at the trigger. :class:`NunchakuPlanPr
 such a plan on the robot: the fist reference through the analytic inverse kinematics, tracked
 by the mentor's position loop on the *sensed* joint angles, within 0.95 times the robot's
 joint speed limits (the mentor's margin); the hand opens at the release delay, cups at the
-close delay (:data:`~compskill.mentors._nunchaku_plan.READY`) and grips :data:`GRIP_AFTER`
+close delay (:data:`~compskill.tasks.nunchaku._plan.READY`) and grips :data:`GRIP_AFTER`
 seconds later, since the robot cannot sense the catch (the mentor grips 0.25 s after it, and
 its catches came 39-171 ms after the cupping).
 
@@ -17,7 +17,7 @@ Measured (``docs/nunchaku_lfd.md``): each demonstration's own plan from its own 
 catches 7 of 8 on the robot; the knots form of a contextual policy, even on the mentor's own
 commands, caught 2 of 8 with 10 knots.
 
-The plan follower is the mentor's own (:class:`compskill.mentors._nunchaku_plan.Plan`): the
+The plan follower is the mentor's own (:class:`compskill.tasks.nunchaku._plan.Plan`): the
 robot executes the mentor's representation of the motion, from its own senses.
 """
 
@@ -27,9 +27,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from compskill.envs._nunchaku_model import BodyLimits
-from compskill.mentors._nunchaku_plan import PLAN_NAMES, READY, Plan
-from compskill.runtime.primitives import Motion, MotionPrimitive, register_primitive
+from compskill.runtime.primitives import Motion, MotionPrimitive
+from compskill.tasks.nunchaku._model import BodyLimits
+from compskill.tasks.nunchaku._plan import PLAN_NAMES, READY, Plan
 
 __all__ = ["GRIP_AFTER", "NunchakuPlanPrimitive"]
 
@@ -90,6 +90,3 @@ class NunchakuPlanPrimitive(MotionPrimitive):
             return out
 
         return motion
-
-
-register_primitive(NunchakuPlanPrimitive())

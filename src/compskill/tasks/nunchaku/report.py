@@ -137,7 +137,7 @@ def _best(b: dict | None) -> str:
 
 
 def _markdown(summary: dict, records: list[dict], audit: list[dict]) -> str:
-    from compskill.cli.demo_nunchaku import _results_table
+    from compskill.tasks.nunchaku.demo import _results_table
 
     n = len(records)
     lines = [

@@ -15,7 +15,7 @@ Swing (t1), energy pumping with cart centring (Astrom and Furuta)::
 
     u = sat_{p F_plan}( -k_E (E_target - E) sign(theta_dot cos theta) ) - k_x x - k_v x_dot
 
-with ``E`` the pole energy of :meth:`compskill.envs.pendulum.PendulumPhysics.pole_energy`
+with ``E`` the pole energy of :meth:`compskill.tasks.pendulum.env.PendulumPhysics.pole_energy`
 (0 upright at rest). Catch (t2), once ``cos theta`` exceeds the mentor's catch threshold:
 discrete LQR state feedback ``u = -K (x, theta, x_dot, theta_dot)`` designed on the model
 linearised upright (finite differences, friction loss off). Commands are limited to the force
@@ -48,8 +48,8 @@ import scipy.linalg
 
 from compskill._validation import check_choice, check_int
 from compskill.data import Demonstration, DemoSet
-from compskill.envs.pendulum import OBSERVATION_NAMES, PendulumSwingUpEnv
-from compskill.mentors._common import check_env_kwargs, demo_seeds, run_jobs
+from compskill.data.recording import check_env_kwargs, demo_seeds, run_jobs
+from compskill.tasks.pendulum.env import OBSERVATION_NAMES, PendulumSwingUpEnv
 
 __all__ = [
     "CONTROL_NAMES",
@@ -292,7 +292,7 @@ def demonstrate(
     style : str, optional
         A key of :data:`STYLES`; drawn with equal probability from the seed when omitted.
     env_kwargs : dict, optional
-        Arguments of :class:`~compskill.envs.pendulum.PendulumSwingUpEnv`.
+        Arguments of :class:`~compskill.tasks.pendulum.env.PendulumSwingUpEnv`.
 
     Returns
     -------
@@ -463,12 +463,12 @@ def record_demos(
     progress : bool, default True
         Show a tqdm progress bar.
     env_kwargs : dict, optional
-        Arguments of :class:`~compskill.envs.pendulum.PendulumSwingUpEnv`.
+        Arguments of :class:`~compskill.tasks.pendulum.env.PendulumSwingUpEnv`.
 
     Returns
     -------
     DemoSet
-        ``task="pendulum"``, state names :data:`~compskill.envs.pendulum.OBSERVATION_NAMES`,
+        ``task="pendulum"``, state names :data:`~compskill.tasks.pendulum.env.OBSERVATION_NAMES`,
         control names ``("force",)``, transition names ``t0``-``t5``.
 
     Raises

@@ -1,7 +1,7 @@
 """Plans of the nunchaku mentor that caught in longer offline searches (one row per plan).
 
-Each row holds the values of :data:`compskill.mentors._nunchaku_plan.PLAN_NAMES`. The rows were
-found by :func:`compskill.mentors._nunchaku_search.search_plan` (robust score; each search
+Each row holds the values of :data:`compskill.tasks.nunchaku._plan.PLAN_NAMES`. The rows were
+found by :func:`compskill.tasks.nunchaku._search.search_plan` (robust score; each search
 started from the plans found before it) on the mentor body: 9 from the back-and-forth
 swing-ups of seeds 10-18 (200 candidates each), then the fast-style plans that also caught
 under at least two of the three perturbations from the swing-ups of seeds 30-43 (160

@@ -16,7 +16,7 @@ trigger.
 :func:`rollout` runs a plan from a snapshot of the physics on the mentor's private copy of the
 model, optionally with the release shifted and noise on the joint commands, and returns a
 :class:`RolloutResult`; :func:`score` turns it into a number in [0, 2] (at least 1 only for a
-successful catch), which the search in :mod:`compskill.mentors._nunchaku_search` maximises.
+successful catch), which the search in :mod:`compskill.tasks.nunchaku._search` maximises.
 """
 
 from __future__ import annotations
@@ -26,9 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from compskill.envs._nunchaku_kinematics import hand_fk, hand_ik
-from compskill.envs._nunchaku_physics import NunchakuPhysics
-from compskill.mentors._nunchaku_swing import DT, track_angles
+from compskill.tasks.nunchaku._kinematics import hand_fk, hand_ik
+from compskill.tasks.nunchaku._physics import NunchakuPhysics
+from compskill.tasks.nunchaku._swing import DT, track_angles
 
 __all__ = [
     "HORIZON",

@@ -22,14 +22,15 @@ These are the choices that the studies measured (``docs/nunchaku_lfd.md`` for th
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from compskill.data import DemoSet
 from compskill.evaluation import Evaluation
 from compskill.learning.learner import LearnerConfig
-from compskill.learning.nunchaku_task import NUNCHAKU, align_demos
 from compskill.petri import SkillDefinition, skill_from_dict
-from compskill.petri.definition import builtin_skill, load_skill
+from compskill.petri.definition import load_skill
+from compskill.tasks.nunchaku.spec import NUNCHAKU, align_demos
 
 __all__ = [
     "RELEASE_SECONDS",
@@ -62,7 +63,7 @@ def composite_skill(release: str = "end") -> SkillDefinition:
     """
     if release not in RELEASES:
         raise ValueError(f"release: expected one of {RELEASES}, got {release!r}")
-    d = load_skill(builtin_skill(NUNCHAKU.skill)).to_dict()
+    d = load_skill(NUNCHAKU.skill).to_dict()
     t1 = d["transitions"]["t1"]
     t1["form"] = "contextual"
     # started once: the skill file's self-loop on the wrist force fires at the first
@@ -73,7 +74,9 @@ def composite_skill(release: str = "end") -> SkillDefinition:
     t2["duration"] = RELEASE_SECONDS
     if release == "end":
         t2["condition"] = {"kind": "always"}
-    return skill_from_dict(d, source=f"{NUNCHAKU.skill} (composite, release at {release})")
+    return skill_from_dict(
+        d, source=f"{Path(NUNCHAKU.skill).stem} (composite, release at {release})"
+    )
 
 
 def learner_config(**overrides: Any) -> LearnerConfig:
@@ -165,7 +168,7 @@ def practice_demos(
     DemoSet
         A new set; ``demos`` is not changed.
     """
-    from compskill.mentors.nunchaku import mistimed_attempts
+    from compskill.tasks.nunchaku.mentor import mistimed_attempts
 
     if not isinstance(demos, DemoSet):
         raise TypeError(f"demos: expected a DemoSet, got {type(demos).__name__}")

@@ -1,7 +1,7 @@
 """The main job on the nunchaku flipping challenge (``compskill demo``, the default task).
 
 Record the mentor's labelled demonstrations, learn the composite skill (the recipe of
-:mod:`compskill.learning.nunchaku_recipe`: definition + demonstrations + practice, whose first
+:mod:`compskill.tasks.nunchaku.recipe`: definition + demonstrations + practice, whose first
 ``--mentor-trials`` trials the simulated mentor grades and the critic the rest, refitted on the
 mentor's grades), evaluate it with its baselines on the same fresh seeds, and report:
 
@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["DEFAULTS", "run"]
+__all__ = ["DEFAULTS", "add_arguments", "run"]
 
 #: The embedded defaults of the nunchaku main job (the measured run of docs/nunchaku_demo.md).
 DEFAULTS: dict[str, Any] = {
@@ -46,6 +46,62 @@ DEFAULTS: dict[str, Any] = {
     "explore_swing": True,
     "mistimed_ms": (-15, 15),
 }
+
+
+def add_arguments(group: Any) -> None:
+    """Add the nunchaku job's own options to ``group`` (``compskill demo``'s "nunchaku" group).
+
+    Each option defaults to None, which :data:`DEFAULTS` fills in.
+    """
+    g = group
+    g.add_argument(
+        "--robust",
+        type=int,
+        default=None,
+        help="evaluation seeds on each changed nunchaku (stick mass and chain length 10 %% "
+        f"lower and higher; default {DEFAULTS['robust']}, 0: skip)",
+    )
+    g.add_argument(
+        "--forms-trials",
+        type=int,
+        default=None,
+        help="evaluation seeds of the LfD-only skill with the skill file's own forms "
+        f"(default {DEFAULTS['forms_trials']}, 0: skip)",
+    )
+    g.add_argument(
+        "--mentor-trials",
+        type=int,
+        default=None,
+        help="practice trials the simulated mentor grades before the critic, refitted on its "
+        f"grades, grades the rest (default {DEFAULTS['mentor_trials']})",
+    )
+    g.add_argument(
+        "--styles",
+        nargs="+",
+        default=None,
+        help="the mentor's styles whose demonstrations the policies learn from (default: "
+        f"{' '.join(DEFAULTS['styles'])})",
+    )
+    g.add_argument(
+        "--explore-swing",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="the swing-up tries the demonstrations' rhythms (within each style) in practice "
+        f"(default: {'on' if DEFAULTS['explore_swing'] else 'off'})",
+    )
+    g.add_argument(
+        "--demos-file",
+        type=Path,
+        default=None,
+        help="load the demonstrations from this HDF5 file instead of recording them",
+    )
+    g.add_argument(
+        "--readme",
+        type=Path,
+        default=None,
+        help="regenerate this README's results block and GIF from the run (make demo: README.md)",
+    )
+
 
 #: The changed nunchakus of the robustness check: (field, factor).
 CHANGES = tuple((f, k) for f in ("stick_mass", "chain_length") for k in (0.9, 1.1))
@@ -93,7 +149,7 @@ def _check(args: argparse.Namespace) -> str | None:
             return f"--{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}"
     if args.robust > args.trials or args.forms_trials > args.trials:
         return "--robust and --forms-trials must be at most --trials (they reuse its seeds)"
-    from compskill.mentors.nunchaku import STYLES
+    from compskill.tasks.nunchaku.mentor import STYLES
 
     if not args.styles or len(set(args.styles)) != len(args.styles):
         return f"--styles: expected distinct style names, got {args.styles}"
@@ -109,15 +165,15 @@ def run(args: argparse.Namespace) -> int:
     from compskill._io import atomic_write_json
     from compskill.cli.learning import _table
     from compskill.data import load_demos
-    from compskill.learning.nunchaku_recipe import (
+    from compskill.learning.run import evaluate_run, learn_run
+    from compskill.tasks.nunchaku.mentor import record_demos
+    from compskill.tasks.nunchaku.recipe import (
         MentorGrade,
         composite_skill,
         learner_config,
         practice_demos,
     )
-    from compskill.learning.nunchaku_task import NUNCHAKU
-    from compskill.learning.run import evaluate_run, learn_run
-    from compskill.mentors.nunchaku import record_demos
+    from compskill.tasks.nunchaku.spec import NUNCHAKU
 
     problem = _check(args)
     if problem:
@@ -220,7 +276,7 @@ def run(args: argparse.Namespace) -> int:
     atomic_write_json(out / "summary.json", summary)
 
     print("[4/5] report")
-    from compskill.cli._nunchaku_report import write_nunchaku_media, write_report_markdown
+    from compskill.tasks.nunchaku.report import write_nunchaku_media, write_report_markdown
 
     paths = write_nunchaku_media(out, video=not args.no_video)
     summary["demo_wall_s"] = time.perf_counter() - t0
@@ -244,13 +300,13 @@ def _baselines_and_robustness(
     """Replay, the skill file's forms LfD-only and the changed nunchakus, on the evaluation
     seeds; their rows go to ``baselines.jsonl``."""
     from compskill._io import atomic_write_text
-    from compskill.envs.nunchaku import NunchakuFlipEnv
     from compskill.learning import Learner, evaluate_skill
-    from compskill.learning.nunchaku_task import NUNCHAKU
     from compskill.learning.run import _jsonl, evaluation_seeds
     from compskill.learning.skill import LearnedSkill
-    from compskill.mentors.nunchaku import replay_trials
-    from compskill.petri.definition import builtin_skill, load_skill
+    from compskill.petri.definition import load_skill
+    from compskill.tasks.nunchaku.env import NunchakuFlipEnv
+    from compskill.tasks.nunchaku.mentor import replay_trials
+    from compskill.tasks.nunchaku.spec import NUNCHAKU
 
     seeds = evaluation_seeds(args.seed + 1, args.trials)  # evaluate_run's trials
     dp = learner.config.decision_period
@@ -296,7 +352,7 @@ def _baselines_and_robustness(
             f"      LfD-only with the skill file's own forms (per-step swing-up), "
             f"{args.forms_trials} seeds"
         )
-        file_skill = load_skill(builtin_skill(NUNCHAKU.skill))
+        file_skill = load_skill(NUNCHAKU.skill)
         lfd = Learner(file_skill, learner.demos, NUNCHAKU, _file_forms_config(learner))
         skill = lfd.learn_from_demonstrations()
         bar = _bar(args.forms_trials, "skill-file forms")

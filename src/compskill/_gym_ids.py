@@ -1,0 +1,65 @@
+"""The Gymnasium ids of compskill's environments, registered by entry-point string.
+
+Registering costs nothing until ``gymnasium.make``: no environment module (nor MuJoCo) is
+imported. ``import compskill`` registers them as soon as Gymnasium is imported, before or after
+compskill, without importing Gymnasium itself (it takes about a second on a 2-core machine).
+"""
+
+from __future__ import annotations
+
+import importlib.abc
+import importlib.machinery
+import sys
+from typing import Any
+
+__all__ = ["ENVS", "register_envs", "register_when_gymnasium_loads"]
+
+#: Gymnasium id -> ``"module:Class"``.
+ENVS: dict[str, str] = {
+    "compskill/PendulumSwingUp-v0": "compskill.tasks.pendulum.env:PendulumSwingUpEnv",
+    "compskill/NunchakuFlip-v0": "compskill.tasks.nunchaku.env:NunchakuFlipEnv",
+}
+
+_REGISTRATION = "gymnasium.envs.registration"
+
+
+def register_envs() -> None:
+    """Register :data:`ENVS` with Gymnasium (ids already registered are left as they are)."""
+    from gymnasium.envs.registration import register, registry
+
+    for env_id, entry_point in ENVS.items():
+        if env_id not in registry:
+            register(id=env_id, entry_point=entry_point)
+
+
+class _RegisterAfterImport(importlib.abc.MetaPathFinder):
+    """Finds nothing itself; wraps the loader of Gymnasium's registration module so that
+    :func:`register_envs` runs right after that module is executed."""
+
+    def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
+        if fullname != _REGISTRATION:
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.machinery.PathFinder.find_spec(fullname, path)
+        if spec is None or spec.loader is None:
+            return spec
+        loader = spec.loader
+        exec_module = loader.exec_module
+
+        def exec_then_register(module: Any) -> None:
+            exec_module(module)
+            try:
+                register_envs()
+            except Exception:
+                pass
+
+        loader.exec_module = exec_then_register  # type: ignore[method-assign]
+        return spec
+
+
+def register_when_gymnasium_loads() -> None:
+    """Register now if Gymnasium is already imported, else right after it is."""
+    if _REGISTRATION in sys.modules:
+        register_envs()
+    elif not any(isinstance(f, _RegisterAfterImport) for f in sys.meta_path):
+        sys.meta_path.insert(0, _RegisterAfterImport())

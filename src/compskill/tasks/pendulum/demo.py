@@ -1,0 +1,142 @@
+"""The main job on the inverted-pendulum swing-up (``compskill demo --task pendulum``).
+
+Record labelled demonstrations with the simulated mentor, learn the skill (definition +
+demonstrations + evaluation, the twelve steps), evaluate the learned skill and its LfD-only
+skill on seeds not used in learning, write the plots and a video of a learned trial and of a
+failure, and print the results table. Everything goes into one run folder.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+__all__ = ["DEFAULTS", "add_arguments", "run"]
+
+# The evaluation target of the pendulum's main job is 95%, so its practice asks for 95% over
+# the last 30 trials before it calls the skill learned (the library default is 90% over 20).
+DEFAULTS = {"demos": 40, "trials": 100, "max_trials": 100, "seed": 0, "target": 0.95, "window": 30}
+
+
+def add_arguments(group: Any) -> None:
+    """The pendulum's main job has no options of its own."""
+
+
+def _videos(out: Path) -> list[Path]:
+    """A learned successful trial and an LfD-only failure, from the evaluation seeds."""
+    from compskill.learning.skill import LearnedSkill
+    from compskill.learning.tasks import get_task
+    from compskill.video import write_video
+
+    rows = [json.loads(line) for line in (out / "evaluation.jsonl").read_text().splitlines()]
+    picks = []
+    ok = [r for r in rows if r["skill"] == "learned" and r["success"]]
+    bad = [r for r in rows if r["skill"] == "lfd_only" and not r["success"]] or [
+        r for r in rows if not r["success"]
+    ]
+    if ok:
+        picks.append(("skill", ok[0]["seed"], "learned_success.gif"))
+    if bad:
+        picks.append(
+            (
+                "lfd_skill" if bad[0]["skill"] == "lfd_only" else "skill",
+                bad[0]["seed"],
+                f"{bad[0]['skill']}_failure.gif",
+            )
+        )
+    written = []
+    for folder, seed, name in picks:
+        skill = LearnedSkill.load(out / folder)
+        env = get_task(skill.task).make_env(render_mode="rgb_array", width=320, height=240)
+        try:
+            res = skill.executor(env=env).run(seed, render_every=40)  # 25 fps
+        finally:
+            env.close()
+        written.append(write_video(res.frames, out / "videos" / name, fps=25))
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    """Record, learn, evaluate, report; print the results table."""
+    from tqdm import tqdm
+
+    from compskill.cli.learning import _table
+    from compskill.learning.learner import LearnerConfig
+    from compskill.learning.report import write_plots
+    from compskill.learning.run import evaluate_run, learn_run
+    from compskill.tasks.pendulum.mentor import record_demos
+    from compskill.tasks.pendulum.spec import PENDULUM
+
+    for name in ("demos", "trials"):
+        if getattr(args, name) < 1:
+            print(
+                f"compskill demo: --{name} must be >= 1, got {getattr(args, name)}", file=sys.stderr
+            )
+            return 2
+    if args.max_trials < 0 or args.seed < 0:
+        print("compskill demo: --max-trials and --seed must be >= 0", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"[1/4] recording {args.demos} demonstrations of the pendulum swing-up")
+    demos = record_demos(args.demos, args.seed, progress=True)
+    demos.save(out / "demos.h5")
+    print(
+        f"      {len(demos.successes)}/{len(demos)} successful; styles: "
+        + ", ".join(sorted({d.style for d in demos}))
+    )
+
+    print("[2/4] learning: demonstrations, then practice graded by the learned critic")
+    config = LearnerConfig(
+        max_trials=args.max_trials,
+        seed=args.seed,
+        target=DEFAULTS["target"],
+        window=DEFAULTS["window"],
+    )
+    bar = tqdm(total=args.max_trials, desc="practice", unit="trial", file=sys.stderr)
+
+    def practice(rec: Any) -> None:
+        bar.update(1)
+        bar.set_postfix(graded_success=rec.graded_success)
+
+    learner = learn_run(
+        PENDULUM.skill,
+        out / "demos.h5",
+        "pendulum",
+        out,
+        config=config,
+        progress=practice,
+    )
+    bar.close()
+    print(f"      {len(learner.records)} practice trials, learned: {learner.learned()}")
+
+    print(f"[3/4] evaluating on {args.trials} fresh seeds (learned skill and LfD-only)")
+    bar = tqdm(total=2 * args.trials, desc="evaluation", unit="trial", file=sys.stderr)
+    evaluate_run(out, args.trials, args.seed + 1, progress=lambda i, r: bar.update(1))
+    bar.close()
+
+    print("[4/4] report")
+    paths = write_plots(out)
+    if not args.no_video:
+        try:
+            paths += _videos(out)
+        except Exception as exc:  # rendering needs an OpenGL platform; the run stands without
+            print(
+                f"      videos skipped: offscreen rendering failed ({exc}); set MUJOCO_GL="
+                "egl or osmesa",
+                file=sys.stderr,
+            )
+    summary = json.loads((out / "summary.json").read_text())
+    summary["demo_wall_s"] = time.perf_counter() - t0
+    from compskill._io import atomic_write_json
+
+    atomic_write_json(out / "summary.json", summary)
+    print(_table(out))
+    print("files: " + ", ".join(str(p.relative_to(out)) for p in paths))
+    print(f"done in {summary['demo_wall_s']:.0f} s -> {out}")
+    return 0
