@@ -85,5 +85,5 @@ def test_load_recorder_resolves_the_pendulum_and_rejects_unknown_tasks():
     from compskill.tasks.pendulum.mentor import record_demos
 
     assert record_cli.load_recorder("pendulum") is record_demos
-    with pytest.raises(ValueError, match="task: unknown task .juggling.; known:"):
+    with pytest.raises(ValueError, match=r"task: unknown task .juggling.; known:"):
         record_cli.load_recorder("juggling")
