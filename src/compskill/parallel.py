@@ -164,15 +164,22 @@ class LocalExecutor:
         around the batch in-process), so that the workers do not oversubscribe the cores and
         every job computes with the same thread count on every backend (Ray's one-CPU tasks run
         one thread too); ``None`` keeps the libraries' defaults.
+    start_method : {"fork", "spawn", "forkserver"}, optional
+        How the pool starts its workers (:mod:`multiprocessing`); ``None``: ``"fork"`` where
+        the platform has it, else the platform's default. Spawned workers import what they run
+        afresh, so a task reaches them only by name or ``module:attr``
+        (:func:`compskill.learning.tasks.get_task`), never by registration in the parent.
 
     Raises
     ------
     TypeError, ValueError
-        If ``workers`` or ``threads_per_worker`` is not an integer >= 1 or ``None``.
+        If ``workers`` or ``threads_per_worker`` is not an integer >= 1 or ``None``, or
+        ``start_method`` is not one this platform has.
     """
 
     workers: int | None = None
     threads_per_worker: int | None = 1
+    start_method: str | None = None
     kind: str = dataclasses.field(default="local", init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -180,6 +187,8 @@ class LocalExecutor:
             check_int(self.workers, "workers", low=1)
         if self.threads_per_worker is not None:
             check_int(self.threads_per_worker, "threads_per_worker", low=1)
+        if self.start_method is not None:
+            check_choice(self.start_method, "start_method", tuple(mp.get_all_start_methods()))
 
     def map(
         self,
@@ -223,7 +232,9 @@ class LocalExecutor:
         # "fork" starts workers fast and passes ``shared`` without pickling it; it is safe here:
         # no thread pools or GL contexts are held by the parent when a batch starts. Fall back
         # to the platform default elsewhere.
-        method = "fork" if "fork" in mp.get_all_start_methods() else None
+        method = self.start_method
+        if method is None and "fork" in mp.get_all_start_methods():
+            method = "fork"
         pool = ProcessPoolExecutor(
             max_workers=n_workers,
             mp_context=mp.get_context(method),
@@ -263,7 +274,10 @@ class LocalExecutor:
 
 
 def make_executor(
-    kind: str = "local", workers: int | None = None, address: str | None = None
+    kind: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    start_method: str | None = None,
 ) -> JobExecutor:
     """An executor by name.
 
@@ -277,6 +291,8 @@ def make_executor(
     address : str, optional
         Ray only: the cluster to join (``"auto"``, ``"HOST:6379"`` or ``"ray://HOST:10001"``);
         ``None`` starts a local Ray instance when the first batch runs.
+    start_method : {"fork", "spawn", "forkserver"}, optional
+        Local only: how the pool starts its workers (:class:`LocalExecutor`).
 
     Returns
     -------
@@ -296,7 +312,12 @@ def make_executor(
                 f"address: joins a Ray cluster and needs executor='ray', got address={address!r} "
                 "with executor='local'"
             )
-        return LocalExecutor(workers)
+        return LocalExecutor(workers, start_method=start_method)
+    if start_method is not None:
+        raise ValueError(
+            f"start_method: chooses how a local pool starts and needs executor='local', got "
+            f"start_method={start_method!r} with executor={kind!r}"
+        )
     from compskill._ray import RayExecutor
 
     return RayExecutor(workers, address)

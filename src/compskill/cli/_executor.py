@@ -5,6 +5,7 @@
     --executor {local,ray}   local process pool (default) or Ray tasks
     --address ADDR           Ray cluster to join (with --executor ray); default: a local instance
     --workers N, -w N        jobs run at once (default: every core, or every CPU of the cluster)
+    --start-method M         how a local pool starts its workers: fork (default), spawn, forkserver
 
 and ``executor_from_args(args)`` turns them into a :class:`compskill.parallel.JobExecutor` for
 ``map_jobs(..., executor=...)`` or :func:`compskill.parallel.use_executor`.
@@ -61,6 +62,12 @@ def add_executor_args(parser: argparse.ArgumentParser, *, workers_help: str | No
         metavar="N",
         help=workers_help or "jobs run at once (default: every core, or every CPU of the cluster)",
     )
+    parser.add_argument(
+        "--start-method",
+        choices=("fork", "spawn", "forkserver"),
+        default=None,
+        help="how a local pool starts its workers (default: fork where the platform has it)",
+    )
 
 
 def executor_from_args(args: argparse.Namespace) -> JobExecutor:
@@ -90,6 +97,9 @@ def executor_from_args(args: argparse.Namespace) -> JobExecutor:
     kind = getattr(args, "executor", "local")
     address = getattr(args, "address", None)
     workers = getattr(args, "workers", None)
+    start_method = getattr(args, "start_method", None)
+    if start_method is not None and kind != "local":
+        raise ValueError(f"--start-method: local pools only, got --executor {kind}")
     if address is not None and kind != "ray":
         raise ValueError(
             f"--address: joins a Ray cluster and needs --executor ray, got --address {address} "
@@ -99,4 +109,4 @@ def executor_from_args(args: argparse.Namespace) -> JobExecutor:
         from compskill._ray import import_ray
 
         import_ray()
-    return make_executor(kind, workers=workers, address=address)
+    return make_executor(kind, workers=workers, address=address, start_method=start_method)
