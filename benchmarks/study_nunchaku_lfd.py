@@ -71,7 +71,7 @@ from compskill.learning import Learner, LearnerConfig, evaluate_skill
 from compskill.learning.policy_data import segments
 from compskill.learning.trials import trial_seeds
 from compskill.petri import skill_from_dict
-from compskill.petri.definition import builtin_skill, load_skill
+from compskill.petri.definition import load_skill
 from compskill.runtime.policy import ContextualPolicy
 from compskill.tasks.nunchaku.mentor import record_demos, replay_on_robot
 from compskill.tasks.nunchaku.spec import NUNCHAKU, align_demos
@@ -83,7 +83,7 @@ CHAIN = ("t2", "t3", "t4", "t5")
 
 def _skill(variant: str):
     """The skill file, with every transition reactive for ``all_reactive``."""
-    skill = load_skill(builtin_skill(NUNCHAKU.skill))
+    skill = load_skill(NUNCHAKU.skill)
     if variant == "skill_forms":
         return skill
     d = skill.to_dict()
@@ -133,7 +133,7 @@ def _swing_contextual_skill(mode: list, release_duration: float | None = None):
     ``wrist_force > 20`` termination (true at the first millisecond of motion), and running for
     the median of the demonstrations' swing durations (the knots cover the 90th percentile).
     ``release_duration`` sets t2's (a planned release runs through the flight and the catch)."""
-    d = load_skill(builtin_skill(NUNCHAKU.skill)).to_dict()
+    d = load_skill(NUNCHAKU.skill).to_dict()
     t1 = d["transitions"]["t1"]
     t1["form"] = "contextual"
     t1["condition"] = {"kind": "not", "of": {"kind": "place_elapsed", "seconds": 0.3}}
@@ -441,7 +441,7 @@ def main(argv: list[str] | None = None) -> int:
             f"all {len(raw)} demonstrations succeeded: the learner's critic needs at least one "
             "failed demonstration (Critic.fit); record more with --demos"
         )
-    base = load_skill(builtin_skill(NUNCHAKU.skill))
+    base = load_skill(NUNCHAKU.skill)
     names = list(base.net.transitions)
     demos = align_demos(raw, names)
     print(

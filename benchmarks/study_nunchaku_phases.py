@@ -78,7 +78,7 @@ from compskill.data import DemoSet, load_demos
 from compskill.gp import GPPolicy
 from compskill.learning.tasks import condition_input_names
 from compskill.petri import PrototypeCondition
-from compskill.petri.definition import builtin_skill, load_skill
+from compskill.petri.definition import load_skill
 from compskill.tasks.nunchaku._physics import NunchakuPhysics
 from compskill.tasks.nunchaku._plan import Plan, plan_bounds, rollout
 from compskill.tasks.nunchaku._swing import natural_frequency2, swing_angle
@@ -213,7 +213,7 @@ def swing_study(bf: list, args) -> list[dict[str, Any]]:
 
 
 def trigger_study(demos: DemoSet, n_std: float) -> list[dict[str, Any]]:
-    skill = load_skill(builtin_skill(NUNCHAKU.skill))
+    skill = load_skill(NUNCHAKU.skill)
     names = condition_input_names(NUNCHAKU, "t2", skill.state_names)
     cols = [_IDX[c] for c in names]
     records = []
