@@ -7,10 +7,8 @@ compskill, without importing Gymnasium itself (it takes about a second on a 2-co
 
 from __future__ import annotations
 
-import importlib.abc
 import importlib.machinery
 import sys
-from typing import Any
 
 __all__ = ["ENVS", "register_envs", "register_when_gymnasium_loads"]
 
@@ -32,11 +30,13 @@ def register_envs() -> None:
             register(id=env_id, entry_point=entry_point)
 
 
-class _RegisterAfterImport(importlib.abc.MetaPathFinder):
-    """Finds nothing itself; wraps the loader of Gymnasium's registration module so that
-    :func:`register_envs` runs right after that module is executed."""
+class _RegisterAfterImport:
+    """A meta path finder that finds nothing itself; it wraps the loader of Gymnasium's
+    registration module so that :func:`register_envs` runs right after that module is
+    executed. (Not an ``importlib.abc.MetaPathFinder`` subclass: importing ``importlib.abc``
+    costs more than the rest of ``import compskill``.)"""
 
-    def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
+    def find_spec(self, fullname: str, path: object, target: object = None) -> object:
         if fullname != _REGISTRATION:
             return None
         sys.meta_path.remove(self)
@@ -46,7 +46,7 @@ class _RegisterAfterImport(importlib.abc.MetaPathFinder):
         loader = spec.loader
         exec_module = loader.exec_module
 
-        def exec_then_register(module: Any) -> None:
+        def exec_then_register(module: object) -> None:
             exec_module(module)
             try:
                 register_envs()
