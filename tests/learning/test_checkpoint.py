@@ -162,7 +162,16 @@ def _whole_and_resumed(tmp_path, learn, stop_after, **resume_kw):
         learn(tmp_path / "cut", progress=stop)
     resumed = learn_run(None, None, None, tmp_path / "cut", resume=True, **resume_kw)
     assert _records(tmp_path / "cut") == _records(tmp_path / "whole")
+    assert _state(resumed) == _state(whole)  # the whole practice state, not only the records
     return whole, resumed
+
+
+def _state(learner):
+    """The learner's practice state as JSON, without the trials' wall-clock times."""
+    state = learner.state.to_json()
+    for r in state["records"]:
+        r["extra"] = {}
+    return state
 
 
 def test_resume_keeps_an_exploring_policys_tries(tmp_path):
@@ -176,7 +185,10 @@ def test_resume_keeps_an_exploring_policys_tries(tmp_path):
         )
 
     whole, resumed = _whole_and_resumed(tmp_path, learn, 5)
-    assert (resumed._tries["drive"] == whole._tries["drive"]).all()
+    assert (
+        resumed.exploration.plans["drive"].bandit.tries
+        == whole.exploration.plans["drive"].bandit.tries
+    ).all()
     assert resumed.best_tried("drive") == whole.best_tried("drive")
 
 
@@ -191,8 +203,8 @@ def test_resume_refits_the_critic_on_the_same_graded_trials(tmp_path):
         )
 
     whole, resumed = _whole_and_resumed(tmp_path, learn, 4, human=_truth_grade)
-    assert [i for i, _, _ in resumed._graded] == [i for i, _, _ in whole._graded]
-    x = whole._graded[-1][1]
+    assert [i for i, _, _ in resumed.state.graded] == [i for i, _, _ in whole.state.graded]
+    x = whole.state.graded[-1][1]
     assert resumed.skill.critic.evaluate(x) == whole.skill.critic.evaluate(x)
     assert len(list((tmp_path / "cut" / "graded_trials").glob("*.npz"))) == 6
 
@@ -222,7 +234,10 @@ def test_resume_keeps_the_rhythm_exploration(tmp_path):
         )
 
     whole, resumed = _whole_and_resumed(tmp_path, learn, 8, human=_truth_grade)
-    assert np.array_equal(resumed._rhythm_tries["drive"], whole._rhythm_tries["drive"])
+    assert np.array_equal(
+        resumed.exploration.rhythms["drive"].bandit.tries,
+        whole.exploration.rhythms["drive"].bandit.tries,
+    )
     assert resumed.best_rhythm("drive") == whole.best_rhythm("drive")
     d = resumed.skill.net.transition_info("t1").duration
     assert d == whole.skill.net.transition_info("t1").duration

@@ -133,11 +133,11 @@ def test_task_condition_inputs_name_the_variables_of_eq4():
     from compskill.learning.tasks import TaskSpec
 
     base = Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(max_fit_points=80))
-    learned = base.learn_from_demonstrations().skill.net.condition("t1")
+    learned = base.learn_from_demonstrations().net.condition("t1")
     assert learned.to_dict() == {"kind": "always"}  # no variables: nothing for Eq. (4) to learn
     spec = TaskSpec(**{**toy.TASK.__dict__, "condition_inputs": {"t1": ("pos", "vel")}})
     learner = Learner(toy.skill(), toy.demos(), spec, LearnerConfig(max_fit_points=80))
-    cond = learner.learn_from_demonstrations().skill.net.condition("t1").to_dict()
+    cond = learner.learn_from_demonstrations().net.condition("t1").to_dict()
     assert cond["kind"] == "prototype" and cond["vars"] == ["pos", "vel"]
     for bad, match in [({"t9": ("pos",)}, "names transitions"), ({"t2": ("nope",)}, "t2")]:
         spec = TaskSpec(**{**toy.TASK.__dict__, "condition_inputs": bad})
@@ -256,7 +256,7 @@ def test_exploring_primitive_tries_demonstrations_and_keeps_the_best():
     soft = [i for i, d in enumerate(demos) if d.style == "soft"]
     strong = [i for i, d in enumerate(demos) if d.style == "strong"]
     # every trial tried a successful demonstration (its last start's, if a recovery restarted)
-    tries = learner._tries["drive"]
+    tries = learner.exploration.plans["drive"].bandit.tries
     assert tries.sum() == 24 and tries[[i for i, d in enumerate(demos) if not d.success]].sum() == 0
     rate = {k: tries[v, 0].sum() / tries[v].sum() for k, v in (("soft", soft), ("strong", strong))}
     assert rate["soft"] < 0.5 < rate["strong"]
@@ -272,7 +272,7 @@ def test_exploring_primitive_tries_demonstrations_and_keeps_the_best():
     assert learned.runtime_policies()["drive"].exemplars is None
     again = Learner(toy.contextual_skill(), demos, toy.PRIMITIVE, cfg)
     again.practise(human=_truth_grade)
-    assert np.array_equal(again._tries["drive"], tries)
+    assert np.array_equal(again.exploration.plans["drive"].bandit.tries, tries)
     assert np.array_equal(again.demo_weights, learner.demo_weights)
 
 
@@ -311,7 +311,7 @@ def test_one_rhythm_keeps_the_median_rhythm_and_its_duration():
     learner = Learner(toy.contextual_skill(), demos, toy.TASK, cfg)
     skill = learner.learn_from_demonstrations()
     ok = {i for i, d in enumerate(demos) if d.success}
-    assert learner._rhythm_demos["drive"] == ok - {1, 2}
+    assert learner.state.rhythm_demos["drive"] == ok - {1, 2}
     assert skill.net.transition_info("t1").duration == pytest.approx(1.0)
     rec = skill.net.audit[-1]
     assert rec.action == "set_duration" and "2 rhythms" in rec.reason
@@ -339,10 +339,11 @@ def test_condition_spread_from_all_trials_keeps_a_rebuilt_condition_wide():
         learner = Learner(toy.skill(), toy.demos(), spec, cfg)
         skill = learner.learn_from_demonstrations()
         trial = evaluate_skill(skill, trial_seeds(3, 1), workers=1)["results"][0]
-        learner._fired_states["t1"] = [[-2.0, -3.0], [2.0, 3.0], [0.0, 0.0]]  # a wide spread
+        learner.state.fired_states["t1"] = [[-2.0, -3.0], [2.0, 3.0], [0.0, 0.0]]  # a wide spread
         set_fire_prob(skill.net, "t1", 0.2, reason="below the floor after the next decay")
         ev = Evaluation(0.0, False, 0.1, {"t1": 0.1})
-        assert learner._adapt_on_failure(0, trial, ev)[0].startswith("t1: condition rebuilt")
+        done = learner.practice.adapt(learner.state, 0, trial, ev)
+        assert done[0].startswith("t1: condition rebuilt")
         tolerance[spread] = np.array(skill.net.condition("t1").tolerance)
     floor = 2.0 * np.std([[-2.0, -3.0], [2.0, 3.0], [0.0, 0.0]], axis=0)  # n_std 2
     assert np.all(tolerance["successes"] < floor)  # the demonstrations' alike states
@@ -354,7 +355,7 @@ def test_condition_spread_from_all_trials_keeps_a_rebuilt_condition_wide():
 def test_best_tried_is_among_the_tried_ones():
     learner = _gain_learner(explore=("drive",))
     assert learner.best_tried("drive") is None
-    tries = learner._tries["drive"]
+    tries = learner.exploration.plans["drive"].bandit.tries
     tries[1] = [0, 3]  # tried three times, never succeeded: still better than untried ones
     tries[4] = [1, 4]
     assert learner.best_tried("drive") == 4
@@ -365,15 +366,16 @@ def test_best_tried_is_among_the_tried_ones():
 
 def test_blame_labelled_never_adapts_an_unlabelled_transition():
     from compskill.evaluation import Evaluation
+    from compskill.learning.adaptation import weakest_transition
 
     learner = Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(max_fit_points=80))
     skill = learner.learn_from_demonstrations()
     trial = evaluate_skill(skill, trial_seeds(3, 1), workers=1)["results"][0]
     ev = Evaluation(0.0, False, 0.1, {"t0": 0.05, "t1": 0.4})  # t0 has no mentor label
     assert skill.critic.labelled_transitions_ == ("t1",)
-    assert learner._weakest(trial, ev) == "t0"  # the start of motion, lowest and unlabelled
-    learner.config.blame = "labelled"
-    assert learner._weakest(trial, ev) == "t1"
+    # the start of motion, lowest and unlabelled
+    assert weakest_transition(skill.net, trial, ev) == "t0"
+    assert weakest_transition(skill.net, trial, ev, skill.critic.labelled_transitions_) == "t1"
     with pytest.raises(ValueError, match="blame"):
         LearnerConfig(blame="everything")
 
@@ -393,8 +395,8 @@ def test_human_grades_the_first_trials_and_the_critic_learns_from_them():
     assert [r.graded_by for r in learner.records] == ["human"] * 4 + ["critic"] * 4
     # refitted on the demonstrations and the four graded trials; the LfD skill's is unchanged
     assert learner.skill.critic is not lfd.critic
-    assert [i for i, _, _ in learner._graded] == [0, 1, 2, 3]
-    trials = [t for _, t, _ in learner._graded]
+    assert [i for i, _, _ in learner.state.graded] == [0, 1, 2, 3]
+    trials = [t for _, t, _ in learner.state.graded]
     again = type(lfd.critic)(
         lfd.critic.state_names, lfd.critic.control_names, lfd.critic.transition_names
     ).fit(
@@ -404,7 +406,7 @@ def test_human_grades_the_first_trials_and_the_critic_learns_from_them():
         transition_scores=[d.transition_scores for d in learner.demos]
         + [
             {k: v for k, v in ev.transition_scores.items() if k in lfd.critic.labelled_transitions_}
-            for _, _, ev in learner._graded
+            for _, _, ev in learner.state.graded
         ],
     )
     x = trials[0]
@@ -412,7 +414,7 @@ def test_human_grades_the_first_trials_and_the_critic_learns_from_them():
     # without refit_critic the human's grades are not kept and the critic stays
     plain = _learner(max_trials=4, human_trials=2)
     plain.practise(human=human)
-    assert plain._graded == [] and plain.skill.critic is plain.lfd_skill.critic
+    assert plain.state.graded == [] and plain.skill.critic is plain.lfd_skill.critic
 
 
 def test_human_trials_and_refit_critic_are_validated():
@@ -472,14 +474,14 @@ def test_exploring_rhythms_weights_down_the_style_the_robot_cannot_execute():
     cfg = _rhythm_config(explore=("drive",))
     learner = Learner(toy.contextual_skill(), demos, toy.TASK, cfg)
     lfd = learner.learn_from_demonstrations()
-    rhythms = learner._rhythms["drive"]
-    styles = [demos[r[0]].style for r in rhythms["demos"]]
+    rhythms = learner.exploration.rhythms["drive"]
+    styles = [demos[r[0]].style for r in rhythms.demos]
     assert styles == ["jerky", "smooth"]
-    assert rhythms["seconds"] == pytest.approx([0.5, 1.5], abs=0.011)
+    assert rhythms.seconds == pytest.approx([0.5, 1.5], abs=0.011)
     # the LfD-only skill keeps the median rhythm: the jerky one
     assert lfd.net.transition_info("t1").duration == pytest.approx(0.5, abs=0.011)
     learned = learner.practise(human=_truth_grade)
-    tries = learner._rhythm_tries["drive"]
+    tries = learner.exploration.rhythms["drive"].bandit.tries
     assert tries.sum() == 24 and tries[0, 0] == 0  # the jerky rhythm never reaches
     assert tries[1, 0] > 0 and tries[1].sum() > tries[0].sum()
     assert learner.best_rhythm("drive") == 1
@@ -489,11 +491,11 @@ def test_exploring_rhythms_weights_down_the_style_the_robot_cannot_execute():
     w = learner.records[-1].demo_weight_by_style
     assert w["jerky"] < 1.0 < w["smooth"]
     # each batch ran one rhythm; the trials' data of the other rhythm never trained this one
-    ran = [learner._rhythm_of_trial[r.trial]["drive"] for r in learner.records]
+    ran = [learner.exploration.rhythms["drive"].of_trial[r.trial] for r in learner.records]
     assert all(len(set(ran[k : k + 4])) == 1 for k in range(0, 24, 4))
     again = Learner(toy.contextual_skill(), demos, toy.TASK, cfg)
     again.practise(human=_truth_grade)
-    assert np.array_equal(again._rhythm_tries["drive"], tries)
+    assert np.array_equal(again.exploration.rhythms["drive"].bandit.tries, tries)
 
 
 def test_pooled_exploration_prior_starts_every_arm_at_the_pooled_success_rate():
@@ -510,14 +512,14 @@ def test_pooled_exploration_prior_starts_every_arm_at_the_pooled_success_rate():
     )
     for learner in (uniform, pooled):
         learner.practise(human=_truth_grade)
-    tries = pooled._tries["drive"]
+    tries = pooled.exploration.plans["drive"].bandit.tries
     p = (1.0 + tries[:, 0].sum()) / (2.0 + tries.sum())
-    ex = pooled._practice_payload()["policies"]["drive"].exploration
+    ex = pooled.practice.payload(pooled.state)["policies"]["drive"].exploration
     src = ex["sources"]
     np.testing.assert_allclose(ex["alpha"], 4.0 * p + tries[src, 0])
     np.testing.assert_allclose(ex["beta"], 4.0 * (1.0 - p) + tries[src, 1])
-    ex = uniform._practice_payload()["policies"]["drive"].exploration
-    t = uniform._tries["drive"][ex["sources"]]
+    ex = uniform.practice.payload(uniform.state)["policies"]["drive"].exploration
+    t = uniform.exploration.plans["drive"].bandit.tries[ex["sources"]]
     np.testing.assert_allclose(ex["alpha"], 1.0 + t[:, 0])
     with pytest.raises(ValueError, match="explore_prior"):
         LearnerConfig(explore_prior=-1.0)
@@ -529,14 +531,15 @@ def test_a_plan_explored_under_explored_rhythms_is_counted_and_kept_per_rhythm()
     cfg = _rhythm_config(explore=("drive", "kick"))
     learner = Learner(toy.two_part_skill(), demos, toy.TWO_PART, cfg)
     learner.learn_from_demonstrations()
-    assert sorted(learner._rhythms["drive"]["seconds"]) == pytest.approx([0.4, 1.2], abs=0.011)
+    seconds = learner.exploration.rhythms["drive"].seconds
+    assert sorted(seconds) == pytest.approx([0.4, 1.2], abs=0.011)
     learned = learner.practise(human=_truth_grade)
-    by_rhythm = learner._tries_by_rhythm["kick"]
-    pooled = learner._tries["kick"]
+    by_rhythm = {k: b.tries for k, b in learner.exploration.plans["kick"].by_rhythm.items()}
+    pooled = learner.exploration.plans["kick"].bandit.tries
     assert pooled.sum() == 24 and len(by_rhythm) == 2
     np.testing.assert_array_equal(sum(by_rhythm.values()), pooled)
     # each trial's grade went to the table of the rhythm its batch ran
-    ran = [learner._rhythm_of_trial[r.trial]["drive"] for r in learner.records]
+    ran = [learner.exploration.rhythms["drive"].of_trial[r.trial] for r in learner.records]
     for g in set(ran):
         assert by_rhythm[f"drive={g}"].sum() == ran.count(g)
     # the skill keeps the best rhythm and, under it, the best plan by that rhythm's trials alone
@@ -548,9 +551,10 @@ def test_a_plan_explored_under_explored_rhythms_is_counted_and_kept_per_rhythm()
     assert set(learned.policies["kick"].subset_sources) <= {best} | set(range(12, 12 + 24))
     again = Learner(toy.two_part_skill(), demos, toy.TWO_PART, cfg)
     again.practise(human=_truth_grade)
-    assert again._tries_by_rhythm["kick"].keys() == by_rhythm.keys()
+    again_by_rhythm = again.exploration.plans["kick"].by_rhythm
+    assert again_by_rhythm.keys() == by_rhythm.keys()
     for key, t in by_rhythm.items():
-        np.testing.assert_array_equal(again._tries_by_rhythm["kick"][key], t)
+        np.testing.assert_array_equal(again_by_rhythm[key].tries, t)
 
 
 def test_evaluation_seeds_are_a_stream_of_their_own():

@@ -218,7 +218,7 @@ def test_composite_nunchaku_learner_runs_end_to_end(tmp_path):
     assert lfd.policies["release"].primitive == "nunchaku_plan"
     assert len(lfd.policies["swing"].knot_times) == 100
     skill = learner.practise()
-    tries = learner._tries["release"]
+    tries = learner.exploration.plans["release"].bandit.tries
     assert tries.sum() == sum("t2" in r.fired for r in learner.records) >= 1
     assert learner.best_tried("release") is not None
     skill.save(tmp_path / "skill")

@@ -1,11 +1,14 @@
-"""Learning from evaluation on the net and the demonstrations (steps 8 and 11).
+"""Adaptation of the net on a graded failure (steps 7-9).
 
 * :func:`switching_transitions` and :func:`policy_transitions`: which transitions the learner
   adapts (those that move the token between two different non-terminal places) and which
   transitions each policy drives.
-* :func:`attribute` and :func:`update_demo_weights`: every trial is attributed to the
-  demonstrations that shaped it, by the share of each demonstration's conditioned points in
-  the GP kernel weights along the trial's states; the weights then move against a baseline.
+* :func:`weakest_transition`: the switching transition a failure is blamed on (step 7-8).
+* :func:`firing_states`: the states ``s_i^j`` at which a transition fired, with weights
+  ``w_j``, that Eq. (4) rebuilds its condition from.
+* :func:`adapt_on_failure`: Eq. (3) lowers the weakest transition's firing probability
+  ``lambda <- kappa * lambda``; once it falls below the floor, Eq. (4) rebuilds its condition
+  and resets lambda.
 * :func:`add_recovery`: when failures keep leaving through the same stop motion out of a
   place that was entered from another one, a recovery transition back to that earlier place.
 """
@@ -17,18 +20,21 @@ from typing import Any
 
 import numpy as np
 
+from compskill._validation import check_choice, check_int, check_real
+from compskill.data import DemoSet
+from compskill.evaluation import Evaluation
 from compskill.learning.policy_data import segments
-from compskill.learning.skill import LearnedSkill
-from compskill.petri import add_transition
+from compskill.learning.state import PracticeState
+from compskill.petri import adapt_transition, add_transition, prototype_variables
 from compskill.runtime.executor import TrialResult
-from compskill.runtime.primitives import get_primitive
 
 __all__ = [
+    "adapt_on_failure",
     "add_recovery",
-    "attribute",
+    "firing_states",
     "policy_transitions",
     "switching_transitions",
-    "update_demo_weights",
+    "weakest_transition",
 ]
 
 
@@ -52,90 +58,6 @@ def switching_transitions(net: Any) -> list[int]:
         if any(net.place_info(p).role != "normal" for p in outs):
             continue
         out.append(j)
-    return out
-
-
-def attribute(
-    skill: LearnedSkill,
-    trial: TrialResult,
-    n_demos: int,
-    input_index: Callable[[str, Sequence[str]], np.ndarray],
-    *,
-    exploration: dict[str, dict[str, np.ndarray]] | None = None,
-) -> np.ndarray:
-    """Share of each demonstration in shaping ``trial``, shape (n_demos,).
-
-    The share is that of each demonstration's conditioned points in the GP kernel weights at
-    up to about 50 states of each policy's executions (for a contextual policy: the states at
-    which it started), each state counting once. A policy that explored by drawing exemplars
-    (``exploration``, see ``LearnerConfig.explore``) credits each of its starts to the
-    demonstration whose parameters it drew (nothing when it drew a trial's). Sums to 1, or is
-    all zeros when no policy ran.
-    """
-    net = skill.net
-    total = np.zeros(n_demos)
-    by_policy = policy_transitions(net)
-    for name, pm in skill.policies.items():
-        steps = np.flatnonzero(np.isin(trial.transition, by_policy.get(name, [])))
-        if len(steps) == 0:
-            continue
-        if pm.form == "contextual":
-            steps = np.array([s.start for s in segments(trial.transition, by_policy[name], 0)])
-        ex = (exploration or {}).get(name)
-        if ex is not None and pm.primitive is not None:
-            drawn = trial.extras.get(get_primitive(pm.primitive).exemplar_key)
-            if drawn is not None:
-                for j in drawn[steps, 0]:
-                    src = int(ex["sources"][int(j)]) if np.isfinite(j) else n_demos
-                    if src < n_demos:
-                        total[src] += 1.0
-                continue
-        steps = steps[:: max(1, len(steps) // 50)]
-        idx = input_index(name, net.state_names)
-        total += pm.shares(trial.states[steps][:, idx], n_demos) * len(steps)
-    s = total.sum()
-    return total / s if s > 0 else total
-
-
-def update_demo_weights(
-    weights: np.ndarray,
-    used: np.ndarray,
-    share: np.ndarray,
-    advantage: float,
-    lr: float,
-    bounds: tuple[float, float],
-    groups: np.ndarray | None = None,
-) -> np.ndarray:
-    """Credit assignment: ``w_g <- w_g exp(lr * advantage * G * share_g)`` for the used ones.
-
-    ``advantage`` is the trial's grade minus a running baseline and ``share_g`` the trial's
-    attribution to group ``g``: to each demonstration, or (``groups`` given) summed over the
-    demonstrations of each group, the mentor's style tags; ``G`` is the number of used
-    groups, so an even share moves nothing after the renormalisation. Against a baseline, a
-    group gains weight only when the trials that lean on it do better than trials do on
-    average; without one, the groups with the most conditioned points would gain from every
-    success. Grouping by style pools the evidence of every demonstration of a style, where a
-    weight per demonstration would random-walk on the noise of single trials. The used weights
-    keep a mean of 1 and stay within ``bounds``; the others are left alone.
-
-    Returns
-    -------
-    ndarray of shape (n_demos,)
-        The new weights (a new array).
-    """
-    out = np.array(weights, dtype=float)
-    if not share[used].any():
-        return out
-    if groups is None:
-        groups = np.arange(len(out))
-    labels = np.unique(groups[used])
-    factor = np.ones(len(out))
-    for g in labels:
-        members = used & (groups == g)
-        factor[members] = np.exp(lr * advantage * len(labels) * share[members].sum())
-    w = out[used] * factor[used]
-    w /= w.mean()
-    out[used] = np.clip(w, *bounds)
     return out
 
 
@@ -209,3 +131,198 @@ def add_recovery(
         trial=index,
     )
     return name, policy, model.policy
+
+
+def weakest_transition(
+    net: Any,
+    trial: TrialResult,
+    ev: Evaluation,
+    labelled: Sequence[str] | None = None,
+) -> str | None:
+    """The switching transition that ran in ``trial`` with the lowest graded score.
+
+    Parameters
+    ----------
+    net : PetriNet
+        The net being practised.
+    trial : TrialResult
+        The failed trial.
+    ev : Evaluation
+        Its grade, with per-transition scores.
+    labelled : sequence of str, optional
+        Only these transitions can be blamed (the ones the mentor's labels score).
+
+    Returns
+    -------
+    str or None
+        The transition's name, or None if no scored switching transition ran.
+    """
+    switching = {net.transitions[j] for j in switching_transitions(net)}
+    ran = set(trial.trace.fired())
+    if labelled is not None:
+        switching &= set(labelled)
+    scored = {t: s for t, s in ev.transition_scores.items() if t in switching and t in ran}
+    return min(scored, key=scored.__getitem__) if scored else None
+
+
+def firing_states(
+    transition: str,
+    trial_data: Sequence[tuple[int, TrialResult, float]],
+    definition_net: Any,
+    demos: DemoSet,
+    demo_weights: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Recorded states ``s_i^j`` at which ``transition`` fired, with weights ``w_j`` (Eq. (4)).
+
+    From the successful trials (weights: their graded scores); while fewer than three such
+    states exist, from the successful demonstrations (weights: score times demonstration
+    weight), so that a condition can be rebuilt early in practice.
+
+    Parameters
+    ----------
+    transition : str
+        The transition's name.
+    trial_data : sequence of (int, TrialResult, float)
+        The successful trials with their graded scores.
+    definition_net : PetriNet
+        The mentor's net, which indexes the demonstrations' transitions.
+    demos : DemoSet
+        The demonstrations.
+    demo_weights : ndarray of shape (n_demos,)
+        Their weights.
+
+    Returns
+    -------
+    states : ndarray of shape (n, n_states)
+    weights : ndarray of shape (n,)
+    """
+    states, weights = [], []
+    for _, trial, w in trial_data:
+        s = trial.trace.states_at(transition)
+        if len(s):
+            states.append(s)
+            weights += [w] * len(s)
+    if sum(len(s) for s in states) < 3:
+        j = (
+            definition_net.transition_index(transition)
+            if transition in definition_net.transitions
+            else None
+        )
+        states, weights = [], []
+        for i, demo in enumerate(demos):
+            if not demo.success or j is None:
+                continue
+            for seg in segments(demo.transition, [j], i):
+                states.append(demo.states[seg.start][None, :])
+                weights.append(demo.score * demo_weights[i])
+    if not states:
+        return np.zeros((0, len(definition_net.state_names))), np.zeros(0)
+    return np.concatenate(states), np.array(weights, dtype=float)
+
+
+def adapt_on_failure(
+    state: PracticeState,
+    index: int,
+    trial: TrialResult,
+    ev: Evaluation,
+    *,
+    definition_net: Any,
+    demos: DemoSet,
+    condition_vars: Callable[[Any, int], tuple[str, ...] | None],
+    kappa: float,
+    floor: float,
+    n_std: float,
+    spread: str = "successes",
+    blame: str = "scored",
+    recovery_after: int = 2,
+) -> list[str]:
+    """Steps 7-9 on failed trial ``index``: Eq. (3)/(4) on the weakest transition, and a
+    recovery transition after ``recovery_after`` dead ends through one stop motion.
+
+    Parameters
+    ----------
+    state : PracticeState
+        Its skill's net, dead ends and recovery policies' data sources are updated.
+    index : int
+        The trial's index.
+    trial : TrialResult
+        The failed trial.
+    ev : Evaluation
+        Its grade.
+    definition_net : PetriNet
+        The mentor's net (:func:`firing_states`).
+    demos : DemoSet
+        The demonstrations.
+    condition_vars : callable
+        ``condition_vars(net, j)``: the variables of transition ``j``'s learned condition.
+    kappa : float
+        Eq. (3)'s decay factor, in (0, 1).
+    floor : float
+        The lambda below which Eq. (4) rebuilds the condition (0 while fewer than three
+        firing states are known).
+    n_std : float
+        Eq. (4)'s tolerance, in weighted standard deviations.
+    spread : {"successes", "all_trials"}
+        ``"all_trials"``: the tolerance is at least ``n_std`` times the spread of every
+        practice trial's firing states (``state.fired_states``).
+    blame : {"scored", "labelled"}
+        Which transitions a failure can be blamed on (:func:`weakest_transition`).
+    recovery_after : int
+        Dead ends before a recovery transition is added (:func:`add_recovery`).
+
+    Returns
+    -------
+    list of str
+        What was changed, one line per change.
+
+    Raises
+    ------
+    ValueError
+        If a setting is out of range.
+    """
+    check_real(kappa, "kappa", low=0.0, high=1.0, low_open=True, high_open=True)
+    check_real(floor, "floor", low=0.0, high=1.0)
+    check_real(n_std, "n_std", low=0.0, low_open=True)
+    check_choice(spread, "spread", ("successes", "all_trials"))
+    check_choice(blame, "blame", ("scored", "labelled"))
+    check_int(recovery_after, "recovery_after", low=1)
+    net = state.skill.net
+    done = []
+    labelled = state.skill.critic.labelled_transitions_ if blame == "labelled" else None
+    weakest = weakest_transition(net, trial, ev, labelled)
+    if weakest is not None:
+        states, weights = firing_states(
+            weakest, state.trial_data, definition_net, demos, state.demo_weights
+        )
+        extra = {}
+        fired = np.array(state.fired_states.get(weakest, []))
+        if spread == "all_trials" and len(fired) >= 3:
+            j = net.transition_index(weakest)
+            names = prototype_variables(net, j, condition_vars(net, j))
+            cols = [list(net.state_names).index(v) for v in names]
+            extra["min_tolerance"] = np.maximum(n_std * fired[:, cols].std(axis=0), 1e-3)
+        out = adapt_transition(
+            net,
+            weakest,
+            kappa=kappa,
+            floor=floor if len(states) >= 3 else 0.0,
+            states=states,
+            weights=weights,
+            vars=condition_vars(net, net.transition_index(weakest)),
+            n_std=n_std,
+            **extra,
+            reason=f"trial {index} graded a failure (p={ev.success_prob:.2f}); {weakest} "
+            f"scored lowest ({ev.transition_scores[weakest]:.2f})",
+            trial=index,
+        )
+        lam = net.fire_prob(weakest)
+        if out.condition_updated:
+            done.append(f"{weakest}: condition rebuilt (Eq. 4), lambda reset to {lam:.2f}")
+        else:
+            done.append(f"{weakest}: lambda -> {lam:.3f} (Eq. 3)")
+    added = add_recovery(net, index, trial, state.dead_ends, recovery_after)
+    if added is not None:
+        name, policy, source = added
+        state.data_policies[policy] = [source, policy]
+        done.append(f"added {name} (policy {policy}, first trained on {source}'s data)")
+    return done

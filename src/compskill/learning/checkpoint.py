@@ -3,9 +3,8 @@
 After every batch the learner's whole state is written into a run folder::
 
     RUN/checkpoints/ckpt_NNNNN/   the skill after NNNNN trials (LearnedSkill.save) and
-                                  state.json (records, demonstration weights, baseline,
-                                  dead-end counts, recovery policies' data sources, the
-                                  policies' hyperparameters)
+                                  state.json (the learner's PracticeState, whole: records,
+                                  demonstration weights, baseline, bandits, ...)
     RUN/trial_data/trial_NNNNN.npz  each successful trial whose data joined the policies
                                   (written once, never changed)
     RUN/graded_trials/trial_NNNNN.npz  each trial the human graded, when the critic is refitted
@@ -25,13 +24,13 @@ import json
 import os
 import shutil
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from compskill._io import atomic_path, atomic_write_json
-from compskill.evaluation import Evaluation
 from compskill.learning.skill import LearnedSkill
+from compskill.learning.state import PracticeState
 from compskill.petri.trace import FiringTrace
 from compskill.runtime.executor import TrialResult
 
@@ -40,7 +39,10 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["CHECKPOINT_FORMAT_VERSION", "has_checkpoint", "load_checkpoint", "save_checkpoint"]
 
-CHECKPOINT_FORMAT_VERSION = 1
+CHECKPOINT_FORMAT_VERSION = 2
+
+# where the trials of each part of the state that keeps trials are written
+_TRIAL_DIRS = {"trial_data": "trial_data", "graded": "graded_trials"}
 
 
 def _save_trial(path: Path, trial: TrialResult, weight: float) -> None:
@@ -89,77 +91,42 @@ def _load_trial(path: Path) -> tuple[TrialResult, float]:
         return trial, float(z["weight"])
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
-
-
 def save_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> Path:
-    """Write the learner's state after ``len(learner.records)`` trials; return its folder."""
+    """Write the learner's state after ``len(learner.records)`` trials; return its folder.
+
+    Raises
+    ------
+    ValueError
+        If the learner has not learned from its demonstrations yet.
+    """
+    state = learner.state
+    if state.skill is None:
+        raise ValueError("learner: nothing to checkpoint before learn_from_demonstrations()")
     run = Path(run)
-    n = len(learner.records)
-    data_dir = run / "trial_data"
-    data_dir.mkdir(parents=True, exist_ok=True)
-    for index, trial, weight in learner.trial_data_items():
-        path = data_dir / f"trial_{index:05d}.npz"
-        if not path.exists():
-            _save_trial(path, trial, weight)
-    if learner._graded:
-        graded_dir = run / "graded_trials"
-        graded_dir.mkdir(parents=True, exist_ok=True)
-        for index, trial, ev in learner._graded:
-            path = graded_dir / f"trial_{index:05d}.npz"
+    n = len(state.records)
+    for kind, items in (
+        ("trial_data", [(index, trial, w) for index, trial, w in state.trial_data]),
+        ("graded", [(index, trial, ev.score) for index, trial, ev in state.graded]),
+    ):
+        if not items:
+            continue
+        data_dir = run / _TRIAL_DIRS[kind]
+        data_dir.mkdir(parents=True, exist_ok=True)
+        for index, trial, weight in items:
+            path = data_dir / f"trial_{index:05d}.npz"
             if not path.exists():
-                _save_trial(path, trial, ev.score)
+                _save_trial(path, trial, weight)
     folder = run / "checkpoints" / f"ckpt_{n:05d}"
     if folder.exists():  # a partial folder left by an interruption
         shutil.rmtree(folder)
-    learner.skill.save(folder)
+    state.skill.save(folder)
     atomic_write_json(
         folder / "state.json",
         {
             "format": "compskill-checkpoint",
             "format_version": CHECKPOINT_FORMAT_VERSION,
             "n_trials": n,
-            "records": [r.to_dict() for r in learner.records],
-            "demo_weights": learner.demo_weights.tolist(),
-            "baseline": learner._baseline,
-            "dead_ends": learner._dead_ends,
-            "data_policies": learner._data_policies,
-            "hyper": {
-                k: {kk: _plain(vv) for kk, vv in v.items()} for k, v in learner._hyper.items()
-            },
-            "trial_data": [index for index, _, _ in learner.trial_data_items()],
-            "rhythm_demos": {k: sorted(v) for k, v in learner._rhythm_demos.items()},
-            "exploration": {
-                k: {kk: vv.tolist() for kk, vv in v.items()}
-                for k, v in learner._exploration.items()
-            },
-            "tries": {k: v.tolist() for k, v in learner._tries.items()},
-            "tried_by": {str(k): v for k, v in learner._tried_by.items()},
-            "settled": learner._settled,
-            "fired_states": learner._fired_states,
-            "graded": [
-                {
-                    "index": index,
-                    "success_prob": ev.success_prob,
-                    "success": ev.success,
-                    "score": ev.score,
-                    "transition_scores": ev.transition_scores,
-                }
-                for index, _, ev in learner._graded
-            ],
-            "critic_fitted_on": learner._critic_fitted_on,
-            "rhythms": learner._rhythms,
-            "rhythm_tries": {k: v.tolist() for k, v in learner._rhythm_tries.items()},
-            "rhythm_of_trial": {str(k): v for k, v in learner._rhythm_of_trial.items()},
-            "tries_by_rhythm": {
-                p: {k: v.tolist() for k, v in d.items()}
-                for p, d in learner._tries_by_rhythm.items()
-            },
+            "state": state.to_json(),
         },
     )
     atomic_write_json(run / "checkpoint.json", {"folder": folder.name, "n_trials": n})
@@ -193,8 +160,6 @@ def load_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> int:
     ValueError
         If the checkpoint is of another format version.
     """
-    from compskill.learning.learner import TrialRecord
-
     run = Path(run)
     if not has_checkpoint(run):
         raise FileNotFoundError(f"{run}: no checkpoint to resume from (checkpoint.json)")
@@ -205,56 +170,12 @@ def load_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> int:
             f"{folder}: checkpoint format_version {state.get('format_version')!r} "
             f"is not supported (this compskill reads {CHECKPOINT_FORMAT_VERSION})"
         )
-    learner.skill = LearnedSkill.load(folder)
-    learner.lfd_skill = LearnedSkill.load(run / "lfd_skill")
-    learner.records = [TrialRecord(**r) for r in state["records"]]
-    learner.demo_weights = np.array(state["demo_weights"], dtype=float)
-    learner._baseline = state["baseline"]
-    learner._dead_ends = {k: list(v) for k, v in state["dead_ends"].items()}
-    learner._data_policies = {k: list(v) for k, v in state["data_policies"].items()}
-    learner._hyper = {
-        k: {kk: (np.array(vv) if isinstance(vv, list) else vv) for kk, vv in v.items()}
-        for k, v in state["hyper"].items()
-    }
-    learner._trial_data = [
-        (index, *_load_trial(run / "trial_data" / f"trial_{index:05d}.npz"))
-        for index in state["trial_data"]
-    ]
-    learner._rhythm_demos = {k: set(v) for k, v in state.get("rhythm_demos", {}).items()}
-    learner._exploration = {
-        k: {kk: np.array(vv) for kk, vv in v.items()}
-        for k, v in state.get("exploration", {}).items()
-    }
-    for k, v in state.get("tries", {}).items():
-        learner._tries[k] = np.array(v, dtype=float)
-    learner._tried_by = {
-        int(k): {p: list(v) for p, v in d.items()} for k, d in state.get("tried_by", {}).items()
-    }
-    learner._settled = bool(state.get("settled", False))
-    learner._fired_states = {k: list(v) for k, v in state.get("fired_states", {}).items()}
-    learner._graded = [
-        (
-            g["index"],
-            _load_trial(run / "graded_trials" / f"trial_{g['index']:05d}.npz")[0],
-            Evaluation(
-                float(g["success_prob"]),
-                bool(g["success"]),
-                float(g["score"]),
-                {k: float(v) for k, v in g["transition_scores"].items()},
-            ),
-        )
-        for g in state.get("graded", [])
-    ]
-    learner._critic_fitted_on = int(state.get("critic_fitted_on", 0))
-    learner._rhythms = {k: dict(v) for k, v in state.get("rhythms", {}).items()}
-    learner._rhythm_tries = {
-        k: np.array(v, dtype=float) for k, v in state.get("rhythm_tries", {}).items()
-    }
-    learner._tries_by_rhythm = {
-        p: {k: np.array(v, dtype=float) for k, v in d.items()}
-        for p, d in state.get("tries_by_rhythm", {}).items()
-    }
-    learner._rhythm_of_trial = {
-        int(k): dict(v) for k, v in state.get("rhythm_of_trial", {}).items()
-    }
+    learner.state = PracticeState.from_json(
+        state["state"],
+        skill=LearnedSkill.load(folder),
+        lfd_skill=LearnedSkill.load(run / "lfd_skill"),
+        load_trial=lambda kind, index: _load_trial(
+            run / _TRIAL_DIRS[kind] / f"trial_{index:05d}.npz"
+        ),
+    )
     return int(state["n_trials"])

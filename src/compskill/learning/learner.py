@@ -29,53 +29,32 @@ of workers.
 
 from __future__ import annotations
 
-import itertools
-import time
-from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field, replace
-from typing import Any
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from compskill._validation import check_choice, check_int, check_real
 from compskill.data import DemoSet
-from compskill.evaluation import Critic, Evaluation
-from compskill.gp import GPPolicy
-from compskill.learning.adaptation import (
-    add_recovery,
-    attribute,
-    policy_transitions,
-    switching_transitions,
-    update_demo_weights,
-)
 from compskill.learning.evaluate import demo_weight_by_style, evaluate_skill
-from compskill.learning.policy_data import (
-    PolicyData,
-    contextual_rows,
-    primitive_rows,
-    reactive_rows,
-    segments,
-)
-from compskill.learning.skill import LearnedSkill, PolicyModel
-from compskill.learning.tasks import (
-    TaskSpec,
-    as_task,
-    condition_input_names,
-    input_index,
-    policy_input_names,
-)
-from compskill.learning.trials import run_trials, trial_seeds
-from compskill.petri import (
-    SkillDefinition,
-    adapt_transition,
-    prototype_variables,
-    set_duration,
-    update_condition,
-)
+from compskill.learning.exploration import Exploration
+from compskill.learning.fitting import DemoFitter
+from compskill.learning.practice import HumanCallback, Practice
+from compskill.learning.skill import LearnedSkill
+from compskill.learning.state import PracticeState, TrialRecord
+from compskill.learning.tasks import TaskSpec, as_task, condition_input_names
+from compskill.petri import SkillDefinition
 from compskill.runtime.executor import TrialResult
-from compskill.runtime.primitives import MotionPrimitive, get_primitive
+from compskill.runtime.primitives import get_primitive
 
-__all__ = ["Learner", "LearnerConfig", "TrialRecord", "demo_weight_by_style", "evaluate_skill"]
+__all__ = [
+    "HumanCallback",
+    "Learner",
+    "LearnerConfig",
+    "TrialRecord",
+    "demo_weight_by_style",
+    "evaluate_skill",
+]
 
 
 @dataclass
@@ -267,50 +246,14 @@ class LearnerConfig:
         check_int(self.seed, "seed", low=0)
 
 
-@dataclass
-class TrialRecord:
-    """One practice trial as the learner saw it (one line of ``trials.jsonl``)."""
-
-    trial: int
-    seed: int
-    truth_success: bool
-    truth_failure: str | None
-    graded_success: bool
-    success_prob: float
-    score: float
-    transition_scores: dict[str, float]
-    outcome: str | None
-    stop_reason: str | None
-    duration_s: float
-    fired: list[str]
-    adaptations: list[str]
-    fire_probs: dict[str, float]
-    conditions: dict[str, str]
-    demo_weight_by_style: dict[str, float]
-    graded_by: str = "critic"
-    extra: dict[str, Any] = field(default_factory=dict)
-
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-serialisable dict."""
-        return asdict(self)
-
-
-def _best_arm(tries: np.ndarray) -> int | None:
-    """The arm (row of ``[successes, failures]``) with the highest Beta(1 + successes,
-    1 + failures) posterior mean among those tried; ties: the one tried most, then the first;
-    None if none was tried."""
-    n = tries.sum(axis=1)
-    if not n.sum():
-        return None
-    mean = np.where(n > 0, (1.0 + tries[:, 0]) / (2.0 + n), -1.0)
-    return int(np.lexsort((-n, -mean))[0])
-
-
-HumanCallback = Callable[[int, TrialResult, Evaluation], "Evaluation | None"]
-
-
 class Learner:
     """Composite learning of a skill from definition, demonstration and evaluation.
+
+    The facade over the learner's parts: :class:`~compskill.learning.fitting.DemoFitter`
+    (steps 3-4), :class:`~compskill.learning.practice.Practice` (steps 5-12, with
+    :mod:`~compskill.learning.exploration`, :mod:`~compskill.learning.adaptation` and
+    :mod:`~compskill.learning.credit`); everything they change is one
+    :class:`~compskill.learning.state.PracticeState`, ``state``.
 
     Parameters
     ----------
@@ -325,7 +268,8 @@ class Learner:
     Raises
     ------
     ValueError
-        If the demonstrations' names do not match the skill's.
+        If the demonstrations' names do not match the skill's, none succeeded, or the config
+        names policies or transitions the skill or task lacks.
     """
 
     def __init__(
@@ -337,6 +281,8 @@ class Learner:
     ) -> None:
         self.spec = as_task(task)
         self.config = config or LearnerConfig()
+        if not isinstance(self.config, LearnerConfig):
+            raise TypeError(f"config: expected a LearnerConfig, got {type(config).__name__}")
         if list(demos.state_names) != list(skill.state_names):
             raise ValueError(
                 f"demos.state_names: expected the skill's {list(skill.state_names)}, "
@@ -376,290 +322,47 @@ class Learner:
                 f"{self.spec.name!r} (its primitives: {sorted(self.spec.primitives)}) nor "
                 f"one_rhythm policies ({list(self.config.one_rhythm)})"
             )
-        # practice-time exploration of the primitive policies in config.explore, by policy:
-        # the demonstrations' parameters and their sources, and each demonstration's graded
-        # [successes, failures] when tried
-        self._exploration: dict[str, dict[str, np.ndarray]] = {}
-        self._tries: dict[str, np.ndarray] = {
-            p: np.zeros((len(demos), 2))
-            for p in self.config.explore
-            if p not in self.config.one_rhythm
-        }
-        # rhythm exploration of the one_rhythm policies in config.explore, by policy: the
-        # rhythms (demonstration indices and median seconds), the one in use, each rhythm's
-        # graded [successes, failures] and the rhythm each practice trial ran
-        self._rhythms: dict[str, dict[str, Any]] = {}
-        self._rhythm_tries: dict[str, np.ndarray] = {}
-        self._rhythm_of_trial: dict[int, dict[str, int]] = {}
-        # the exploring primitive policies' tries per rhythm key (see _tries_now)
-        self._tries_by_rhythm: dict[str, dict[str, np.ndarray]] = {}
-        # trial -> policy -> the demonstrations it tried, in order
-        self._tried_by: dict[int, dict[str, list[int]]] = {}
-        self._settled = False  # practice over: exploring policies keep their best try
-        # every practice trial's firing states, by switching transition (condition_spread)
-        self._fired_states: dict[str, list[list[float]]] = {}
-        # demonstrations of the kept rhythm, by policy in config.one_rhythm
-        self._rhythm_demos: dict[str, set[int]] = {}
         self.definition = skill.copy()
         self.demos = demos
-        self.demo_weights = np.ones(len(demos))
-        # successful trials (trial index, trial, graded score): Eq. (4)'s firing states, and
-        # the policies' data when config.add_trial_data
-        self._trial_data: list[tuple[int, TrialResult, float]] = []
-        self._data_policies: dict[str, list[str]] = {}  # policy -> policies whose data it uses
-        self._dead_ends: dict[str, list[int]] = {}
-        self.records: list[TrialRecord] = []
-        self.skill: LearnedSkill | None = None
-        self.lfd_skill: LearnedSkill | None = None
-        self._hyper: dict[str, dict[str, Any]] = {}
-        self._baseline: float | None = None
-        # practice trials the human graded (trial index, trial, the human's Evaluation), the
-        # critic's extra training records when config.refit_critic; and how many of them the
-        # current critic was fitted on
-        self._graded: list[tuple[int, TrialResult, Evaluation]] = []
-        self._critic_fitted_on = 0
-        ss = np.random.SeedSequence(self.config.seed)
-        self._seed_practice, self._seed_fit = ss.spawn(2)
-
-    # ================================================================ step 3-4
-    def _training_indices(self, policy: str, net) -> list[int]:
-        """The transitions whose executions train ``policy``."""
-        by_policy = policy_transitions(net)
-        return sorted(
-            {j for n in self._data_policies.get(policy, [policy]) for j in by_policy.get(n, [])}
+        seed_practice, seed_fit = np.random.SeedSequence(self.config.seed).spawn(2)
+        self.fitter = DemoFitter(self.spec, demos, self.config, seed_fit)
+        self.practice = Practice(self.fitter, self.definition, seed_practice)
+        self.state = PracticeState(
+            demo_weights=np.ones(len(demos)),
+            exploration=Exploration(plans=self.fitter.plan_arms()),
         )
 
-    def _records_for(self, policy: str, net) -> tuple[list, list[float], list[int], list[int]]:
-        """Records, weights and source ids training ``policy`` and its transitions' indices."""
-        indices = self._training_indices(policy, net)
-        recs, weights, sources = [], [], []
-        kept = self._rhythm_demos.get(policy)
-        for i, demo in enumerate(self.demos):
-            if kept is not None and i not in kept:
-                continue
-            if demo.success and self.demo_weights[i] * demo.score > 0:
-                recs.append(demo)
-                weights.append(float(self.demo_weights[i] * max(demo.score, 1e-3)))
-                sources.append(i)
-        rhythm = self._rhythms.get(policy)
-        for k, (index, trial, w) in enumerate(
-            self._trial_data if self.config.add_trial_data else []
-        ):
-            if (
-                rhythm is not None
-                and self._rhythm_of_trial.get(index, {}).get(policy) != (rhythm["current"])
-            ):
-                continue  # a success of another rhythm: not this rhythm's motion
-            recs.append(trial)
-            weights.append(w)
-            sources.append(len(self.demos) + k)
-        return recs, weights, sources, indices
+    # ------------------------------------------------------------ the state, by name
+    @property
+    def skill(self) -> LearnedSkill | None:
+        """The skill being practised (None before :meth:`learn_from_demonstrations`)."""
+        return self.state.skill
 
-    def _condition_vars(self, net, j: int) -> tuple[str, ...] | None:
-        """Variables of transition ``j``'s learned condition (the task's, else the condition's)."""
-        return condition_input_names(self.spec, net.transitions[j], net.state_names)
+    @property
+    def lfd_skill(self) -> LearnedSkill | None:
+        """The LfD-only skill (None before :meth:`learn_from_demonstrations`)."""
+        return self.state.lfd_skill
 
-    def _inputs(self, policy: str) -> str:
-        """The policy whose input variables ``policy`` uses (a recovery: its source's)."""
-        return self._data_policies.get(policy, [policy])[0]
+    @property
+    def records(self) -> list[TrialRecord]:
+        """The practice trials so far, in order."""
+        return self.state.records
 
-    def _input_index(self, policy: str, state_names: Sequence[str]) -> np.ndarray:
-        """State columns ``policy`` reads."""
-        return input_index(self.spec, self._inputs(policy), state_names)
+    @property
+    def demo_weights(self) -> np.ndarray:
+        """The demonstrations' weights, shape (n_demos,)."""
+        return self.state.demo_weights
 
-    def _primitive(self, policy: str) -> MotionPrimitive | None:
-        """The motion primitive ``policy`` predicts the parameters of (a recovery: its
-        source's), or None."""
-        name = self.spec.primitives.get(self._inputs(policy))
-        return None if name is None else get_primitive(name)
+    @property
+    def exploration(self) -> Exploration:
+        """The exploring policies' rhythms and plans, with their bandits."""
+        return self.state.exploration
 
-    def _fit_policy(self, name: str, net, form: str, knot_times: np.ndarray | None) -> PolicyModel:
-        recs, weights, sources, indices = self._records_for(name, net)
-        idx = self._input_index(name, net.state_names)
-        primitive = self._primitive(name) if form == "contextual" else None
-        if primitive is not None:
-            data = primitive_rows(
-                recs,
-                weights,
-                indices,
-                idx,
-                primitive.extras_key,
-                primitive.n_params,
-                sources=sources,
-            )
-        elif form == "contextual":
-            data = contextual_rows(recs, weights, indices, idx, knot_times, sources=sources)
-            if len(data) == 1 and name in self._rhythms:
-                data = PolicyData.concat([data, data])  # a rhythm of one demonstration
-        else:
-            data = reactive_rows(
-                recs, weights, indices, idx, stride=self.config.stride, sources=sources
-            )
-        if len(data) < 2:
-            raise ValueError(
-                f"policy {name!r}: fewer than 2 training rows in the "
-                f"demonstrations (transitions {indices})"
-            )
-        if primitive is not None and name in self.config.explore:
-            demo_rows = data.source < len(self.demos)
-            self._exploration[name] = {
-                "exemplars": data.U[demo_rows].copy(),
-                "sources": data.source[demo_rows].copy(),
-                "noise": self.config.explore_noise * data.U[demo_rows].std(axis=0),
-            }
-            if self._settled:
-                data = self._best_tried(name, data)
-                if len(data) == 1:  # the demonstration alone: a GP needs two rows
-                    data = PolicyData.concat([data, data])
-        gp = self._make_gp(name, data, form)
-        gp.fit(data.X, data.U, sample_weight=data.weight)
-        self._hyper.setdefault(
-            name,
-            {
-                "sigma": float(gp.sigma_),
-                "length_scale": gp.length_scale_,
-                "noise": float(gp.noise_),
-            },
-        )
-        k = recs[0].controls.shape[1]
-        return PolicyModel(
-            name,
-            form,
-            policy_input_names(self.spec, self._inputs(name)),
-            gp,
-            k,
-            None if knot_times is None or primitive is not None else np.asarray(knot_times),
-            data.source[gp.subset_indices_],
-            None if primitive is None else primitive.name,
-        )
+    def trial_data_items(self) -> list[tuple[int, TrialResult, float]]:
+        """The successful trials so far: (trial index, trial, graded score)."""
+        return list(self.state.trial_data)
 
-    def _make_gp(self, name: str, data: PolicyData, form: str) -> GPPolicy:
-        seed = int(self._seed_fit.generate_state(1)[0]) + len(self._hyper)
-        m = min(self.config.n_subset, len(data))
-        base = dict(
-            noise=self.config.gp_noise,
-            random_state=seed,
-            max_fit_points=self.config.max_fit_points,
-            ard=self.config.ard,
-        )
-        if form == "contextual" or m == len(data):
-            base.update(conditioning="none")
-        else:
-            # Selection on the noise-free kernel (the paper's RRQR): measured on the pendulum's
-            # demonstrations (40 demonstrations, 3 seeds, 40 trials each), the LfD-only
-            # success was 0.90/0.78/0.75 with it against 0.70/0.73/0.63 with noisy selection.
-            base.update(n_subset=m, conditioning="rrqr", noisy_selection=False)
-        if name in self._hyper:  # refits keep the first fit's hyperparameters
-            base.update(optimize=False, **self._hyper[name])
-        return GPPolicy(**base)
-
-    def _n_knots(self, policy: str) -> int:
-        k = self.config.n_knots
-        if isinstance(k, dict):
-            return int(k.get(policy, k.get("default", 10)))
-        return int(k)
-
-    def _knot_times(self, net, indices: Sequence[int], policy: str) -> np.ndarray:
-        durations = []
-        kept = self._rhythm_demos.get(policy)
-        for i, demo in enumerate(self.demos):
-            if not demo.success or (kept is not None and i not in kept):
-                continue
-            durations += [
-                (s.stop - s.start) * float(np.median(np.diff(demo.times)))
-                for s in segments(demo.transition, indices, 0)
-            ]
-        horizon = float(np.percentile(durations, 90)) if durations else 1.0
-        return np.linspace(0.0, horizon, self._n_knots(policy))
-
-    def _keep_one_rhythm(self, net) -> None:
-        """``config.one_rhythm``: keep each named policy's demonstrations of the median
-        rhythm and run its transitions for that rhythm's median duration."""
-        by_policy = policy_transitions(net)
-        for policy in self.config.one_rhythm:
-            indices = by_policy.get(policy)
-            if not indices or {net.transition_info(j).form for j in indices} != {"contextual"}:
-                contextual = sorted(
-                    p
-                    for p, js in by_policy.items()
-                    if all(net.transition_info(j).form == "contextual" for j in js)
-                )
-                raise ValueError(
-                    f"one_rhythm: {policy!r} is not a contextual policy of the skill "
-                    f"(contextual ones: {contextual})"
-                )
-            if self._primitive(policy) is not None:
-                raise ValueError(
-                    f"one_rhythm: {policy!r} predicts a motion primitive's parameters; "
-                    "a rhythm is a property of controls at knots"
-                )
-            runs = []  # (duration s, demonstration index)
-            for i, demo in enumerate(self.demos):
-                if demo.success:
-                    dt = float(np.median(np.diff(demo.times)))
-                    runs += [
-                        ((s.stop - s.start) * dt, i) for s in segments(demo.transition, indices, i)
-                    ]
-            if not runs:
-                continue
-            explore = policy in self.config.explore
-            # an exploring policy's rhythms are split within each style of the mentor (one
-            # rhythm: one way of moving), the others' over every demonstration
-            by_style: dict[str, list[tuple[float, int]]] = {}
-            for d, i in runs:
-                by_style.setdefault(self.demos[i].style if explore else "", []).append((d, i))
-            groups = []
-            for style in sorted(by_style):
-                part = sorted(by_style[style])
-                groups.append([part[0]])
-                for prev, cur in itertools.pairwise(part):
-                    if cur[0] - prev[0] > self.config.rhythm_gap:
-                        groups.append([])
-                    groups[-1].append(cur)
-            median = float(np.median([d for d, _ in runs]))
-            # the rhythm whose durations span the median (else the nearest one)
-            group = min(groups, key=lambda g: max(g[0][0] - median, median - g[-1][0], 0.0))
-            self._rhythm_demos[policy] = {i for _, i in group}
-            seconds = float(np.median([d for d, _ in group]))
-            if explore:
-                self._rhythms[policy] = {
-                    "demos": [sorted({i for _, i in g}) for g in groups],
-                    "seconds": [float(np.median([d for d, _ in g])) for g in groups],
-                    "current": groups.index(group),
-                }
-                self._rhythm_tries[policy] = np.zeros((len(groups), 2))
-            spans = ", ".join(f"{g[0][0]:.2f}-{g[-1][0]:.2f} s ({len(g)})" for g in groups)
-            for j in indices:
-                set_duration(
-                    net,
-                    net.transitions[j],
-                    seconds,
-                    reason=f"one rhythm of {policy!r}: the demonstrations' executions fall into "
-                    f"{len(groups)} rhythms by duration ({spans}); kept the {len(group)} of the "
-                    f"median duration, run for their median {seconds:.3f} s",
-                )
-
-    def _fit_policies(self, net) -> dict[str, PolicyModel]:
-        policies: dict[str, PolicyModel] = {}
-        for name, indices in policy_transitions(net).items():
-            forms = {net.transition_info(j).form for j in indices}
-            form = "contextual" if "contextual" in forms else "reactive"
-            train = self._training_indices(name, net)
-            if not any(segments(d.transition, train, 0) for d in self.demos.successes):
-                continue
-            old = self.skill.policies.get(name) if self.skill is not None else None
-            knots = (
-                old.knot_times
-                if old is not None
-                else (
-                    self._knot_times(net, indices, name)
-                    if form == "contextual" and self._primitive(name) is None
-                    else None
-                )
-            )
-            policies[name] = self._fit_policy(name, net, form, knots)
-        return policies
-
+    # ------------------------------------------------------------ steps 3-4
     def learn_from_demonstrations(self) -> LearnedSkill:
         """Steps 3 and 4: policies, switching conditions and the critic from the demonstrations.
 
@@ -668,168 +371,38 @@ class Learner:
         LearnedSkill
             The LfD-only skill (also kept as ``lfd_skill``); practice starts from a copy.
         """
+        state = self.state
         skill = self.definition.copy()
         net = skill.net
         if self.config.learn_conditions:
-            for j in switching_transitions(net):
-                if not net.condition(j).variables() and self._condition_vars(net, j) is None:
-                    continue
-                states, weights = [], []
-                for i, demo in enumerate(self.demos.successes):
-                    for seg in segments(demo.transition, [j], i):
-                        states.append(demo.states[seg.start])
-                        weights.append(demo.score)
-                if len(states) >= 3:
-                    update_condition(
-                        net,
-                        net.transitions[j],
-                        np.array(states),
-                        np.array(weights),
-                        vars=self._condition_vars(net, j),
-                        n_std=self.config.condition_n_std,
-                        reason=f"learned from the firing states of {len(states)} successful "
-                        "demonstrations (Eq. (4))",
-                    )
-        critic = self._fit_critic(skill, [])
-        self._keep_one_rhythm(net)
-        self.skill = None
-        policies = self._fit_policies(net)
-        self.skill = LearnedSkill(
-            skill,
-            self.spec.key,
-            policies,
-            critic,
-            self.demo_weights.copy(),
-            [d.style for d in self.demos],
-            {"config": asdict(self.config)},
+            self.fitter.learn_conditions(net)
+        critic = self.fitter.fit_critic(net, skill.control_names)
+        self.fitter.keep_one_rhythm(state, net)
+        state.skill = None
+        policies = self.fitter.fit_policies(state, net)
+        meta = {"config": asdict(self.config)}
+        styles = [d.style for d in self.demos]
+        state.skill = LearnedSkill(
+            skill, self.spec.key, policies, critic, state.demo_weights.copy(), styles, meta
         )
-        self.lfd_skill = LearnedSkill(
+        state.lfd_skill = LearnedSkill(
             skill.copy(),
             self.spec.key,
             dict(policies),
             critic,
-            self.demo_weights.copy(),
-            self.skill.demo_styles,
-            {"config": asdict(self.config), "stage": "lfd_only"},
+            state.demo_weights.copy(),
+            styles,
+            {**meta, "stage": "lfd_only"},
         )
-        return self.skill
+        return state.skill
 
-    def _fit_critic(self, skill: SkillDefinition, graded: Sequence[tuple]) -> Critic:
-        """Step 4: the critic from the demonstrations' labels and, for ``refit_critic``, the
-        human's grades of the practice trials in ``graded``."""
-        critic = Critic(skill.state_names, skill.control_names, skill.net.transitions)
-        if not graded:
-            return critic.fit(self.demos.demos)
-        demos = list(self.demos.demos)
-        labelled = set(self.lfd_skill.critic.labelled_transitions_)
-        return critic.fit(
-            demos + [trial for _, trial, _ in graded],
-            success=[d.success for d in demos] + [bool(ev.success) for _, _, ev in graded],
-            score=[d.score for d in demos] + [float(ev.score) for _, _, ev in graded],
-            transition_scores=[dict(d.transition_scores) for d in demos]
-            + [
-                {t: v for t, v in ev.transition_scores.items() if t in labelled}
-                for _, _, ev in graded
-            ],
-        )
-
-    # ================================================================ step 5-12
-    def _firing_states(self, transition: str) -> tuple[np.ndarray, np.ndarray]:
-        """Recorded states s_i^j at which ``transition`` fired, with weights w_j, for Eq. (4).
-
-        From the successful trials (weights: their graded scores); while fewer than three such
-        states exist, from the successful demonstrations (weights: score times demonstration
-        weight), so that a condition can be rebuilt early in practice.
-        """
-        states, weights = [], []
-        for _, trial, w in self._trial_data:
-            s = trial.trace.states_at(transition)
-            if len(s):
-                states.append(s)
-                weights += [w] * len(s)
-        if sum(len(s) for s in states) < 3:
-            j = (
-                self.definition.net.transition_index(transition)
-                if transition in self.definition.net.transitions
-                else None
-            )
-            states, weights = [], []
-            for i, demo in enumerate(self.demos):
-                if not demo.success or j is None:
-                    continue
-                for seg in segments(demo.transition, [j], i):
-                    states.append(demo.states[seg.start][None, :])
-                    weights.append(demo.score * self.demo_weights[i])
-        if not states:
-            return np.zeros((0, len(self.definition.state_names))), np.zeros(0)
-        return np.concatenate(states), np.array(weights, dtype=float)
-
-    def _weakest(self, trial: TrialResult, ev: Evaluation) -> str | None:
-        """The switching transition that ran in ``trial`` with the lowest graded score (among
-        the mentor-labelled ones with ``config.blame="labelled"``)."""
-        net = self.skill.net
-        switching = {net.transitions[j] for j in switching_transitions(net)}
-        ran = set(trial.trace.fired())
-        if self.config.blame == "labelled":
-            switching &= set(self.skill.critic.labelled_transitions_)
-        scored = {t: s for t, s in ev.transition_scores.items() if t in switching and t in ran}
-        return min(scored, key=scored.__getitem__) if scored else None
-
-    def _adapt_on_failure(self, index: int, trial: TrialResult, ev: Evaluation) -> list[str]:
-        net = self.skill.net
-        done = []
-        weakest = self._weakest(trial, ev)
-        if weakest is not None:
-            scored = ev.transition_scores
-            states, weights = self._firing_states(weakest)
-            can_rebuild = len(states) >= 3
-            floor = self.config.floor if can_rebuild else 0.0
-            extra = {}
-            fired = np.array(self._fired_states.get(weakest, []))
-            if self.config.condition_spread == "all_trials" and len(fired) >= 3:
-                j = net.transition_index(weakest)
-                names = prototype_variables(net, j, self._condition_vars(net, j))
-                cols = [list(net.state_names).index(v) for v in names]
-                spread = self.config.condition_n_std * fired[:, cols].std(axis=0)
-                extra["min_tolerance"] = np.maximum(spread, 1e-3)
-            out = adapt_transition(
-                net,
-                weakest,
-                kappa=self.config.kappa,
-                floor=floor,
-                states=states,
-                weights=weights,
-                vars=self._condition_vars(net, net.transition_index(weakest)),
-                n_std=self.config.condition_n_std,
-                **extra,
-                reason=f"trial {index} graded a failure (p={ev.success_prob:.2f}); {weakest} "
-                f"scored lowest ({scored[weakest]:.2f})",
-                trial=index,
-            )
-            lam = net.fire_prob(weakest)
-            if out.condition_updated:
-                done.append(f"{weakest}: condition rebuilt (Eq. 4), lambda reset to {lam:.2f}")
-            else:
-                done.append(f"{weakest}: lambda -> {lam:.3f} (Eq. 3)")
-        added = add_recovery(
-            self.skill.net, index, trial, self._dead_ends, self.config.recovery_after
-        )
-        if added is not None:
-            name, policy, source = added
-            self._data_policies[policy] = [source, policy]
-            done.append(f"added {name} (policy {policy}, first trained on {source}'s data)")
-        return done
-
-    def trial_data_items(self) -> list[tuple[int, TrialResult, float]]:
-        """The successful trials so far: (trial index, trial, graded score)."""
-        return list(self._trial_data)
-
+    # ------------------------------------------------------------ steps 5-12
     def practise(
         self,
         *,
         human: HumanCallback | None = None,
-        progress: Callable[[TrialRecord], Any] | None = None,
-        after_batch: Callable[[Learner], Any] | None = None,
+        progress: Callable[[TrialRecord], object] | None = None,
+        after_batch: Callable[[Learner], object] | None = None,
     ) -> LearnedSkill:
         """Steps 5-12: practise until the success window reaches the target or the budget ends.
 
@@ -847,238 +420,28 @@ class Learner:
         -------
         LearnedSkill
         """
-        if self.skill is None:
+        if self.state.skill is None:
             self.learn_from_demonstrations()
-        cfg = self.config
-        seeds = trial_seeds(self._seed_practice, cfg.max_trials)
-        while len(self.records) < cfg.max_trials:
-            start = len(self.records)
-            batch = seeds[start : start + cfg.batch_size]
-            for policy in self._rhythms:
-                # each batch practises one rhythm, drawn by Thompson sampling
-                self._use_rhythm(
-                    policy,
-                    self._draw_rhythm(policy, start),
-                    f"practice trials {start}-{start + len(batch) - 1} try this rhythm "
-                    "(Thompson sampling)",
-                )
-            results = run_trials(
-                self._practice_payload(),
-                self.spec.key,
-                batch,
-                workers=cfg.workers,
-                decision_period=cfg.decision_period,
-            )
-            for k, (seed, trial) in enumerate(zip(batch, results, strict=True)):
-                self._learn_from_trial(start + k, seed, trial, human, progress)
-            if cfg.refit_critic and len(self._graded) > self._critic_fitted_on:
-                # the mentor graded some of this batch: its labels refit the critic (step 4)
-                self.skill.critic = self._fit_critic(self.skill.skill, self._graded)
-                self._critic_fitted_on = len(self._graded)
-            # the demonstration weights (and the trial data) moved: refit, hyperparameters kept
-            self.skill.policies = self._fit_policies(self.skill.net)
-            self.skill.demo_weights = self.demo_weights.copy()
-            if after_batch is not None:
-                after_batch(self)
-            if self.learned():
-                break
-        if (self._exploration or self._rhythms) and not self._settled:
-            # practice is over: the exploring policies keep the best tried demonstration
-            # (rhythm)
-            self._settled = True
-            for policy in self._rhythms:
-                best = self.best_rhythm(policy)
-                if best is not None:
-                    self._use_rhythm(policy, best, "practice is over: the best tried rhythm")
-            self.skill.policies = self._fit_policies(self.skill.net)
-        return self.skill
+        self.practice.run(
+            self.state,
+            human=human,
+            progress=progress,
+            after_batch=None if after_batch is None else (lambda: after_batch(self)),
+        )
+        return self.state.skill
 
-    def _draw_rhythm(self, policy: str, start: int) -> int:
-        """Thompson sampling: a Beta draw per rhythm (the prior of :meth:`_prior` plus its
-        graded successes and failures), from a stream of the experiment seed and the batch's
-        first trial (resume-exact)."""
-        tries = self._rhythm_tries[policy]
-        a0, b0 = self._prior(tries)
-        gen = np.random.default_rng([self.config.seed, 0x5EED, start])
-        return int(np.argmax(gen.beta(a0 + tries[:, 0], b0 + tries[:, 1])))
-
-    def _prior(self, tries: np.ndarray) -> tuple[float, float]:
-        """The Beta prior of every arm's Thompson draw (``config.explore_prior``)."""
-        s = self.config.explore_prior
-        if s <= 0:
-            return 1.0, 1.0
-        p = (1.0 + tries[:, 0].sum()) / (2.0 + tries.sum())
-        return s * p, s * (1.0 - p)
-
-    def _use_rhythm(self, policy: str, g: int, why: str) -> None:
-        """Train ``policy`` on rhythm ``g``'s demonstrations (and the successful trials that
-        ran it) and run its transitions for that rhythm's median duration."""
-        rhythm = self._rhythms[policy]
-        if g == rhythm["current"]:
-            return
-        rhythm["current"] = g
-        self._rhythm_demos[policy] = set(rhythm["demos"][g])
-        net = self.skill.net
-        seconds = rhythm["seconds"][g]
-        style = self.demos[rhythm["demos"][g][0]].style
-        for j in policy_transitions(net).get(policy, []):
-            set_duration(
-                net,
-                net.transitions[j],
-                seconds,
-                reason=f"{why}: rhythm {g} of {policy!r} ({len(rhythm['demos'][g])} "
-                f"{style} demonstrations, median {seconds:.3f} s)",
-            )
-        # the knots span the new rhythm's executions: fit afresh (hyperparameters kept)
-        self.skill.policies.pop(policy, None)
-        self.skill.policies = self._fit_policies(net)
+    def learned(self) -> bool:
+        """Step 12: the graded success rate over the last ``window`` trials reached ``target``."""
+        return self.practice.learned(self.state)
 
     def best_rhythm(self, policy: str) -> int | None:
         """The rhythm of ``policy`` whose practice trials succeeded best (highest posterior
         mean; ties: the one tried most, then the first), or None if none was tried."""
-        tries = self._rhythm_tries.get(policy)
-        return None if tries is None else _best_arm(tries)
-
-    def _practice_payload(self) -> dict[str, Any]:
-        """The skill's payload with the exploring policies' tries attached."""
-        payload = self.skill.payload()
-        policies = dict(payload["policies"])
-        for name, ex in self._exploration.items():
-            if name in policies:
-                tries = self._tries_now(name)[ex["sources"]]
-                a0, b0 = self._prior(tries)
-                policies[name] = replace(
-                    policies[name],
-                    exploration={**ex, "alpha": a0 + tries[:, 0], "beta": b0 + tries[:, 1]},
-                )
-        return {**payload, "policies": policies}
-
-    def _rhythm_key(self) -> str:
-        """The rhythms in use, e.g. ``"swing=1"`` (empty when no policy explores rhythms)."""
-        return ",".join(f"{p}={r['current']}" for p, r in sorted(self._rhythms.items()))
-
-    def _tries_now(self, policy: str) -> np.ndarray:
-        """``policy``'s tries under the rhythms in use: a plan that catches after one rhythm
-        need not after another, so with rhythms explored the counts are kept per rhythm."""
-        if not self._rhythms:
-            return self._tries[policy]
-        by_key = self._tries_by_rhythm.setdefault(policy, {})
-        return by_key.setdefault(self._rhythm_key(), np.zeros_like(self._tries[policy]))
+        return self.state.exploration.best_rhythm(policy)
 
     def best_tried(self, policy: str) -> int | None:
         """The demonstration whose parameters succeeded best when ``policy`` tried them
         (highest Beta(1 + successes, 1 + failures) posterior mean among those tried; ties: the
         one tried most, then the first), or None if none was tried. With rhythms explored, under
         the rhythms in use (after practice: the kept ones)."""
-        if policy not in self._tries:
-            return None
-        tries = self._tries_now(policy)
-        return _best_arm(tries if tries.sum() else self._tries[policy])
-
-    def _best_tried(self, name: str, data: PolicyData) -> PolicyData:
-        """``data`` restricted to the best tried demonstration and the successful trials that
-        tried it alone."""
-        best = self.best_tried(name)
-        if best is None:
-            return data
-        keep = data.source == best
-        for k, (index, _, _) in enumerate(self._trial_data if self.config.add_trial_data else []):
-            if set(self._tried_by.get(index, {}).get(name, ())) == {best}:
-                keep |= data.source == len(self.demos) + k
-        return PolicyData(data.X[keep], data.U[keep], data.weight[keep], data.source[keep])
-
-    def _keep_firing_states(self, trial: TrialResult) -> None:
-        """Every switching transition's firing states in ``trial`` (``condition_spread``)."""
-        for j in switching_transitions(self.skill.net):
-            t = self.skill.net.transitions[j]
-            if t not in trial.trace.transitions:  # added to the net after this trial ran
-                continue
-            for x in trial.trace.states_at(t):
-                self._fired_states.setdefault(t, []).append(np.asarray(x, float).tolist())
-
-    def _count_tries(self, index: int, trial: TrialResult, success: bool) -> None:
-        """Credit each exploring policy's tried demonstration with the trial's grade (its last
-        try, when a recovery restarted it: the try whose motion the trial ended with)."""
-        for name, ex in self._exploration.items():
-            drawn = trial.extras.get(get_primitive(self.spec.primitives[name]).exemplar_key)
-            if drawn is None or not np.isfinite(drawn[:, 0]).any():
-                continue
-            srcs = [int(ex["sources"][int(j)]) for j in drawn[np.isfinite(drawn[:, 0]), 0]]
-            self._tries[name][srcs[-1], 0 if success else 1] += 1
-            if self._rhythms:
-                self._tries_now(name)[srcs[-1], 0 if success else 1] += 1
-            self._tried_by.setdefault(index, {})[name] = srcs
-
-    def _learn_from_trial(self, index, seed, trial, human, progress) -> None:
-        """Grade one trial (steps 5-6), credit the demonstrations, adapt or keep its data."""
-        t0 = time.perf_counter()
-        ev = self.skill.critic.evaluate(trial)
-        graded_by = "critic"
-        limit = self.config.human_trials
-        if human is not None and (limit is None or index < limit):
-            override = human(index, trial, ev)
-            if override is not None:
-                ev, graded_by = override, "human"
-                if self.config.refit_critic:
-                    self._graded.append((index, trial, ev))
-        share = attribute(
-            self.skill, trial, len(self.demos), self._input_index, exploration=self._exploration
-        )
-        self._count_tries(index, trial, bool(ev.success))
-        if not self._settled:
-            for policy, rhythm in self._rhythms.items():
-                self._rhythm_tries[policy][rhythm["current"], 0 if ev.success else 1] += 1
-                self._rhythm_of_trial.setdefault(index, {})[policy] = rhythm["current"]
-        if self.config.condition_spread == "all_trials":
-            self._keep_firing_states(trial)
-        grade = float(ev.success) + ev.score
-        b = self._baseline if self._baseline is not None else grade
-        self._baseline = b + 0.1 * (grade - b)
-        used = np.array([d.success for d in self.demos])
-        groups = np.array([d.style for d in self.demos]) if self.config.credit == "style" else None
-        self.demo_weights = update_demo_weights(
-            self.demo_weights,
-            used,
-            share,
-            grade - b,
-            self.config.demo_lr,
-            (self.config.min_demo_weight, self.config.max_demo_weight),
-            groups,
-        )
-        if ev.success:
-            # kept for Eq. (4) in any case; joins the policies' data if add_trial_data
-            self._trial_data.append((index, trial, max(ev.score, 1e-3)))
-            actions = ["added to the policy data"] if self.config.add_trial_data else []
-        else:
-            actions = self._adapt_on_failure(index, trial, ev)
-        net = self.skill.net
-        rec = TrialRecord(
-            trial=index,
-            seed=seed,
-            truth_success=trial.success,
-            truth_failure=trial.truth.get("failure"),
-            graded_success=bool(ev.success),
-            success_prob=ev.success_prob,
-            score=ev.score,
-            transition_scores=dict(ev.transition_scores),
-            outcome=trial.outcome,
-            stop_reason=trial.stop_reason,
-            duration_s=trial.duration,
-            fired=trial.trace.fired(),
-            adaptations=actions,
-            fire_probs={t: float(net.fire_prob(t)) for t in net.transitions},
-            conditions={t: net.condition(t).describe() for t in net.transitions},
-            demo_weight_by_style=demo_weight_by_style(self.demo_weights, self.demos),
-            graded_by=graded_by,
-            extra={"learn_s": time.perf_counter() - t0},
-        )
-        self.records.append(rec)
-        if progress is not None:
-            progress(rec)
-
-    def learned(self) -> bool:
-        """Step 12: the graded success rate over the last ``window`` trials reached ``target``."""
-        w = self.config.window
-        if len(self.records) < w:
-            return False
-        return float(np.mean([r.graded_success for r in self.records[-w:]])) >= self.config.target
+        return self.state.exploration.best_plan(policy)

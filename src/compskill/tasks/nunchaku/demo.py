@@ -421,10 +421,10 @@ def _t2_story(learner: Any) -> dict[str, Any]:
 
 def _rhythms(learner: Any) -> dict[str, Any] | None:
     """The swing-up's rhythms, how practice fared with each, and the one kept."""
-    rhythm = learner._rhythms.get("swing")
+    rhythm = learner.exploration.rhythms.get("swing")
     if rhythm is None:
         return None
-    tries = learner._rhythm_tries["swing"]
+    tries = rhythm.bandit.tries
     return {
         "kept": learner.best_rhythm("swing"),
         "rhythms": [
@@ -435,9 +435,7 @@ def _rhythms(learner: Any) -> dict[str, Any] | None:
                 "graded_successes": int(tries[g, 0]),
                 "trials": int(tries[g].sum()),
             }
-            for g, (members, seconds) in enumerate(
-                zip(rhythm["demos"], rhythm["seconds"], strict=True)
-            )
+            for g, (members, seconds) in enumerate(zip(rhythm.demos, rhythm.seconds, strict=True))
         ],
     }
 
@@ -446,8 +444,9 @@ def _best_release(learner: Any) -> dict[str, Any] | None:
     best = learner.best_tried("release")
     if best is None:
         return None
-    tries = learner._tries["release"]  # over every trial
-    kept = learner._tries_now("release")  # under the kept rhythm (the same without rhythms)
+    tries = learner.exploration.plans["release"].bandit.tries  # over every trial
+    # under the kept rhythm (the same without rhythms)
+    kept = learner.exploration.plan_tries("release").tries
     d = learner.demos[best]
     return {
         "demo": int(best),

@@ -2,7 +2,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from compskill.learning.adaptation import update_demo_weights
+from compskill.learning.credit import update_demo_weights
 
 STYLES = np.array(["a", "a", "b", "b", "c"])
 USED = np.array([True, True, True, True, False])

@@ -1,0 +1,307 @@
+"""The practice loop (steps 5-12): trials in batches, graded, credited and learned from.
+
+Each batch runs with the skill as it stands (and, for exploring rhythms, one rhythm drawn by
+Thompson sampling); its trials are then learned from in trial order: the critic grades each
+(step 5), an optional human callback may override the grade (step 6); the trial is attributed
+to the demonstrations that shaped it and their weights move (credit, step 11); a failure adapts
+the net (Eq. (3)/(4), recovery transitions; steps 7-9) and a success joins the policies' data
+(step 10). After the batch the policies are refitted (hyperparameters kept). Practice stops
+once the graded success rate over the last ``window`` trials reaches ``target`` (step 12) or
+the budget runs out; the exploring policies then keep their best arm.
+
+Adaptations are applied between batches in trial order, so results do not depend on the number
+of workers, and a run resumed from a checkpoint reaches the same result.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from compskill.data import DemoSet
+from compskill.evaluation import Evaluation
+from compskill.learning.adaptation import (
+    adapt_on_failure,
+    policy_transitions,
+    switching_transitions,
+)
+from compskill.learning.credit import attribute, credit_trial
+from compskill.learning.evaluate import demo_weight_by_style
+from compskill.learning.fitting import DemoFitter
+from compskill.learning.state import PracticeState, TrialRecord
+from compskill.learning.trials import run_trials, trial_seeds
+from compskill.petri import SkillDefinition, set_duration
+from compskill.runtime.executor import TrialResult
+from compskill.runtime.primitives import get_primitive
+
+__all__ = ["HumanCallback", "Practice"]
+
+HumanCallback = Callable[[int, TrialResult, Evaluation], "Evaluation | None"]
+
+#: Mixes into the rhythm draws' stream, beside the experiment seed and the batch's first trial.
+RHYTHM_STREAM = 0x5EED
+
+
+class Practice:
+    """Steps 5-12 on a :class:`PracticeState`.
+
+    Parameters
+    ----------
+    fitter : DemoFitter
+        Refits the policies (and the critic) as practice goes.
+    definition : SkillDefinition
+        The mentor's definition (whose net indexes the demonstrations' transitions).
+    seed : numpy.random.SeedSequence
+        The practice trials' seeds come from it by trial index.
+    """
+
+    def __init__(
+        self, fitter: DemoFitter, definition: SkillDefinition, seed: np.random.SeedSequence
+    ) -> None:
+        if not isinstance(seed, np.random.SeedSequence):
+            raise TypeError(f"seed: expected a numpy.random.SeedSequence, got {seed!r}")
+        self.fitter = fitter
+        self.definition = definition
+        self.seed = seed
+
+    @property
+    def config(self) -> Any:
+        """The learner's settings."""
+        return self.fitter.config
+
+    @property
+    def demos(self) -> DemoSet:
+        """The demonstrations."""
+        return self.fitter.demos
+
+    def run(
+        self,
+        state: PracticeState,
+        *,
+        human: HumanCallback | None = None,
+        progress: Callable[[TrialRecord], Any] | None = None,
+        after_batch: Callable[[], Any] | None = None,
+    ) -> None:
+        """Practise until :meth:`learned` or the trial budget ends (``state`` changes).
+
+        Raises
+        ------
+        ValueError
+            If ``state`` holds no skill yet (step 3 comes first).
+        """
+        if state.skill is None:
+            raise ValueError("state.skill: learn from the demonstrations first (step 3)")
+        cfg = self.config
+        seeds = trial_seeds(self.seed, cfg.max_trials)
+        while len(state.records) < cfg.max_trials:
+            start = len(state.records)
+            batch = seeds[start : start + cfg.batch_size]
+            for policy in state.exploration.rhythms:
+                # each batch practises one rhythm, drawn by Thompson sampling
+                gen = np.random.default_rng([cfg.seed, RHYTHM_STREAM, start])
+                self.use_rhythm(
+                    state,
+                    policy,
+                    state.exploration.rhythms[policy].bandit.draw(gen),
+                    f"practice trials {start}-{start + len(batch) - 1} try this rhythm "
+                    "(Thompson sampling)",
+                )
+            results = run_trials(
+                self.payload(state),
+                self.fitter.spec.key,
+                batch,
+                workers=cfg.workers,
+                decision_period=cfg.decision_period,
+            )
+            for k, (seed, trial) in enumerate(zip(batch, results, strict=True)):
+                self.learn_from_trial(state, start + k, seed, trial, human, progress)
+            if cfg.refit_critic and len(state.graded) > state.critic_fitted_on:
+                # the mentor graded some of this batch: its labels refit the critic (step 4)
+                state.skill.critic = self.fitter.fit_critic(
+                    state.skill.net,
+                    self.definition.control_names,
+                    state.graded,
+                    state.lfd_skill.critic.labelled_transitions_,
+                )
+                state.critic_fitted_on = len(state.graded)
+            # the demonstration weights (and the trial data) moved: refit, hyperparameters kept
+            state.skill.policies = self.fitter.fit_policies(state, state.skill.net)
+            state.skill.demo_weights = state.demo_weights.copy()
+            if after_batch is not None:
+                after_batch()
+            if self.learned(state):
+                break
+        exploration = state.exploration
+        if (exploration.fitted_plans() or exploration.rhythms) and not exploration.settled:
+            # practice is over: the exploring policies keep their best arm
+            exploration.settled = True
+            for policy in exploration.rhythms:
+                best = exploration.best_rhythm(policy)
+                if best is not None:
+                    self.use_rhythm(state, policy, best, "practice is over: the best tried rhythm")
+            state.skill.policies = self.fitter.fit_policies(state, state.skill.net)
+
+    def learned(self, state: PracticeState) -> bool:
+        """Step 12: the graded success rate over the last ``window`` trials reached ``target``."""
+        w = self.config.window
+        if len(state.records) < w:
+            return False
+        return float(np.mean([r.graded_success for r in state.records[-w:]])) >= self.config.target
+
+    def use_rhythm(self, state: PracticeState, policy: str, g: int, why: str) -> None:
+        """Train ``policy`` on rhythm ``g``'s demonstrations (and the successful trials that
+        ran it) and run its transitions for that rhythm's median duration."""
+        rhythm = state.exploration.rhythms[policy]
+        if g == rhythm.current:
+            return
+        rhythm.current = g
+        state.rhythm_demos[policy] = set(rhythm.demos[g])
+        net = state.skill.net
+        seconds = rhythm.seconds[g]
+        style = self.demos[rhythm.demos[g][0]].style
+        for j in policy_transitions(net).get(policy, []):
+            set_duration(
+                net,
+                net.transitions[j],
+                seconds,
+                reason=f"{why}: rhythm {g} of {policy!r} ({len(rhythm.demos[g])} "
+                f"{style} demonstrations, median {seconds:.3f} s)",
+            )
+        # the knots span the new rhythm's executions: fit afresh (hyperparameters kept)
+        state.skill.policies.pop(policy, None)
+        state.skill.policies = self.fitter.fit_policies(state, net)
+
+    def payload(self, state: PracticeState) -> dict[str, Any]:
+        """The skill's payload for the workers, with the exploring policies' plans attached."""
+        payload = state.skill.payload()
+        policies = dict(payload["policies"])
+        key = state.exploration.rhythm_key()
+        for name, arms in state.exploration.fitted_plans().items():
+            if name in policies:
+                policies[name] = replace(policies[name], exploration=arms.runtime(key))
+        return {**payload, "policies": policies}
+
+    def _keep_firing_states(self, state: PracticeState, trial: TrialResult) -> None:
+        """Every switching transition's firing states in ``trial`` (``condition_spread``)."""
+        net = state.skill.net
+        for j in switching_transitions(net):
+            t = net.transitions[j]
+            if t not in trial.trace.transitions:  # added to the net after this trial ran
+                continue
+            for x in trial.trace.states_at(t):
+                state.fired_states.setdefault(t, []).append(np.asarray(x, float).tolist())
+
+    def _drawn_plans(self, state: PracticeState, trial: TrialResult) -> dict[str, np.ndarray]:
+        """By exploring primitive policy, the exemplar row each step of ``trial`` executed."""
+        out = {}
+        for name in state.exploration.fitted_plans():
+            key = get_primitive(self.fitter.spec.primitives[name]).exemplar_key
+            if key in trial.extras:
+                out[name] = trial.extras[key]
+        return out
+
+    def adapt(
+        self, state: PracticeState, index: int, trial: TrialResult, ev: Evaluation
+    ) -> list[str]:
+        """Steps 7-9 on failed trial ``index`` with the learner's settings
+        (:func:`~compskill.learning.adaptation.adapt_on_failure`); returns what changed."""
+        cfg = self.config
+        return adapt_on_failure(
+            state,
+            index,
+            trial,
+            ev,
+            definition_net=self.definition.net,
+            demos=self.demos,
+            condition_vars=self.fitter.condition_vars,
+            kappa=cfg.kappa,
+            floor=cfg.floor,
+            n_std=cfg.condition_n_std,
+            spread=cfg.condition_spread,
+            blame=cfg.blame,
+            recovery_after=cfg.recovery_after,
+        )
+
+    def learn_from_trial(
+        self,
+        state: PracticeState,
+        index: int,
+        seed: int,
+        trial: TrialResult,
+        human: HumanCallback | None = None,
+        progress: Callable[[TrialRecord], Any] | None = None,
+    ) -> TrialRecord:
+        """Grade trial ``index`` (steps 5-6), credit the demonstrations, adapt or keep its data.
+
+        Returns
+        -------
+        TrialRecord
+            The trial's record (also appended to ``state.records``).
+        """
+        cfg = self.config
+        t0 = time.perf_counter()
+        ev = state.skill.critic.evaluate(trial)
+        graded_by = "critic"
+        if human is not None and (cfg.human_trials is None or index < cfg.human_trials):
+            override = human(index, trial, ev)
+            if override is not None:
+                ev, graded_by = override, "human"
+                if cfg.refit_critic:
+                    state.graded.append((index, trial, ev))
+        exploration = state.exploration
+        share = attribute(
+            state.skill,
+            trial,
+            len(self.demos),
+            lambda policy, names: self.fitter.input_index(state, policy, names),
+            exploration={k: {"sources": v.sources} for k, v in exploration.fitted_plans().items()},
+        )
+        exploration.count_plans(index, self._drawn_plans(state, trial), bool(ev.success))
+        if not exploration.settled:
+            exploration.count_rhythms(index, bool(ev.success))
+        if cfg.condition_spread == "all_trials":
+            self._keep_firing_states(state, trial)
+        credit_trial(
+            state,
+            self.demos,
+            share,
+            float(ev.success) + ev.score,
+            lr=cfg.demo_lr,
+            bounds=(cfg.min_demo_weight, cfg.max_demo_weight),
+            by=cfg.credit,
+        )
+        if ev.success:
+            # kept for Eq. (4) in any case; joins the policies' data if add_trial_data
+            state.trial_data.append((index, trial, max(ev.score, 1e-3)))
+            actions = ["added to the policy data"] if cfg.add_trial_data else []
+        else:
+            actions = self.adapt(state, index, trial, ev)
+        net = state.skill.net
+        rec = TrialRecord(
+            trial=index,
+            seed=seed,
+            truth_success=trial.success,
+            truth_failure=trial.truth.get("failure"),
+            graded_success=bool(ev.success),
+            success_prob=ev.success_prob,
+            score=ev.score,
+            transition_scores=dict(ev.transition_scores),
+            outcome=trial.outcome,
+            stop_reason=trial.stop_reason,
+            duration_s=trial.duration,
+            fired=trial.trace.fired(),
+            adaptations=actions,
+            fire_probs={t: float(net.fire_prob(t)) for t in net.transitions},
+            conditions={t: net.condition(t).describe() for t in net.transitions},
+            demo_weight_by_style=demo_weight_by_style(state.demo_weights, self.demos),
+            graded_by=graded_by,
+            extra={"learn_s": time.perf_counter() - t0},
+        )
+        state.records.append(rec)
+        if progress is not None:
+            progress(rec)
+        return rec
