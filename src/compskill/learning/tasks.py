@@ -17,12 +17,14 @@ import importlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import gymnasium as gym
 import numpy as np
 
 from compskill.runtime.safety import SafetyLimits
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 
 __all__ = [
     "ENTRY_POINT_GROUP",
@@ -142,6 +144,14 @@ class TaskSpec:
         :func:`compskill.runtime.primitives.register_primitive`) whose parameters a contextual
         policy predicts, by policy name, where the skill makes that policy contextual; the
         other contextual policies predict their controls at knots.
+    reset_options : dict, optional
+        The ``env.reset(options=...)`` of every trial (practice, evaluation, videos).
+    unwrap : bool, default True
+        :meth:`make_env` returns the bare environment (``gym.make(...).unwrapped``, no
+        checker or time-limit wrappers on the 1 kHz path). False keeps the wrappers that
+        ``gym.make`` adds, so that their truncation and ``info`` reach the executor and the
+        judge; ``safety(env)`` then gets the wrapped env (read attributes through
+        ``env.unwrapped``).
     ref : str
         How worker processes find the task again (``"module:attr"``); set by :func:`get_task`
         for a task found by reference, empty for one found by name.
@@ -163,6 +173,8 @@ class TaskSpec:
     continue_motion: bool | tuple[str, ...] = False
     extra: dict[str, Any] = field(default_factory=dict)
     demo: str = ""
+    reset_options: dict[str, Any] = field(default_factory=dict)
+    unwrap: bool = True
     ref: str = ""
 
     @property
@@ -171,12 +183,15 @@ class TaskSpec:
         return self.ref or self.name
 
     def make_env(self, **overrides: Any) -> gym.Env:
-        """The robot's environment (``env_kwargs`` updated with ``overrides``)."""
+        """The robot's environment (``env_kwargs`` updated with ``overrides``; bare unless
+        :attr:`unwrap` is False)."""
+        import gymnasium as gym
+
         from compskill._gym_ids import register_envs
 
         register_envs()
-
-        return gym.make(self.env_id, **{**self.env_kwargs, **overrides}).unwrapped
+        env = gym.make(self.env_id, **{**self.env_kwargs, **overrides})
+        return env.unwrapped if self.unwrap else env
 
 
 #: Entry-point group through which installed packages offer tasks (``name = "module:attr"``).

@@ -156,6 +156,8 @@ class SkillExecutor:
         (its time since start going on) instead of ``idle_control``: a robot in mid-swing
         keeps swinging until the next transition fires, rather than freezing its joints.
         True for every policy, or the names of the policies whose motion goes on.
+    reset_options : mapping, optional
+        The ``env.reset(options=...)`` of every trial that :meth:`run` is not given others.
 
     Raises
     ------
@@ -177,6 +179,7 @@ class SkillExecutor:
         max_seconds: float = 30.0,
         idle_control: Sequence[float] | None = None,
         continue_motion: bool | Collection[str] = False,
+        reset_options: Mapping[str, Any] | None = None,
     ) -> None:
         obs_names = list(observation_names)
         missing = [s for s in net.state_names if s not in obs_names]
@@ -185,6 +188,9 @@ class SkillExecutor:
                 f"observation_names: the net's state variables {missing} are not observed; "
                 f"the environment observes {obs_names}"
             )
+        if reset_options is not None and not isinstance(reset_options, Mapping):
+            raise TypeError(f"reset_options: expected a mapping or None, got {reset_options!r}")
+        self.reset_options = dict(reset_options or {})
         self.net = net
         self.env = env
         self.safety = safety
@@ -245,14 +251,15 @@ class SkillExecutor:
         render_every : int, default 0
             Keep ``env.render()`` every this many ticks (0: no frames).
         reset_options : mapping, optional
-            Passed to ``env.reset(options=...)``.
+            Passed to ``env.reset(options=...)`` (default: the executor's ``reset_options``).
 
         Policies with a ``reset(rng)`` method (those that explore in practice) get, at the
         start, a generator of their own seeded from ``seed``.
         """
         net, env, dt = self.net, self.env, self.dt
         gen = as_generator(seed if rng is None else rng)
-        obs, info = env.reset(seed=int(seed), options=dict(reset_options or {}) or None)
+        options = self.reset_options if reset_options is None else dict(reset_options)
+        obs, info = env.reset(seed=int(seed), options=options or None)
         # exploring policies draw from their own generator of the trial's seed (the net's
         # Bernoulli draws stay those of ``rng``)
         policy_rng = np.random.default_rng(np.random.SeedSequence([int(seed), _POLICY_STREAM]))
