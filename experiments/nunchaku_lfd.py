@@ -49,8 +49,8 @@ Baselines and diagnostics:
 
 Usage::
 
-    python benchmarks/study_nunchaku_lfd.py --demos 12 --eval 10 --json runs/nunchaku_lfd.json
-    python benchmarks/study_nunchaku_lfd.py --quick
+    python experiments/nunchaku_lfd.py --demos 12 --eval 10 --json runs/nunchaku_lfd.json
+    python experiments/nunchaku_lfd.py --quick
 """
 
 from __future__ import annotations
@@ -65,15 +65,15 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _common import make_parser, print_table, write_json
-from compskill.data import DemoSet, load_demos
+from _common import demo_parser, demo_plan, load_or_record, print_table, swing_modes, write_json
+from compskill.data import DemoSet
 from compskill.learning import Learner, LearnerConfig, evaluate_skill
 from compskill.learning.policy_data import segments
 from compskill.learning.trials import trial_seeds
 from compskill.petri import skill_from_dict
 from compskill.petri.definition import load_skill
 from compskill.runtime.policy import ContextualPolicy
-from compskill.tasks.nunchaku.mentor import record_demos, replay_on_robot
+from compskill.tasks.nunchaku.mentor import replay_on_robot
 from compskill.tasks.nunchaku.spec import NUNCHAKU, align_demos
 
 VARIANTS = ("skill_forms", "all_reactive")
@@ -92,26 +92,9 @@ def _skill(variant: str):
     return skill_from_dict(d, source=f"{NUNCHAKU.skill} ({variant})")
 
 
-def _demos(args) -> tuple[DemoSet, float]:
-    path = Path(args.demos_file) if args.demos_file else None
-    if path is not None and path.exists():
-        demos = load_demos(path)
-        if len(demos) != args.demos:
-            raise SystemExit(f"--demos-file {path}: holds {len(demos)} demos, --demos {args.demos}")
-        return demos, float("nan")
-    t0 = time.perf_counter()
-    demos = record_demos(args.demos, args.seed, workers=args.workers, progress=True)
-    took = time.perf_counter() - t0
-    if path is not None:
-        demos.save(path)
-    return demos, took
-
-
 def _swing_mode_set(demos: DemoSet) -> tuple[DemoSet, list]:
     """The largest swing mode of the successful ``back_and_forth`` demonstrations (see
-    ``study_nunchaku_phases.swing_modes``) and every failed demonstration (for the critic)."""
-    from study_nunchaku_phases import swing_modes
-
+    ``_common.swing_modes``) and every failed demonstration (for the critic)."""
     bf = [d for d in demos.successes if d.style == "back_and_forth"]
     mode = max(swing_modes(bf), key=len)
     ids = {id(d) for d in mode}
@@ -164,8 +147,6 @@ def _plan_release_rows(subset, mode, eval_seeds, args) -> tuple[list[dict[str, A
     plan, and each of the mode's demonstrated plans held fixed (what weighting one
     demonstration up to the exclusion of the others would give), with t2 fired by its Eq. (4)
     condition or at the end of the swing-up (condition ``always``)."""
-    from study_nunchaku_phases import _demo_plan
-
     cases = []
     for trigger in ("Eq. (4)", "end of swing"):
         skill_def = _swing_contextual_skill(mode, release_duration=1.5)
@@ -178,7 +159,7 @@ def _plan_release_rows(subset, mode, eval_seeds, args) -> tuple[list[dict[str, A
         lfd = Learner(skill_def, subset, NUNCHAKU, config).learn_from_demonstrations()
         cases.append((trigger, "GP state -> plan", lfd, None))
         for d in mode:
-            cases.append((trigger, f"demo {d.seed}'s plan", lfd, _demo_plan(d)))
+            cases.append((trigger, f"demo {d.seed}'s plan", lfd, demo_plan(d)))
     rows, details = [], {}
     for trigger, label, lfd, theta in cases:
         pm = lfd.policies["release"]
@@ -421,13 +402,9 @@ def _rate_record(case: str, rows: list[dict[str, Any]], seconds: float | None) -
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = make_parser(__doc__.splitlines()[0])
-    parser.add_argument("--demos", type=int, default=12, help="demonstrations to record")
+    parser = demo_parser(__doc__.splitlines()[0], demos=12, seed=2026)
     parser.add_argument("--eval", type=int, default=10, help="evaluation trials per variant")
     parser.add_argument("--folds", type=int, default=3, help="folds of the handover diagnostic")
-    parser.add_argument("--seed", type=int, default=2026, help="experiment seed")
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--demos-file", help="load the demonstrations from / save them to HDF5")
     parser.add_argument(
         "--swing-knots", type=int, default=300, help="knots of the contextual swing-up"
     )
@@ -435,7 +412,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         # the demonstrations stay: the critic needs a failed one, and the mentor fails rarely
         args.eval, args.folds = min(args.eval, 4), 2
-    raw, record_s = _demos(args)
+    raw, record_s = load_or_record(args)
+    if len(raw) != args.demos:
+        raise SystemExit(
+            f"--demos-file {args.demos_file}: holds {len(raw)} demos, --demos {args.demos}"
+        )
     if all(d.success for d in raw):
         raise SystemExit(
             f"all {len(raw)} demonstrations succeeded: the learner's critic needs at least one "
@@ -513,7 +494,7 @@ def main(argv: list[str] | None = None) -> int:
         details[variant]["handover_in_sample"] = inside
         details[variant]["knot_error"] = knots
 
-    # a trajectory-level swing-up from one swing mode (study_nunchaku_phases: the mean command
+    # a trajectory-level swing-up from one swing mode (nunchaku_phases.py: the mean command
     # of one mode reaches the trigger from every start, the mean of all modes from none)
     subset, mode = _swing_mode_set(demos)
     if len(mode) < 2:

@@ -22,9 +22,9 @@ both motion families:
 
 Usage::
 
-    python benchmarks/study_capture_rate.py                  # the default study (about 30 s)
-    python benchmarks/study_capture_rate.py --json out.json --plot docs/filtering_capture_rate.png
-    python benchmarks/study_capture_rate.py --variants       # what moves the threshold (minutes)
+    python experiments/capture_rate.py                  # the default study (about 30 s)
+    python experiments/capture_rate.py --json out.json --plot docs/filtering_capture_rate.png
+    python experiments/capture_rate.py --variants       # what moves the threshold (minutes)
 
 The seed of every channel is derived from ``--seed`` with ``numpy.random.SeedSequence.spawn``.
 """

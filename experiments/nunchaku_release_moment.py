@@ -32,7 +32,7 @@ true one tells it.
 
 Usage::
 
-    python benchmarks/study_nunchaku_release_moment.py --skill runs/demo/skill --starts 40 \\
+    python experiments/nunchaku_release_moment.py --skill runs/demo/skill --starts 40 \\
         --max-delay 40 --json runs/release_moment.json      # about 7 min on 2 cores
 """
 

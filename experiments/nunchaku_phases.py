@@ -57,9 +57,9 @@ Three diagnostics on one set of labelled demonstrations (recorded, or loaded wit
 
 Usage::
 
-    python benchmarks/study_nunchaku_phases.py --demos 16 --demos-file /tmp/demos16.h5 \\
+    python experiments/nunchaku_phases.py --demos 16 --demos-file /tmp/demos16.h5 \\
         --json runs/nunchaku_phases.json
-    python benchmarks/study_nunchaku_phases.py --quick
+    python experiments/nunchaku_phases.py --quick
 """
 
 from __future__ import annotations
@@ -73,8 +73,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _common import make_parser, print_table, write_json
-from compskill.data import DemoSet, load_demos
+from _common import demo_parser, demo_plan, load_or_record, print_table, swing_modes, write_json
+from compskill.data import DemoSet
 from compskill.gp import GPPolicy
 from compskill.learning.tasks import condition_input_names
 from compskill.petri import PrototypeCondition
@@ -83,7 +83,6 @@ from compskill.tasks.nunchaku._physics import NunchakuPhysics
 from compskill.tasks.nunchaku._plan import Plan, plan_bounds, rollout
 from compskill.tasks.nunchaku._swing import natural_frequency2, swing_angle
 from compskill.tasks.nunchaku.env import OBSERVATION_NAMES, NunchakuFlipEnv
-from compskill.tasks.nunchaku.mentor import record_demos
 from compskill.tasks.nunchaku.spec import NUNCHAKU
 
 _IDX = {n: i for i, n in enumerate(OBSERVATION_NAMES)}
@@ -109,16 +108,6 @@ PHASE_COLUMNS: dict[str, tuple[str, ...]] = {
     "robust_search": ("train", "test"),
     "offset": ("best", "best_plan", "best_offset_ms", "at_mean_trigger", "any_plan_any_offset"),
 }
-
-
-def _demos(args) -> DemoSet:
-    path = Path(args.demos_file) if args.demos_file else None
-    if path is not None and path.exists():
-        return load_demos(path)
-    demos = record_demos(args.demos, args.seed, workers=args.workers, progress=True)
-    if path is not None:
-        demos.save(path)
-    return demos
 
 
 def _swing_policy(demos: list, inputs: tuple[str, ...], seed: int) -> GPPolicy:
@@ -253,7 +242,7 @@ def trigger_study(demos: DemoSet, n_std: float) -> list[dict[str, Any]]:
 
 
 def transfer_study(bf: list, starts: list[tuple]) -> tuple[list[dict[str, Any]], list[list[int]]]:
-    matrix = np.array([[_plan_success(st, _demo_plan(dj)) for dj in bf] for st in starts], int)
+    matrix = np.array([[_plan_success(st, demo_plan(dj)) for dj in bf] for st in starts], int)
     n = len(bf)
     off = (matrix.sum() - np.trace(matrix)) / max(1, n * n - n)
     best = int(matrix.sum(axis=0).max()) if n else 0
@@ -307,11 +296,6 @@ def _plan_success(
     return bool(res.success)
 
 
-def _demo_plan(d) -> np.ndarray:
-    """A demonstration's plan parameters (close delay in place of the close flip)."""
-    return d.extras["plan_params"][int(d.metadata["trigger_step"])]
-
-
 def plan_study(bf: list, starts: list[tuple], seed: int) -> list[dict[str, Any]]:
     """Leave-one-out: the held-out trigger state's plan predicted from the other demonstrations.
 
@@ -324,7 +308,7 @@ def plan_study(bf: list, starts: list[tuple], seed: int) -> list[dict[str, Any]]
     names = policy_input_names(NUNCHAKU, "release")
     cols = [_IDX[c] for c in names]
     X = np.array([s[4][cols] for s in starts])
-    Y = np.array([_demo_plan(d) for d in bf])
+    Y = np.array([demo_plan(d) for d in bf])
     hits = {"contextual GP": 0, "training mean": 0, "nearest neighbour": 0, "own plan": 0}
     for i in range(len(bf)):
         rest = [j for j in range(len(bf)) if j != i]
@@ -375,20 +359,6 @@ def _swing_commands(demos: list) -> np.ndarray:
         ts = int(d.metadata["trigger_step"])
         rows.append(np.vstack([d.controls[:ts], np.repeat(d.controls[ts - 1 : ts], n - ts, 0)]))
     return np.mean(rows, axis=0)
-
-
-def swing_modes(bf: list, gap_ms: int = 150) -> list[list]:
-    """Groups of demonstrations whose triggers lie close in time (presumably the same number of
-    pumping strokes): sorted by trigger step, split where consecutive triggers are ``gap_ms``
-    apart."""
-    order = sorted(bf, key=lambda d: int(d.metadata["trigger_step"]))
-    modes = [[order[0]]]
-    for d in order[1:]:
-        last = int(modes[-1][-1].metadata["trigger_step"])
-        if int(d.metadata["trigger_step"]) - last > gap_ms:
-            modes.append([])
-        modes[-1].append(d)
-    return modes
 
 
 def open_loop_study(bf: list, modes: list[list], seeds: list[int]) -> list[dict[str, Any]]:
@@ -460,7 +430,7 @@ def timing_study(bf: list, starts: list[tuple]) -> list[dict[str, Any]]:
         for shift in shifts:
             moved = {"close_shift": shift} if what == "close" else {"release_shift": shift}
             wins = sum(
-                _plan_success(st, _demo_plan(d), **moved) for d, st in zip(bf, starts, strict=True)
+                _plan_success(st, demo_plan(d), **moved) for d, st in zip(bf, starts, strict=True)
             )
             records.append(
                 {
@@ -484,7 +454,7 @@ def coverage_study(bf: list, mode: list, seeds: list[int]) -> tuple[list[dict[st
     starts = _mode_starts(mode, seeds)
     wins = []
     for d in bf:
-        theta = _demo_plan(d)
+        theta = demo_plan(d)
         wins.append(sum(_plan_success(st, theta) for st in starts))
     best = int(np.argmax(wins))
     record = {
@@ -511,7 +481,7 @@ def practice_study(
     from compskill.learning.tasks import policy_input_names
 
     cols = [_IDX[c] for c in policy_input_names(NUNCHAKU, "release")]
-    plans = np.array([_demo_plan(d) for d in bf])
+    plans = np.array([demo_plan(d) for d in bf])
     spread = plans.std(axis=0)
     lo, hi = plan_bounds()
     lo[1], hi[1] = 0.0, 1.5  # the close delay (s) in place of the close flip
@@ -570,7 +540,7 @@ def robust_search_study(
     truth, offline) from the demonstrated plan that catches on most of ``n_train`` training
     states: Gaussian steps of 10 % of the plans' spread (close delay kept: closing early is
     harmless), accepted when they catch on at least as many; then 30 unseen states."""
-    plans = np.array([_demo_plan(d) for d in bf])
+    plans = np.array([demo_plan(d) for d in bf])
     spread = plans.std(axis=0)
     lo, hi = plan_bounds()
     lo[1], hi[1] = 0.0, 1.5
@@ -639,7 +609,7 @@ def offset_study(
     moves the release and the whole fist motion with it."""
     from compskill.parallel import map_jobs
 
-    plans = [_demo_plan(d) for d in bf]
+    plans = [demo_plan(d) for d in bf]
     records, counts = [], {}
     for i, mode in enumerate(modes):
         if len(mode) < 3:
@@ -668,11 +638,7 @@ def offset_study(
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = make_parser(__doc__.splitlines()[0])
-    parser.add_argument("--demos", type=int, default=16, help="demonstrations to record")
-    parser.add_argument("--seed", type=int, default=2026, help="experiment seed")
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--demos-file", help="load the demonstrations from / save them to HDF5")
+    parser = demo_parser(__doc__.splitlines()[0], demos=16, seed=2026)
     parser.add_argument("--swing", type=int, default=6, help="fresh starts per swing policy")
     parser.add_argument("--swing-seconds", type=float, default=4.0)
     parser.add_argument("--handover-ms", type=int, default=800)
@@ -701,7 +667,7 @@ def main(argv: list[str] | None = None) -> int:
         args.demos, args.swing, args.swing_seconds = min(args.demos, 6), 2, 2.0
         args.others, args.trials, args.eval_starts = 3, 12, 8
     t0 = time.perf_counter()
-    demos = _demos(args)
+    demos, _ = load_or_record(args)
     bf = [d for d in demos.successes if d.style == "back_and_forth"]
     if len(bf) < 2:
         raise SystemExit(f"{len(bf)} successful back_and_forth demonstrations: record more")

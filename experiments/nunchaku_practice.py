@@ -24,9 +24,9 @@ length is 10 % lower or higher (``--robust`` seeds each).
 
 Usage::
 
-    python benchmarks/study_nunchaku_practice.py --demos 32 --seed 2027 --release end \\
+    python experiments/nunchaku_practice.py --demos 32 --seed 2027 --release end \\
         --demos-file runs/demos32.h5 --json runs/nunchaku_practice.json   # about 1 min
-    python benchmarks/study_nunchaku_practice.py --quick
+    python experiments/nunchaku_practice.py --quick
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _common import make_parser, print_table, write_json
+from _common import demo_parser, load_or_record, print_table, write_json
 from compskill.learning import Learner, evaluate_skill
 from compskill.learning.skill import LearnedSkill
 from compskill.learning.tasks import get_task, register_task
@@ -55,7 +55,6 @@ from compskill.tasks.nunchaku.recipe import (
     practice_demos,
 )
 from compskill.tasks.nunchaku.spec import NUNCHAKU
-from study_nunchaku_phases import _demos  # record, or load the --demos-file
 
 
 def _rate(results) -> dict[str, Any]:
@@ -68,11 +67,7 @@ def _rate(results) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = make_parser(__doc__.splitlines()[0])
-    parser.add_argument("--demos", type=int, default=32, help="demonstrations to record")
-    parser.add_argument("--seed", type=int, default=2027, help="experiment seed")
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--demos-file", help="load the demonstrations from / save them to HDF5")
+    parser = demo_parser(__doc__.splitlines()[0], demos=32, seed=2027)
     parser.add_argument("--trials", type=int, default=150, help="practice trial budget")
     parser.add_argument("--eval", type=int, default=100, help="evaluation trials per skill")
     parser.add_argument(
@@ -170,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
         goes_on = False if args.hold_still else (tuple(args.continue_motion) or True)
         register_task(dataclasses.replace(NUNCHAKU, continue_motion=goes_on))
     task = get_task(NUNCHAKU.name)
-    raw = _demos(args)
+    raw, _ = load_or_record(args)
     skill_def = composite_skill(args.release)
     shifts = [int(v) for v in args.mistimed.split(",") if v.strip()]
     demos = practice_demos(
