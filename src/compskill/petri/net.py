@@ -9,7 +9,7 @@ Notation (paper Section II-A). With ``n_p`` places and ``n_t`` transitions:
 * a firing vector ``mu``: a boolean array of shape ``(n_t,)``.
 
 Firing obeys the state equation Eq. (1), ``M' = M + A mu``. A transition is a *timed action*
-(see DESIGN.md): :meth:`PetriNet.start` takes the input tokens (``M - pre mu``) when the action
+(see docs/design.md): :meth:`PetriNet.start` takes the input tokens (``M - pre mu``) when the action
 begins and :meth:`PetriNet.complete` puts the output tokens (``+ post mu``) when it ends; the
 two together are exactly Eq. (1), which :meth:`PetriNet.fire` applies atomically.
 
@@ -43,7 +43,7 @@ ROLES = ("normal", "success", "failure")
 """Place roles: ordinary, terminal success, terminal failure."""
 
 FORMS = ("reactive", "contextual")
-"""Transition policy forms (DESIGN.md, "Two forms of transition policy")."""
+"""Transition policy forms (docs/design.md, "Policies: two forms")."""
 
 
 @dataclass(frozen=True)

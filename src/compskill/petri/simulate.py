@@ -1,6 +1,6 @@
 """A reference discrete-event run of an APN against a state signal (no robot, no policies).
 
-This is the net's execution semantics (DESIGN.md) in its plainest form, for tests, the demo
+This is the net's execution semantics (docs/design.md) in its plainest form, for tests, the demo
 and for checking a skill file before a robot runs it; the runtime executor does the same while
 also running policies. Per control tick of ``dt`` seconds:
 

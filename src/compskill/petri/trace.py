@@ -1,6 +1,6 @@
 """The firing trace of one episode: what the net did, when, and in which state.
 
-DESIGN.md: "the runtime keeps a trace of (time, marking, fired transition, state) that the
+docs/design.md: "the runtime keeps a trace of (time, marking, fired transition, state) that the
 evaluation and the adaptation read". One :class:`TraceEvent` is recorded when an action starts
 (its input tokens leave) and one when it completes (its output tokens arrive); ``marking`` is
 the marking right *after* the event. The states at which a transition fired (its ``start``

@@ -1,6 +1,6 @@
 """Running a skill: the adaptive Petri net and the active policy against an environment.
 
-Execution semantics (DESIGN.md, "Execution semantics of the net"):
+Execution semantics (docs/design.md, "Execution semantics of the net"):
 
 * At a **decision epoch** the executor asks the net which transition to start
   (:meth:`~compskill.petri.AdaptivePetriNet.decide_indices`: Eq. (2) and the conflict rule).

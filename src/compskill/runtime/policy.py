@@ -1,6 +1,6 @@
 """Transition policies: the one interface through which the executor drives the robot.
 
-DESIGN.md fixes two forms, both regressions from state to control:
+docs/design.md ("Policies: two forms") fixes two forms, both regressions from state to control:
 
 * **reactive** (the paper's Eq. (8)): the control at every tick is a function of the current
   sensed state, ``u = f(x)``. Right for feedback phases (swinging, balancing).

@@ -22,7 +22,7 @@ Geometry (world frame: x forward, y to the left, z up; the robot base at the ori
 * Nunchaku: stick 1, a chain of capsule links on hinges, stick 2. Everything moves in the swing
   plane: stick 1 has two slides (x, z) and a hinge (y); the links and stick 2 hinge about y.
 
-Simplifications, each for a measured reason (``shared/notes/measured-facts.md``)
+Simplifications, each for a measured reason (``docs/nunchaku.md``)
 -----------------------------------------------------------------------------
 * Planar nunchaku, J1 and J5 held: with ball joints and stick-stick contact, stick 2 left the
   plane by 11 cm within 2.5 s, and a hinge chain steps 2.5x faster.
