@@ -204,7 +204,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{sum('attempt_of' in d.metadata for d in demos)} failed mistimed attempts; styles "
         f"{dict(Counter(d.style for d in demos.successes))}); t1 runs "
         f"{lfd.net.transition_info('t1').duration:.3f} s from "
-        f"{len(learner._rhythm_demos.get('swing', ()))} demonstrations of one rhythm"
+        f"{len(learner.state.rhythm_demos.get('swing', ()))} demonstrations of one rhythm"
     )
     t2_before = lfd.net.condition("t2").describe()
     grade = MentorGrade() if args.grade == "truth" else None
@@ -292,18 +292,20 @@ def main(argv: list[str] | None = None) -> int:
     t2_after = learner.skill.net.condition("t2").describe()
     best = learner.best_tried("release")
     if best is not None:
-        tries = learner._tries_now("release")  # under the kept rhythm, if rhythms explored
+        # under the kept rhythm, if rhythms explored
+        tries = learner.exploration.plan_tries("release").tries
         print(
             f"release: best tried demonstration {best} (seed {demos[best].seed}, "
             f"{demos[best].style}): {int(tries[best, 0])} of {int(tries[best].sum())} trials; "
             f"{int((tries.sum(axis=1) > 0).sum())} demonstrations tried"
         )
-    for policy, rhythm in learner._rhythms.items():
-        tries = learner._rhythm_tries[policy]
-        for g, members in enumerate(rhythm["demos"]):
+    rhythms = learner.exploration.rhythms
+    for policy, rhythm in rhythms.items():
+        tries = rhythm.bandit.tries
+        for g, members in enumerate(rhythm.demos):
             print(
                 f"{policy} rhythm {g}: {demos[members[0]].style}, {len(members)} demonstrations, "
-                f"{rhythm['seconds'][g]:.3f} s: caught in {int(tries[g, 0])} of "
+                f"{rhythm.seconds[g]:.3f} s: caught in {int(tries[g, 0])} of "
                 f"{int(tries[g].sum())} practice trials"
             )
         print(f"{policy}: kept rhythm {learner.best_rhythm(policy)}")
@@ -324,10 +326,13 @@ def main(argv: list[str] | None = None) -> int:
             t2_condition_after=t2_after,
             fire_prob_t2=[r.fire_probs.get("t2") for r in recs],
             demo_weight_by_style=weights,
-            release_tries=learner._tries["release"].tolist(),
+            release_tries=learner.exploration.plans["release"].bandit.tries.tolist(),
             release_best=best,
-            rhythms=learner._rhythms,
-            rhythm_tries={k: v.tolist() for k, v in learner._rhythm_tries.items()},
+            rhythms={
+                k: {"demos": r.demos, "seconds": r.seconds, "current": r.current}
+                for k, r in rhythms.items()
+            },
+            rhythm_tries={k: r.bandit.tries.tolist() for k, r in rhythms.items()},
             trials=[r.to_dict() for r in recs],
             seconds=took,
         )
