@@ -39,10 +39,12 @@ Saving validates first and writes atomically, so a bad skill never reaches the d
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from compskill._io import atomic_write_text
@@ -153,37 +155,106 @@ def skill_from_dict(obj: Any, source: str = "skill") -> SkillDefinition:
     return SkillDefinition(head["name"], net, tuple(head["control"]), head["description"], source)
 
 
-def _duplicate_keys(node: yaml.Node, path: str, errors: list[str]) -> None:
-    if isinstance(node, yaml.MappingNode):
-        seen: dict[Any, int] = {}
-        for key, value in node.value:
-            k = key.value if isinstance(key, yaml.ScalarNode) else None
-            sub = f"{path}.{k}" if path else str(k)
-            if k is not None and k in seen:
-                errors.append(
-                    f"{sub}: duplicate name (lines {seen[k] + 1} and {key.start_mark.line + 1})"
-                )
-            elif k is not None:
-                seen[k] = key.start_mark.line
-            _duplicate_keys(value, sub, errors)
-    elif isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            _duplicate_keys(item, f"{path}[{i}]", errors)
+_QUOTED_OR_COMMENT = re.compile(r"\"(?:[^\"\\]|\\.)*\"|'[^']*'|#[^\n]*")
+#: A skill file's YAML may expand to at most this many nodes through its aliases.
+MAX_YAML_NODES = 100_000
+#: ... and nest at most this deep.
+MAX_YAML_DEPTH = 64
+
+
+def _check_nodes(root: yaml.Node, errors: list[str]) -> None:
+    """Duplicate mapping keys, recursive aliases, and the size and depth the document expands
+    to, each node visited once (an alias shares its anchor's node, so a chain of aliases is a
+    small graph that would expand exponentially if walked as a tree)."""
+    sizes: dict[int, int] = {}
+    depth_of: dict[int, int] = {}
+    # iterative post-order walk: (node, path, depth, children pushed?)
+    stack: list[tuple[yaml.Node, str, int, bool]] = [(root, "", 1, False)]
+    on_path: set[int] = set()
+    while stack:
+        node, path, depth, expanded = stack.pop()
+        nid = id(node)
+        if isinstance(node, yaml.ScalarNode):
+            sizes[nid] = 1
+            depth_of[nid] = 1
+            continue
+        pairs = node.value if isinstance(node, yaml.MappingNode) else None
+        children: list[tuple[yaml.Node, str]] = []
+        if pairs is not None:
+            for key, value in pairs:
+                k = key.value if isinstance(key, yaml.ScalarNode) else None
+                children += [(key, path), (value, f"{path}.{k}" if path else str(k))]
+        else:
+            children = [(item, f"{path}[{i}]") for i, item in enumerate(node.value)]
+        if expanded:
+            on_path.discard(nid)
+            sizes[nid] = 1 + sum(sizes[id(c)] for c, _ in children)
+            depth_of[nid] = 1 + max((depth_of[id(c)] for c, _ in children), default=0)
+            continue
+        if nid in sizes:
+            continue
+        if nid in on_path:
+            errors.append(f"{path or '(top level)'}: a recursive alias (it contains itself)")
+            return
+        if depth > MAX_YAML_DEPTH:
+            errors.append(f"{path or '(top level)'}: nested deeper than {MAX_YAML_DEPTH} levels")
+            return
+        on_path.add(nid)
+        if pairs is not None:
+            seen: dict[Any, int] = {}
+            for key, _ in pairs:
+                k = key.value if isinstance(key, yaml.ScalarNode) else None
+                sub = f"{path}.{k}" if path else str(k)
+                if k is not None and k in seen:
+                    errors.append(
+                        f"{sub}: duplicate name (lines {seen[k] + 1} and {key.start_mark.line + 1})"
+                    )
+                elif k is not None:
+                    seen[k] = key.start_mark.line
+        stack.append((node, path, depth, True))
+        stack += [(c, sub, depth + 1, False) for c, sub in reversed(children) if id(c) not in sizes]
+    if sizes.get(id(root), 0) > MAX_YAML_NODES:
+        errors.append(
+            f"(top level): the document expands to {sizes[id(root)]:,} nodes through its "
+            f"aliases, at most {MAX_YAML_NODES:,} are allowed"
+        )
+
+
+def _flow_depth(text: str) -> int:
+    """The deepest nesting of YAML flow brackets (``[`` ``{``) outside quotes and comments.
+
+    Checked before parsing: PyYAML's scanner takes time quadratic in that depth (3,000 levels:
+    over 10 s), so a deep one is refused before the scanner sees it. Quoted scalars and
+    comments are cut out first; an unbalanced closing bracket can only lower the count."""
+    if text.count("[") + text.count("{") <= MAX_YAML_DEPTH:
+        return 0
+    code = np.frombuffer(_QUOTED_OR_COMMENT.sub("", text).encode("utf-8", "replace"), np.uint8)
+    step = ((code == ord("[")) | (code == ord("{"))).astype(np.int32)
+    step -= (code == ord("]")) | (code == ord("}"))
+    return int(np.cumsum(step).max(initial=0))
 
 
 def _parse_yaml(text: str, source: str) -> Any:
+    if _flow_depth(text) > MAX_YAML_DEPTH:
+        raise SkillFileError(
+            [f"(top level): brackets nested deeper than {MAX_YAML_DEPTH} levels"], source
+        )
     loader = yaml.SafeLoader(text)
     try:
         node = loader.get_single_node()
         if node is None:
             raise SkillFileError(["(top level): the file is empty"], source)
         errors: list[str] = []
-        _duplicate_keys(node, "", errors)
+        _check_nodes(node, errors)
         if errors:
             raise SkillFileError(errors, source)
         return loader.construct_document(node)
     except yaml.YAMLError as exc:
         raise SkillFileError([f"(top level): not valid YAML: {exc}"], source) from exc
+    except RecursionError as exc:
+        raise SkillFileError(
+            [f"(top level): nested too deeply to read (at most {MAX_YAML_DEPTH} levels)"], source
+        ) from exc
     finally:
         loader.dispose()
 
