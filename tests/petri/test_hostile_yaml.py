@@ -62,3 +62,64 @@ def test_ordinary_anchors_still_load(tmp_path):
     assert load_skill(path).net.transitions == loads_skill(BASE).net.transitions
     with pytest.raises(SkillFileError, match="_shared"):  # unknown key named, anchor read fine
         loads_skill(text)
+
+
+@pytest.mark.parametrize(
+    ("data", "hint"),
+    [
+        (BASE.replace("swing", "sw\xe9ng").encode("latin-1"), "byte 0xe9 at offset"),
+        (BASE.encode("utf-16"), "UTF-16 byte-order mark"),
+        (bytes(range(256)) * 4, "byte 0x80 at offset 128"),
+    ],
+    ids=["latin-1", "utf-16", "binary"],
+)
+@pytest.mark.parametrize("reader", ["skill", "pnml"])
+def test_a_file_that_is_not_utf8_is_named(tmp_path, data, hint, reader):
+    from compskill.petri.export import read_pnml
+
+    path = tmp_path / f"bad.{'yaml' if reader == 'skill' else 'pnml'}"
+    path.write_bytes(data)
+    with pytest.raises(SkillFileError, match="not UTF-8 text") as err:
+        (load_skill if reader == "skill" else read_pnml)(path)
+    assert hint in str(err.value) and str(path) in str(err.value)
+
+
+def test_an_astronomical_token_count_is_refused():
+    d = yaml.safe_load(BASE)
+    d["places"]["P0"]["tokens"] = 10**30
+    with pytest.raises(SkillFileError, match=r"P0\.tokens: must be at most 1,000,000,000"):
+        loads_skill(yaml.safe_dump(d))
+
+
+def _chain_pnml(n: int, marking: str = "1") -> str:
+    places = "".join(
+        f'<place id="p{i}"><initialMarking><text>{marking if i == 0 else 0}</text>'
+        "</initialMarking></place>"
+        for i in range(n)
+    )
+    trans = "".join(f'<transition id="t{i}"/>' for i in range(n - 1))
+    arcs = "".join(
+        f'<arc id="a{i}" source="p{i}" target="t{i}"/><arc id="b{i}" source="t{i}" '
+        f'target="p{i + 1}"/>'
+        for i in range(n - 1)
+    )
+    return (
+        '<pnml><net id="n" type="http://www.pnml.org/version-2009/grammar/ptnet"><page id="g">'
+        f"{places}{trans}{arcs}</page></net></pnml>"
+    )
+
+
+def test_a_pnml_net_beyond_the_size_limit_is_refused_before_it_is_built():
+    from compskill.petri._schema import MAX_NODES
+    from compskill.petri.export import from_pnml
+
+    from_pnml(_chain_pnml(5))
+    with pytest.raises(SkillFileError, match=f"at most {MAX_NODES:,} places"):
+        from_pnml(_chain_pnml(MAX_NODES + 1))
+
+
+def test_a_40_digit_pnml_marking_is_refused():
+    from compskill.petri.export import from_pnml
+
+    with pytest.raises(SkillFileError, match="initialMarking: expected an integer of at most"):
+        from_pnml(_chain_pnml(4, marking="9" * 40))

@@ -69,14 +69,24 @@ def real(
     return v
 
 
-def integer(value: Any, path: str, errors: list[str], *, low: int | None = None) -> int | None:
-    """An integer ``>= low``."""
+#: The largest token count, arc weight or priority a net holds (its arrays are int64).
+MAX_COUNT = 10**9
+
+
+def integer(
+    value: Any, path: str, errors: list[str], *, low: int | None = None, high: int = MAX_COUNT
+) -> int | None:
+    """An integer in ``[low, high]`` (``high`` defaults to :data:`MAX_COUNT`)."""
     if isinstance(value, bool) or not isinstance(value, Integral):
         errors.append(f"{path}: expected an integer, got {value!r}")
         return None
     v = int(value)
     if low is not None and v < low:
         errors.append(f"{path}: must be >= {low}, got {v}")
+        return None
+    if abs(v) > high:
+        shown = str(v) if len(str(v)) <= 24 else f"an integer of {len(str(abs(v)))} digits"
+        errors.append(f"{path}: must be at most {high:,} in size, got {shown}")
         return None
     return v
 

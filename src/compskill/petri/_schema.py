@@ -30,6 +30,9 @@ TOP_FIELDS = (
     "audit",
 )
 PLACE_FIELDS = ("tokens", "role", "description")
+#: A skill net holds at most this many places, and as many transitions: its matrices are
+#: dense (places x transitions), and a robot skill's net has tens of nodes.
+MAX_NODES = 1_000
 TRANSITION_FIELDS = (
     "inputs",
     "outputs",
@@ -193,6 +196,13 @@ def net_from_dict(obj: Any, errors: list[str]) -> tuple[dict[str, Any], Adaptive
     head["control"] = _names_list(obj.get("control"), "control", errors)
 
     places_obj = obj.get("places")
+    trans_obj = obj.get("transitions")
+    for what, nodes in (("places", places_obj), ("transitions", trans_obj)):
+        if isinstance(nodes, dict) and len(nodes) > MAX_NODES:
+            errors.append(
+                f"{what}: a skill net holds at most {MAX_NODES:,} {what}, got {len(nodes):,}"
+            )
+            return head, None
     places: dict[str, dict] = {}
     if not isinstance(places_obj, dict) or not places_obj:
         errors.append(f"places: expected a non-empty mapping name -> place, got {places_obj!r}")
@@ -205,7 +215,6 @@ def net_from_dict(obj: Any, errors: list[str]) -> tuple[dict[str, Any], Adaptive
         if places and not any(p["role"] == "success" for p in places.values()):
             errors.append("places: no terminal place with role 'success'")
 
-    trans_obj = obj.get("transitions")
     trans: dict[str, dict] = {}
     if not isinstance(trans_obj, dict) or not trans_obj:
         errors.append(

@@ -6,7 +6,8 @@ executor need: the names of the state variables the conditions read, each place'
 (normal / terminal success / terminal failure), each transition's policy metadata
 (:class:`~compskill.petri.net.TransitionInfo`) and the audit log of adaptations.
 
-Decision epochs (docs/design.md, "Execution semantics of the net") use :meth:`AdaptivePetriNet.decide`:
+Decision epochs (docs/design.md, "Execution semantics of the net") use
+:meth:`AdaptivePetriNet.decide`:
 for each enabled transition, ``d_i`` is its condition on the current state, ``p_i`` a
 Bernoulli(lambda_i) draw and ``mu_i = d_i p_i``, Eq. (2). mu is boolean, so a transition starts
 at most once per decision epoch even when its input places hold tokens for several firings.

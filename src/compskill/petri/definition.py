@@ -61,6 +61,7 @@ __all__ = [
     "dump_skill",
     "load_skill",
     "loads_skill",
+    "read_utf8",
     "save_skill",
     "skill_from_dict",
     "skill_warnings",
@@ -220,6 +221,32 @@ def _check_nodes(root: yaml.Node, errors: list[str]) -> None:
         )
 
 
+def read_utf8(path: Path) -> str:
+    """The text of ``path``, which must be UTF-8 (a skill or PNML file).
+
+    Raises
+    ------
+    SkillFileError
+        If it is not UTF-8 text, naming the first bad byte and where it is.
+    """
+    data = path.read_bytes()
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        hint = (
+            " (it starts with a UTF-16 byte-order mark)"
+            if data[:2] in (b"\xff\xfe", b"\xfe\xff")
+            else ""
+        )
+        raise SkillFileError(
+            [
+                f"(file): not UTF-8 text{hint}: byte 0x{data[exc.start]:02x} at offset "
+                f"{exc.start} (save the file as UTF-8)"
+            ],
+            str(path),
+        ) from None
+
+
 def _flow_depth(text: str) -> int:
     """The deepest nesting of YAML flow brackets (``[`` ``{``) outside quotes and comments.
 
@@ -292,7 +319,7 @@ def load_skill(path: str | os.PathLike[str]) -> SkillDefinition:
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(f"skill file not found: {p}")
-    return loads_skill(p.read_text(encoding="utf-8"), str(p))
+    return loads_skill(read_utf8(p), str(p))
 
 
 def check_skill_file(path: str | os.PathLike[str]) -> list[str]:

@@ -38,9 +38,16 @@ from typing import Any
 
 from compskill._io import atomic_write_text
 from compskill.petri._layout import positions
-from compskill.petri._schema import FORMAT_VERSION
+from compskill.petri._parse import MAX_COUNT
+from compskill.petri._schema import FORMAT_VERSION, MAX_NODES
 from compskill.petri.apn import AdaptivePetriNet
-from compskill.petri.definition import SkillDefinition, SkillFileError, dump_skill, skill_from_dict
+from compskill.petri.definition import (
+    SkillDefinition,
+    SkillFileError,
+    dump_skill,
+    read_utf8,
+    skill_from_dict,
+)
 
 __all__ = [
     "PNML_NS",
@@ -181,11 +188,21 @@ def _compskill_tool(el: ET.Element) -> ET.Element | None:
 def _int(text: str | None, path: str, errors: list[str], default: int) -> int:
     if text is None:
         return default
+    text = text.strip()
+    if len(text) > 24:
+        errors.append(
+            f"{path}: expected an integer of at most {MAX_COUNT:,}, got {len(text)} digits"
+        )
+        return default
     try:
-        return int(text)
+        value = int(text)
     except ValueError:
         errors.append(f"{path}: expected an integer, got {text!r}")
         return default
+    if abs(value) > MAX_COUNT:
+        errors.append(f"{path}: must be at most {MAX_COUNT:,} in size, got {value}")
+        return default
+    return value
 
 
 def _tool_value(tool: ET.Element, field: str, path: str, errors: list[str]) -> Any:
@@ -269,6 +286,9 @@ def from_pnml(text: str, source: str = "pnml") -> tuple[SkillDefinition, list[st
         if tag in ("referencePlace", "referenceTransition"):
             errors.append(f"{tag} {el.get('id')!r}: reference nodes are not supported")
         elif tag in ("place", "transition"):
+            if len(places if tag == "place" else trans) >= MAX_NODES:
+                limit = f"a skill net holds at most {MAX_NODES:,} {tag}s"
+                raise SkillFileError([f"{tag}s: {limit}; the document has more"], source)
             nid = el.get("id") or ""
             if nid in places or nid in trans:
                 errors.append(f"{tag}s.{nid}: duplicate id")
@@ -333,7 +353,7 @@ def read_pnml(path: str | os.PathLike[str]) -> tuple[SkillDefinition, list[str]]
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(f"PNML file not found: {p}")
-    return from_pnml(p.read_text(encoding="utf-8"), str(p))
+    return from_pnml(read_utf8(p), str(p))
 
 
 # -- DOT ----------------------------------------------------------------------------------
