@@ -140,7 +140,7 @@ def run_learn(args: argparse.Namespace) -> int:
                 progress=progress,
                 resume=args.resume is not None,
             )
-    except (ValueError, TypeError, ImportError) as exc:
+    except (ValueError, TypeError, ImportError, FileNotFoundError) as exc:
         bar.close()
         print(f"compskill learn: {exc}", file=sys.stderr)
         return 1
@@ -176,7 +176,7 @@ def run_run(args: argparse.Namespace) -> int:
                 baseline=not args.no_baseline,
                 progress=lambda i, r: bar.update(1),
             )
-    except (ValueError, TypeError, ImportError) as exc:
+    except (ValueError, TypeError, ImportError, FileNotFoundError) as exc:
         bar.close()
         print(f"compskill run: {exc}", file=sys.stderr)
         return 2

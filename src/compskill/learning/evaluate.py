@@ -30,10 +30,15 @@ def evaluate_skill(
     *,
     workers: int | None = None,
     env_overrides: Mapping[str, Any] | None = None,
-    decision_period: float = 0.01,
+    decision_period: float | None = None,
     progress: Callable[[int, TrialResult], Any] | None = None,
 ) -> dict[str, Any]:
     """Run the skill once per seed without learning; success rate and critic accuracy.
+
+    The trials run with the skill's own settings (:attr:`LearnedSkill.settings`; without
+    them, the task's and a 10 ms decision period). ``decision_period`` overrides the skill's.
+    With ``env_overrides`` (a changed robot or world) the safety limits are the task's limits
+    of the changed environment, not the saved ones.
 
     Returns
     -------
@@ -41,14 +46,19 @@ def evaluate_skill(
         ``success_rate``, ``trials``, ``critic_accuracy`` (the critic's verdict against ground
         truth), ``failures`` (count per named failure), ``results`` (the TrialResults).
     """
+    kwargs = {"decision_period": 0.01, **skill.executor_kwargs()}
+    if decision_period is not None:
+        kwargs["decision_period"] = decision_period
+    if env_overrides:
+        kwargs.pop("safety", None)
     results = run_trials(
         skill.payload(),
         skill.task,
         seeds,
         workers=workers,
         env_overrides=env_overrides,
-        decision_period=decision_period,
         progress=progress,
+        **kwargs,
     )
     truth = np.array([r.success for r in results])
     graded = np.array([skill.critic.evaluate(r).success for r in results])

@@ -149,7 +149,7 @@ def write_plots(run: str | os.PathLike[str]) -> list[Path]:
         )
         written.append(_save(fig, plots / "critic.png"))
     skill = LearnedSkill.load(run / "skill")
-    written.append(write_png(skill.skill, plots / "net.png"))
+    written.append(write_png(skill.definition, plots / "net.png"))
     return written
 
 

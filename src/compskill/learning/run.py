@@ -3,6 +3,7 @@
 A run folder holds everything a learner produced::
 
     RUN/config.json        the learner's settings, task, inputs and seeds
+    RUN/demos.h5           the demonstrations (copied in unless the file is inside RUN already)
     RUN/skill/             the learned skill (LearnedSkill.save)
     RUN/lfd_skill/         the skill learned from demonstrations only (the LfD-only baseline)
     RUN/trials.jsonl       one line per practice trial (TrialRecord)
@@ -12,12 +13,19 @@ A run folder holds everything a learner produced::
 
 Every file is written atomically. :func:`learn_run` and :func:`evaluate_run` are what
 ``compskill learn`` and ``compskill run`` call.
+
+A run folder survives being moved: ``config.json`` names its demonstration file relative to the
+folder, with the file's SHA-256 (``demos_sha256``), and resuming or evaluating the run refuses a
+missing or changed file (:func:`run_demos`). A run folder written before that names the file by
+its absolute path, without a hash, and keeps working where that path holds.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
+import shutil
 import time
 from collections.abc import Callable
 from dataclasses import asdict
@@ -26,11 +34,11 @@ from typing import Any
 
 import numpy as np
 
-from compskill._io import atomic_write_json, atomic_write_text
+from compskill._io import atomic_path, atomic_write_json, atomic_write_text
 from compskill._validation import check_int
 from compskill.data import DemoSet, load_demos
 from compskill.learning.learner import Learner, LearnerConfig, TrialRecord, evaluate_skill
-from compskill.learning.skill import LearnedSkill
+from compskill.learning.skill import LearnedSkill, task_settings
 from compskill.learning.tasks import TaskSpec, get_task, task_names
 from compskill.learning.trials import trial_seeds
 from compskill.petri import SkillDefinition, load_skill, save_skill
@@ -41,6 +49,7 @@ __all__ = [
     "learn_run",
     "load_records",
     "resolve_task",
+    "run_demos",
     "summarise",
 ]
 
@@ -68,6 +77,69 @@ def resolve_task(name: str) -> TaskSpec:
 
 def _jsonl(rows: list[dict[str, Any]]) -> str:
     return "".join(json.dumps(r, sort_keys=True) + "\n" for r in rows)
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _demos_into_run(demos: str | os.PathLike[str], run: Path) -> str:
+    """The demonstration file as a path relative to ``run``: copied to ``run/demos.h5`` unless
+    it is inside ``run`` already."""
+    source, root = Path(demos).resolve(), run.resolve()
+    if not source.is_relative_to(root):
+        with atomic_path(root / "demos.h5") as tmp:
+            shutil.copyfile(source, tmp)
+        source = root / "demos.h5"
+    return source.relative_to(root).as_posix()
+
+
+def run_demos(run: str | os.PathLike[str], config: dict[str, Any] | None = None) -> Path:
+    """The demonstration file of the run folder ``run``, checked against its recorded hash.
+
+    Parameters
+    ----------
+    run : path
+        The run folder.
+    config : dict, optional
+        Its ``config.json`` (read from ``run`` when not given).
+
+    Returns
+    -------
+    Path
+        ``config["demos"]`` (relative to ``run``, or absolute in a run folder written before
+        demonstrations were kept with the run).
+
+    Raises
+    ------
+    FileNotFoundError
+        If the run records a hash (``demos_sha256``) and the file is missing.
+    ValueError
+        If the file's SHA-256 differs from the recorded one.
+    """
+    run = Path(run)
+    cfg = json.loads((run / "config.json").read_text()) if config is None else config
+    path = Path(cfg["demos"])
+    path = path if path.is_absolute() else run / path
+    expected = cfg.get("demos_sha256")
+    if expected is None:
+        return path
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"{run / 'config.json'}: demos: the run's demonstration file {path} is missing "
+            f"(expected sha256 {expected})"
+        )
+    got = _sha256(path)
+    if got != expected:
+        raise ValueError(
+            f"{run / 'config.json'}: demos: the demonstration file {path} is not the one the "
+            f"run learned from: sha256 {got}, expected {expected}"
+        )
+    return path
 
 
 def learn_run(
@@ -115,7 +187,9 @@ def learn_run(
     Raises
     ------
     FileNotFoundError
-        When resuming a folder without ``config.json``.
+        When resuming a folder without ``config.json``, or whose demonstration file is missing.
+    ValueError
+        When resuming a run whose demonstration file changed (see :func:`run_demos`).
     """
     from compskill.learning.checkpoint import has_checkpoint, load_checkpoint, save_checkpoint
 
@@ -127,7 +201,7 @@ def learn_run(
         cfg = json.loads((out / "config.json").read_text())
         spec = resolve_task(cfg["task"])
         definition = load_skill(out / "definition.yaml")
-        demo_set = load_demos(cfg["demos"])
+        demo_set = load_demos(run_demos(out, cfg))
         config = LearnerConfig(**cfg["learner"])
     else:
         spec = resolve_task(task) if isinstance(task, str) else task
@@ -136,25 +210,29 @@ def learn_run(
         config = config or LearnerConfig()
         out.mkdir(parents=True, exist_ok=True)
         if isinstance(demos, DemoSet):
-            demos_path = demos.save(out / "demos.h5").resolve()
-        else:
-            demos_path = Path(demos).resolve()
+            demos = demos.save(out / "demos.h5")
+        demos_path = _demos_into_run(demos, out)
         save_skill(definition, out / "definition.yaml")
         atomic_write_json(
             out / "config.json",
             {
                 "task": spec.key,
                 "skill": definition.name,
-                "demos": str(demos_path),
+                "demos": demos_path,
+                "demos_sha256": _sha256(out / demos_path),
                 "n_demos": len(demo_set),
                 "learner": asdict(config),
             },
         )
     learner = Learner(definition, demo_set, spec, config)
+    # the settings the practice trials run with go with the skills (LearnedSkill.settings)
+    settings = task_settings(spec, config.decision_period)
     if resume and has_checkpoint(out):
         load_checkpoint(learner, out)
+        learner.skill.settings = learner.lfd_skill.settings = settings
     else:
         learner.learn_from_demonstrations()
+        learner.skill.settings = learner.lfd_skill.settings = settings
         learner.lfd_skill.save(out / "lfd_skill")
         save_checkpoint(learner, out)
 
@@ -243,21 +321,33 @@ def evaluate_run(
 ) -> dict[str, Any]:
     """Evaluate a run's learned skill (and its LfD-only baseline) on fresh seeds.
 
-    The evaluation seeds are :func:`evaluation_seeds` of ``seed``. Results go to
-    ``evaluation.jsonl`` and ``summary.json``.
+    The evaluation seeds are :func:`evaluation_seeds` of ``seed``; the trials run with each
+    skill's saved settings (:attr:`LearnedSkill.settings`; for a skill saved without them, the
+    run's decision period). Results go to ``evaluation.jsonl`` and ``summary.json``.
 
     Returns
     -------
     dict
         The updated summary.
+
+    Raises
+    ------
+    FileNotFoundError, ValueError
+        If the run's demonstration file is missing or changed (:func:`run_demos`).
     """
     t0 = time.perf_counter()
     run = Path(run)
     seeds = evaluation_seeds(seed, trials)
     skill = LearnedSkill.load(run / "skill")
     cfg = json.loads((run / "config.json").read_text())
-    dp = float(cfg["learner"]["decision_period"])
-    learned = evaluate_skill(skill, seeds, workers=workers, decision_period=dp, progress=progress)
+    run_demos(run, cfg)
+
+    def decision_period(sk: LearnedSkill) -> float | None:
+        return None if sk.settings is not None else float(cfg["learner"]["decision_period"])
+
+    learned = evaluate_skill(
+        skill, seeds, workers=workers, decision_period=decision_period(skill), progress=progress
+    )
     graded = [skill.critic.evaluate(r) for r in learned["results"]]
     rows = [
         {
@@ -285,7 +375,9 @@ def evaluate_run(
     )
     if baseline:
         lfd = LearnedSkill.load(run / "lfd_skill")
-        base = evaluate_skill(lfd, seeds, workers=workers, decision_period=dp, progress=progress)
+        base = evaluate_skill(
+            lfd, seeds, workers=workers, decision_period=decision_period(lfd), progress=progress
+        )
         rows += [
             {
                 "seed": s,

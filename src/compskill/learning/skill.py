@@ -6,7 +6,16 @@ executes. It saves to and loads from a run folder::
     RUN/skill/skill.yaml          the adaptive Petri net (with its audit log)
     RUN/skill/policies/NAME.npz   one fitted GP per policy (compskill.gp format)
     RUN/skill/critic.npz/.json    the learned evaluation criteria
-    RUN/skill/learned.json        task, policy forms and inputs, knot times, demo weights
+    RUN/skill/learned.json        task, runtime settings, policy forms and inputs, knot times,
+                                  demo weights
+
+The runtime settings (:class:`~compskill.runtime.settings.RuntimeSettings`: the decision period,
+trial length, idle control, continuing motions, reset options and safety limits the learner ran
+its trials with)
+make the folder self-contained: ``LearnedSkill.load(folder).executor()`` runs, in any process, the
+trials that practice and evaluation ran. A ``learned.json`` written before they were saved loads
+with ``settings = None``: its executor takes the task's settings and the executor's 10 ms decision
+period, as it did then.
 
 Writes are atomic file by file; a reloaded skill runs identically with the same seed.
 """
@@ -15,10 +24,11 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,9 +39,19 @@ from compskill.petri import SkillDefinition, load_skill, save_skill, skill_from_
 from compskill.runtime.executor import SkillExecutor
 from compskill.runtime.policy import ContextualPolicy, ReactivePolicy, TransitionPolicy
 from compskill.runtime.primitives import PrimitivePolicy, get_primitive
-from compskill.runtime.safety import SafetyLayer
+from compskill.runtime.safety import SafetyLayer, SafetyLimits
+from compskill.runtime.settings import RuntimeSettings
 
-__all__ = ["SKILL_FORMAT_VERSION", "LearnedSkill", "PolicyModel", "build_executor"]
+if TYPE_CHECKING:
+    from compskill.learning.tasks import TaskSpec
+
+__all__ = [
+    "SKILL_FORMAT_VERSION",
+    "LearnedSkill",
+    "PolicyModel",
+    "build_executor",
+    "task_settings",
+]
 
 SKILL_FORMAT_VERSION = 1
 
@@ -117,13 +137,20 @@ class PolicyModel:
 
 
 def build_executor(
-    task: str, net: Any, policies: dict[str, PolicyModel], env: Any | None = None, **kwargs: Any
+    task: str,
+    net: Any,
+    policies: dict[str, PolicyModel],
+    env: Any | None = None,
+    *,
+    safety: SafetyLimits | None = None,
+    **kwargs: Any,
 ) -> SkillExecutor:
     """A :class:`SkillExecutor` of ``net`` and ``policies`` on ``task``'s robot.
 
-    The task supplies the observation names, the safety limits, the ground-truth judge, the
-    trial length and the idle control; ``kwargs`` override the last three and pass the rest
-    (``decision_period``, ...) to the executor. ``env`` defaults to the task's environment.
+    The task supplies the observation names, the safety limits (``safety``, default: the task's
+    limits of ``env``), the ground-truth judge, the trial length, the idle control, the
+    continuing motions and the reset options; ``kwargs`` override the last five and pass the
+    rest (``decision_period``, ...) to the executor. ``env`` defaults to the task's environment.
     """
     from compskill.learning.tasks import get_task
 
@@ -133,17 +160,42 @@ def build_executor(
     kwargs.setdefault("max_seconds", spec.max_seconds)
     kwargs.setdefault("idle_control", spec.idle_control)
     kwargs.setdefault("continue_motion", spec.continue_motion)
+    kwargs.setdefault("reset_options", spec.reset_options)
     kwargs.setdefault("judge", spec.judge())
-    safety = SafetyLayer(spec.safety(env), net.state_names, float(env.dt))
-    return SkillExecutor(net, runtime, env, spec.observation_names, safety=safety, **kwargs)
+    limits = spec.safety(env) if safety is None else safety
+    layer = SafetyLayer(limits, net.state_names, float(env.dt))
+    return SkillExecutor(net, runtime, env, spec.observation_names, safety=layer, **kwargs)
+
+
+def task_settings(task: TaskSpec | str, decision_period: float) -> RuntimeSettings:
+    """The settings :func:`build_executor` runs ``task``'s trials with at ``decision_period``:
+    the task's trial length, idle control, continuing motions, reset options and the safety
+    limits of its robot (the environment of the task's own arguments)."""
+    from compskill.learning.tasks import TaskSpec, get_task
+
+    spec = task if isinstance(task, TaskSpec) else get_task(task)
+    env = spec.make_env()
+    try:
+        limits = spec.safety(env)
+    finally:
+        env.close()
+    return RuntimeSettings(
+        decision_period=decision_period,
+        max_seconds=spec.max_seconds,
+        idle_control=spec.idle_control,
+        continue_motion=spec.continue_motion,
+        reset_options=spec.reset_options,
+        safety=limits,
+    )
 
 
 class LearnedSkill:
-    """The adapted net, its fitted policies and the critic.
+    """The adapted net, its fitted policies, the critic and the settings its trials run with.
 
     Parameters
     ----------
-    skill : SkillDefinition
+    definition : SkillDefinition
+        The skill's definition (its adapted net and names); was ``skill`` (deprecated alias).
     task : str
         Name of the task (:func:`compskill.learning.tasks.get_task`).
     policies : dict of str to PolicyModel
@@ -154,19 +206,28 @@ class LearnedSkill:
         Style tag of each demonstration.
     meta : dict
         Free, JSON-serialisable information (config, seeds).
+    settings : RuntimeSettings, optional
+        The settings its trials run with (:func:`task_settings`); ``None`` (a skill saved
+        without them): the task's settings and the executor's default decision period.
     """
 
     def __init__(
         self,
-        skill: SkillDefinition,
+        definition: SkillDefinition,
         task: str,
         policies: dict[str, PolicyModel],
         critic: Critic,
         demo_weights: np.ndarray,
         demo_styles: Sequence[str],
         meta: dict[str, Any] | None = None,
+        settings: RuntimeSettings | None = None,
     ) -> None:
-        self.skill = skill
+        if settings is not None and not isinstance(settings, RuntimeSettings):
+            raise TypeError(
+                f"settings: expected RuntimeSettings or None, got {type(settings).__name__}"
+            )
+        self.definition = definition
+        self.settings = settings
         self.task = task
         self.policies = policies
         self.critic = critic
@@ -175,9 +236,32 @@ class LearnedSkill:
         self.meta = dict(meta or {})
 
     @property
+    def skill(self) -> SkillDefinition:
+        """Deprecated alias of :attr:`definition`."""
+        warnings.warn(
+            "LearnedSkill.skill is deprecated; use LearnedSkill.definition",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self.definition
+
+    @skill.setter
+    def skill(self, definition: SkillDefinition) -> None:
+        warnings.warn(
+            "LearnedSkill.skill is deprecated; use LearnedSkill.definition",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        self.definition = definition
+
+    @property
     def net(self):
         """The skill's adaptive Petri net."""
-        return self.skill.net
+        return self.definition.net
+
+    def executor_kwargs(self) -> dict[str, Any]:
+        """The executor options of :attr:`settings` (empty without them)."""
+        return {} if self.settings is None else self.settings.executor_kwargs()
 
     def runtime_policies(self) -> dict[str, TransitionPolicy]:
         """Executor-facing policies by name."""
@@ -192,8 +276,10 @@ class LearnedSkill:
         env : gymnasium.Env, optional
             Defaults to the task's robot environment.
         **kwargs
-            Passed to :class:`SkillExecutor` (``decision_period``, ``max_seconds``, ...).
+            Override the skill's :attr:`settings` (``decision_period``,
+            ``max_seconds``, ``safety``, ...); passed to :func:`build_executor`.
         """
+        kwargs = {**self.executor_kwargs(), **kwargs}
         return build_executor(self.task, self.net, self.policies, env, **kwargs)
 
     def weight_by_style(self) -> dict[str, float]:
@@ -205,20 +291,24 @@ class LearnedSkill:
 
     # ---------------------------------------------------------------- transport
     def payload(self) -> dict[str, Any]:
-        """A picklable snapshot for worker processes (the net as its skill-file dict)."""
-        return {"skill": self.skill.to_dict(), "task": self.task, "policies": self.policies}
+        """A picklable snapshot for worker processes (the definition as its skill-file dict)."""
+        return {
+            "definition": self.definition.to_dict(),
+            "task": self.task,
+            "policies": self.policies,
+        }
 
     @staticmethod
     def from_payload(payload: dict[str, Any]) -> tuple[SkillDefinition, dict[str, PolicyModel]]:
-        """Inverse of :meth:`payload` (net and policies; no critic)."""
-        return skill_from_dict(payload["skill"]), payload["policies"]
+        """Inverse of :meth:`payload` (definition and policies; no critic)."""
+        return skill_from_dict(payload["definition"]), payload["policies"]
 
     # ---------------------------------------------------------------- persistence
     def save(self, folder: str | os.PathLike[str]) -> Path:
         """Save into ``folder`` (created if needed) and return it."""
         folder = Path(folder)
         (folder / "policies").mkdir(parents=True, exist_ok=True)
-        save_skill(self.skill, folder / "skill.yaml")
+        save_skill(self.definition, folder / "skill.yaml")
         for name, pm in self.policies.items():
             pm.gp.save(folder / "policies" / f"{name}.npz")
         self.critic.save(folder / "critic")
@@ -228,6 +318,7 @@ class LearnedSkill:
                 "format": "compskill-learned-skill",
                 "format_version": SKILL_FORMAT_VERSION,
                 "task": self.task,
+                "settings": None if self.settings is None else self.settings.to_dict(),
                 "policies": {
                     name: {
                         "form": pm.form,
@@ -255,7 +346,8 @@ class LearnedSkill:
         FileNotFoundError
             If the folder or one of its files is missing.
         ValueError
-            If ``learned.json`` is not a compskill learned skill of this format version.
+            If ``learned.json`` is not a compskill learned skill of this format version, or its
+            ``settings`` are malformed.
         """
         folder = Path(folder)
         meta_path = folder / "learned.json"
@@ -269,7 +361,13 @@ class LearnedSkill:
                 f"{meta_path}: format_version {meta.get('format_version')!r} is "
                 f"not supported (this compskill reads {SKILL_FORMAT_VERSION})"
             )
-        skill = load_skill(folder / "skill.yaml")
+        definition = load_skill(folder / "skill.yaml")
+        settings = meta.get("settings")
+        if settings is not None:
+            try:
+                settings = RuntimeSettings.from_dict(settings)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"{meta_path}: settings: {exc}") from exc
         policies = {}
         for name, p in meta["policies"].items():
             policies[name] = PolicyModel(
@@ -283,11 +381,12 @@ class LearnedSkill:
                 primitive=p.get("primitive"),
             )
         return cls(
-            skill,
+            definition,
             meta["task"],
             policies,
             Critic.load(folder / "critic"),
             np.array(meta["demo_weights"]),
             meta["demo_styles"],
             meta.get("meta"),
+            settings,
         )
