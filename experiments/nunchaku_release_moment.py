@@ -55,6 +55,7 @@ from compskill.learning.tasks import get_task
 from compskill.learning.trials import run_trials
 from compskill.petri.adapt import set_condition, set_fire_prob
 from compskill.petri.conditions import Always, SkillElapsed
+from compskill.runtime.primitives import get_primitive
 from compskill.tasks.nunchaku.demo import DEFAULTS
 
 #: The seed of the main job's evaluation trials (``compskill demo``: its seed + 1), never used
@@ -238,7 +239,12 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     seeds = evaluation_seeds(EVAL_SEED, args.starts)
     delays = np.arange(args.max_delay + 1)
-    names = list(LearnedSkill.load(args.skill).net.state_names)
+    skill = LearnedSkill.load(args.skill)
+    names = list(skill.net.state_names)
+    # the saved skill names its motion primitives by the name they register under: register
+    # the task's (the trials' forked workers inherit them)
+    for ref in get_task(skill.task).primitives.values():
+        get_primitive(ref)
     g = grid(args.skill, seeds, delays, args.workers)
     S = g["success"]
     per_delay = S.mean(axis=1)
