@@ -75,7 +75,11 @@ def test_filter_command_options(tmp_path):
         ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--rate-out", "0"], r"rate_out: must be in \(0, inf\)"),
         ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--rate-out", "5"], "rate_out: must be >= rate_in"),
         ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--rate-in", "30"], "rate_in: the samples arrive"),
-        ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--order", "-1"], r"order: must be in \[0, inf\]"),
+        (
+            "t,j1\n0.0,1\n0.1,2\n0.2,3\n",
+            ["--order", "-1"],
+            r"order: expected an integer in \[0, 8\]",
+        ),
         ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--order", "0"], "order: must be >= 1 to write"),
         ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--meas-std", "0"], "meas_std: expected values > 0"),
     ],
@@ -90,7 +94,7 @@ def test_filter_command_errors(tmp_path, capsys, content, extra, message):
     argv = ["filter", str(src), "-o", str(dst)]
     for flag, value in opts.items():
         argv += [flag, value]
-    assert main(argv) == 1
+    assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("compskill filter: error: ")
     assert re.search(message, err), err
@@ -100,9 +104,61 @@ def test_filter_command_errors(tmp_path, capsys, content, extra, message):
 def test_missing_input_file_and_usage(tmp_path, capsys):
     dst = tmp_path / "est.csv"
     argv = ["filter", str(tmp_path / "none.csv"), "--rate-in", "10", "--delay", "0"]
-    assert main([*argv, "-o", str(dst)]) == 1
+    assert main([*argv, "-o", str(dst)]) == 2
     assert "No such file" in capsys.readouterr().err
     with pytest.raises(SystemExit) as exc:
         main(["filter", "x.csv", "--rate-in", "10", "-o", str(dst)])  # no --delay
     assert exc.value.code == 2
     assert not dst.exists()
+
+
+def _sine_capture(path, hz=0.7, seconds=3.0):
+    t = np.arange(0.0, seconds, 1 / 30)
+    y = np.sin(2 * np.pi * hz * t) + np.random.default_rng(0).normal(0, 0.002, t.size)
+    path.write_text(
+        "t,j1\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(t, y, strict=True))
+    )
+    return path
+
+
+def test_an_order_beyond_the_maximum_is_refused_and_nothing_is_written(tmp_path, capsys):
+    from compskill.filtering.samples import MAX_ORDER
+
+    src, dst = _sine_capture(tmp_path / "cap.csv"), tmp_path / "est.csv"
+    argv = ["filter", str(src), "-o", str(dst), "--rate-in", "30", "--delay", "0.0333"]
+    assert main([*argv, "--order", str(MAX_ORDER + 7)]) == 2
+    assert f"order: expected an integer in [0, {MAX_ORDER}]" in capsys.readouterr().err
+    assert not dst.exists()
+
+
+def test_an_unbounded_output_rate_is_refused_before_any_work(tmp_path, capsys):
+    src, dst = _sine_capture(tmp_path / "cap.csv"), tmp_path / "est.csv"
+    argv = ["filter", str(src), "-o", str(dst), "--rate-in", "30", "--delay", "0.0333"]
+    assert main([*argv, "--rate-out", "1e9"]) == 2
+    assert "output rows, at most 10,000,000" in capsys.readouterr().err
+    assert not dst.exists()
+
+
+def test_the_output_never_overwrites_the_input_or_an_existing_file_without_force(tmp_path, capsys):
+    src, dst = _sine_capture(tmp_path / "cap.csv"), tmp_path / "est.csv"
+    before = src.read_bytes()
+    argv = ["--rate-in", "30", "--delay", "0.0333", "--rate-out", "100"]
+    assert main(["filter", str(src), "-o", str(src), *argv, "--force"]) == 2
+    assert "is the input file" in capsys.readouterr().err
+    assert src.read_bytes() == before
+    dst.write_text("keep me")
+    assert main(["filter", str(src), "-o", str(dst), *argv]) == 2
+    assert "exists (use --force to overwrite)" in capsys.readouterr().err
+    assert dst.read_text() == "keep me"
+    assert main(["filter", str(src), "-o", str(dst), *argv, "--force"]) == 0
+    assert dst.read_text().startswith("t,")
+
+
+def test_a_diverging_filter_is_an_error_not_nan_rows(monkeypatch):
+    import compskill.filtering.samples as samples
+
+    monkeypatch.setattr(samples, "MAX_ORDER", 20)
+    t = np.arange(0.0, 3.0, 1 / 30)
+    y = np.sin(2 * np.pi * 0.7 * t) + np.random.default_rng(0).normal(0, 0.002, t.size)
+    with pytest.raises(FloatingPointError, match="the filter diverged"):
+        samples.filter_samples(t, y[:, None], rate_in=30, delay=1 / 30, rate_out=1000, order=15)

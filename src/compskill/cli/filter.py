@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from compskill.filtering import filter_csv
 
@@ -61,6 +62,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--fixed-q", action="store_true", help="keep q at its initial value (no adaptation)"
     )
+    p.add_argument("--force", action="store_true", help="overwrite an existing output file")
     p.add_argument(
         "--smooth",
         action="store_true",
@@ -70,7 +72,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``compskill filter``; return the exit status."""
+    """Run ``compskill filter``; return the exit status (2 for bad input; nothing written)."""
+    out_path, in_path = Path(args.output), Path(args.input)
+    if in_path.exists() and out_path.exists() and out_path.resolve() == in_path.resolve():
+        print(f"compskill filter: error: --output: {out_path} is the input file", file=sys.stderr)
+        return 2
+    if out_path.is_dir():
+        print(f"compskill filter: error: --output: {out_path} is a directory", file=sys.stderr)
+        return 2
+    if out_path.exists() and not args.force:
+        print(
+            f"compskill filter: error: --output: {out_path} exists (use --force to overwrite)",
+            file=sys.stderr,
+        )
+        return 2
     try:
         out = filter_csv(
             args.input,
@@ -86,9 +101,9 @@ def run(args: argparse.Namespace) -> int:
             adaptive=not args.fixed_q,
             smooth=args.smooth,
         )
-    except (OSError, ValueError, TypeError) as exc:
+    except (OSError, ValueError, TypeError, FloatingPointError) as exc:
         print(f"compskill filter: error: {exc}", file=sys.stderr)
-        return 1
+        return 2
     n_out, n_ch = out.x.shape[:2]
     print(f"wrote {args.output}: {n_out} rows x {n_ch} channels at {args.rate_out:g} Hz")
     return 0

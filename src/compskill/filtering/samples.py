@@ -39,6 +39,12 @@ from compskill.filtering.taylor import TaylorModel
 __all__ = ["FilterOutput", "filter_samples"]
 
 _STEP_TOL = 1e-9
+#: The highest Taylor order the filter takes. The paper's model uses low orders; higher ones
+#: fit the noise: on a 0.7 Hz sine sampled at 30 Hz, the mean error is 0.09-0.11 for r = 1-6,
+#: 0.6 at r = 8, 14 at r = 10, 85 at r = 11, and at r = 12, 14 and 15 half the estimates are NaN.
+MAX_ORDER = 8
+#: At most this many output rows (``rate_out`` times the capture's length).
+MAX_ROWS = 10_000_000
 _RATE_TOL = 0.2
 
 
@@ -130,7 +136,7 @@ def filter_samples(
     rate_out : float
         Output (and algorithm) rate (Hz), ``>= rate_in``.
     order : int, default 3
-        Order ``r`` of the Taylor model, Eq. (12).
+        Order ``r`` of the Taylor model, Eq. (12), in [0, :data:`MAX_ORDER`].
     meas_std : float or array-like of shape (n_channels,), default 1e-3
         Standard deviation of the measurement noise ``v`` of Eq. (13), in the channel's units.
     q, q_min, q_max, adaptive, window, gain
@@ -174,6 +180,17 @@ def filter_samples(
     delay = check_real(delay, "delay", low=0.0)
     if not math.isfinite(delay):
         raise ValueError(f"delay: expected a finite number, got {delay!r}")
+    if isinstance(order, bool) or not isinstance(order, int) or not 0 <= order <= MAX_ORDER:
+        raise ValueError(
+            f"order: expected an integer in [0, {MAX_ORDER}] (higher orders fit the noise and "
+            f"diverge), got {order!r}"
+        )
+    n_rows = (t[-1] - t[0]) * rate_out + 1
+    if n_rows > MAX_ROWS:
+        raise ValueError(
+            f"rate_out: {rate_out:g} Hz over the capture's {t[-1] - t[0]:g} s gives "
+            f"{n_rows:,.0f} output rows, at most {MAX_ROWS:,} are allowed (lower --rate-out)"
+        )
     L = math.floor(delay * rate_out + _STEP_TOL)
     steps = arrival_steps(t, rate_in, rate_out)
     # How long before the lagged time t_out[step] - L T each sample was measured (>= 0).
@@ -203,8 +220,16 @@ def filter_samples(
         for k in range(n_out):
             i = sample_at[k]
             x[k] = kf.step(Y[i], offsets[i]) if i >= 0 else kf.step()
-        return FilterOutput(t_out, x, kf.q.copy())
-    return FilterOutput(t_out, _smoothed(kf, Y, offsets, sample_at, n_out), kf.q.copy())
+    else:
+        x = _smoothed(kf, Y, offsets, sample_at, n_out)
+    bad = ~np.isfinite(x).all(axis=(1, 2))
+    if bad.any():
+        raise FloatingPointError(
+            f"the filter diverged: {int(bad.sum())} of {n_out} estimates are not finite "
+            f"(first at t = {t_out[int(np.argmax(bad))]:g} s); try a lower order (got {order}) "
+            "or a larger meas_std"
+        )
+    return FilterOutput(t_out, x, kf.q.copy())
 
 
 def _smoothed(
