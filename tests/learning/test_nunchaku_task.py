@@ -225,3 +225,21 @@ def test_composite_nunchaku_learner_runs_end_to_end(tmp_path):
     again = LearnedSkill.load(tmp_path / "skill")
     assert again.policies["release"].primitive == "nunchaku_plan"
     assert again.runtime_policies()["release"].exemplars is None
+
+
+def test_a_skill_saved_with_the_primitives_old_name_still_runs_in_a_fresh_process():
+    """Skills saved before primitives travelled by reference name ``nunchaku_plan``."""
+    import subprocess
+    import sys
+
+    code = (
+        "from compskill.learning.skill import build_executor\n"
+        "from compskill.learning.tasks import get_task\n"
+        "from compskill.petri import load_skill\n"
+        "from compskill.runtime.primitives import get_primitive\n"
+        "build_executor('nunchaku', load_skill(get_task('nunchaku').skill).net, {})\n"
+        "print(get_primitive('nunchaku_plan').extras_key)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "plan_params"

@@ -156,6 +156,10 @@ def build_executor(
 
     spec = get_task(task)
     env = spec.make_env() if env is None else env
+    for ref in spec.primitives.values():
+        # imported by reference, each also registers under its name, which skills saved
+        # before primitives travelled by reference store
+        get_primitive(ref)
     runtime = {name: pm.runtime(net.state_names) for name, pm in policies.items()}
     kwargs.setdefault("max_seconds", spec.max_seconds)
     kwargs.setdefault("idle_control", spec.idle_control)
@@ -163,7 +167,7 @@ def build_executor(
     kwargs.setdefault("reset_options", spec.reset_options)
     kwargs.setdefault("judge", spec.judge())
     limits = spec.safety(env) if safety is None else safety
-    layer = SafetyLayer(limits, net.state_names, float(env.dt))
+    layer = SafetyLayer(limits, net.state_names, float(env.unwrapped.dt))
     return SkillExecutor(net, runtime, env, spec.observation_names, safety=layer, **kwargs)
 
 
