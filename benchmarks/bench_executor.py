@@ -15,7 +15,8 @@ import time
 import numpy as np
 
 from _common import make_parser, print_table, write_json
-from compskill.learning.learner import Learner, LearnerConfig
+from compskill.learning.config import LearnerConfig, PracticeConfig
+from compskill.learning.learner import Learner
 from compskill.learning.tasks import get_task
 from compskill.learning.trials import trial_seeds
 from compskill.petri import builtin_skill, load_skill
@@ -35,7 +36,7 @@ def main() -> None:
         load_skill(builtin_skill("pendulum_swingup")),
         demos,
         "pendulum",
-        LearnerConfig(seed=args.seed, workers=1),
+        LearnerConfig(practice=PracticeConfig(workers=1), seed=args.seed),
     )
     skill = learner.learn_from_demonstrations()
     executor = skill.executor()

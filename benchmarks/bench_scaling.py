@@ -96,14 +96,17 @@ def skill_trial(payload: dict[str, Any], seed: int) -> tuple[tuple[int, bool, fl
 
 def learned_payload() -> dict[str, Any]:
     """The payload of a pendulum skill learned from 16 demonstrations (seed 0)."""
-    from compskill.learning.learner import Learner, LearnerConfig
+    from compskill.learning.config import LearnerConfig, PolicyConfig, PracticeConfig
+    from compskill.learning.learner import Learner
     from compskill.learning.tasks import get_task
     from compskill.petri import builtin_skill, load_skill
     from compskill.tasks.pendulum.mentor import record_demos
 
     spec = get_task(_SKILL_TASK)
     demos = record_demos(16, 0, progress=False)
-    config = LearnerConfig(n_subset=40, max_fit_points=80, workers=1)
+    config = LearnerConfig(
+        policies=PolicyConfig(n_subset=40, max_fit_points=80), practice=PracticeConfig(workers=1)
+    )
     learner = Learner(load_skill(builtin_skill(spec.skill)), demos, spec, config)
     return learner.learn_from_demonstrations().payload()
 

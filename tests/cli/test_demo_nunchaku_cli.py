@@ -80,7 +80,7 @@ def test_nunchaku_demo_runs_the_whole_job(tmp_path, capsys, demos_file):
     assert {d.style for d in used.successes} == {d.style for d in recorded.successes}
     assert set(summary["demo_weight_by_style"]) == {d.style for d in recorded.successes}
     config = json.loads((out / "config.json").read_text())["learner"]
-    assert config["explore"] == ["release", "swing"]
+    assert config["exploration"]["policies"] == ["release", "swing"]
     for name in ("success_rate", "fire_probs", "demo_weights", "critic", "net", "t2_condition"):
         assert (out / "plots" / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
     assert list((out / "videos").glob("*.gif"))

@@ -40,7 +40,9 @@ def _records(run):
 
 
 def _learn(run, **kw):
-    return learn_run(toy.skill(), toy.demos(), toy.WEAK, run, config=LearnerConfig(**CONFIG), **kw)
+    return learn_run(
+        toy.skill(), toy.demos(), toy.WEAK, run, config=LearnerConfig.from_dict(CONFIG), **kw
+    )
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +77,7 @@ def test_resume_after_kill_9(tmp_path, reference):
         "from tests.learning import toy\n"
         "from compskill.learning.learner import LearnerConfig\n"
         "from compskill.learning.run import learn_run\n"
-        f"cfg = LearnerConfig(**{CONFIG!r})\n"
+        f"cfg = LearnerConfig.from_dict({CONFIG!r})\n"
         "def slow(rec):\n"
         "    import time; time.sleep(0.05)\n"
         f"learn_run(toy.skill(), toy.demos(), toy.WEAK, {str(tmp_path)!r}, config=cfg,\n"
@@ -133,7 +135,7 @@ def test_saved_trial_data_keep_the_parameters_a_primitive_chose(tmp_path):
         toy.contextual_skill(),
         toy.primitive_demos(),
         toy.PRIMITIVE,
-        LearnerConfig(max_fit_points=80),
+        LearnerConfig.from_dict(dict(max_fit_points=80)),
     )
     trial = evaluate_skill(learner.learn_from_demonstrations(), trial_seeds(1, 1), workers=1)[
         "results"
@@ -177,7 +179,7 @@ def _state(learner):
 def test_resume_keeps_an_exploring_policys_tries(tmp_path):
     from .test_learner import _mixed_gain_demos
 
-    config = LearnerConfig(**{**CONFIG, "max_trials": 12, "explore": ("drive",)})
+    config = LearnerConfig.from_dict({**CONFIG, "max_trials": 12, "explore": ("drive",)})
 
     def learn(run, **kw):
         return learn_run(
@@ -195,7 +197,9 @@ def test_resume_keeps_an_exploring_policys_tries(tmp_path):
 def test_resume_refits_the_critic_on_the_same_graded_trials(tmp_path):
     from .test_learner import _truth_grade
 
-    config = LearnerConfig(**{**CONFIG, "max_trials": 12, "human_trials": 6, "refit_critic": True})
+    config = LearnerConfig.from_dict(
+        {**CONFIG, "max_trials": 12, "human_trials": 6, "refit_critic": True}
+    )
 
     def learn(run, **kw):
         return learn_run(
@@ -212,14 +216,16 @@ def test_resume_refits_the_critic_on_the_same_graded_trials(tmp_path):
 def test_resume_keeps_the_rhythm_exploration(tmp_path):
     from .test_learner import _truth_grade, _two_rhythm_demos
 
-    config = LearnerConfig(
-        **{
-            **CONFIG,
-            "max_trials": 16,
-            "n_knots": 8,
-            "one_rhythm": ("drive",),
-            "explore": ("drive",),
-        }
+    config = LearnerConfig.from_dict(
+        dict(
+            **{
+                **CONFIG,
+                "max_trials": 16,
+                "n_knots": 8,
+                "one_rhythm": ("drive",),
+                "explore": ("drive",),
+            }
+        )
     )
 
     def learn(run, **kw):

@@ -17,7 +17,7 @@ def _learner(**kw):
         max_trials=8, batch_size=4, workers=1, n_subset=40, stride=2, window=4, max_fit_points=80
     )
     cfg.update(kw)
-    return Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(**cfg))
+    return Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig.from_dict(cfg))
 
 
 def test_learns_policies_and_critic_from_demonstrations():
@@ -48,15 +48,17 @@ def test_weak_robot_adapts_and_adds_recovery():
         toy.skill(),
         toy.demos(),
         toy.WEAK,
-        LearnerConfig(
-            max_trials=8,
-            batch_size=4,
-            workers=1,
-            n_subset=40,
-            stride=2,
-            window=4,
-            max_fit_points=80,
-            recovery_after=2,
+        LearnerConfig.from_dict(
+            dict(
+                max_trials=8,
+                batch_size=4,
+                workers=1,
+                n_subset=40,
+                stride=2,
+                window=4,
+                max_fit_points=80,
+                recovery_after=2,
+            )
         ),
     )
     skill = learner.practise()
@@ -96,7 +98,7 @@ def test_saved_skill_runs_identically(tmp_path):
 
 def test_config_and_inputs_are_validated():
     with pytest.raises(ValueError, match="kappa: must be in"):
-        LearnerConfig(kappa=1.5)
+        LearnerConfig.from_dict(dict(kappa=1.5))
     demos = toy.demos()
     demos.state_names = ["a", "b"]
     with pytest.raises(ValueError, match=r"demos\.state_names"):
@@ -109,7 +111,9 @@ def test_demonstrations_in_another_transition_order_are_relabelled():
     shuffled = demos.relabel(order)
     assert shuffled.transition_names == order
     assert set(np.unique(shuffled[0].transition)) == {1}  # t1 is index 1 in the new order
-    learner = Learner(toy.skill(), shuffled, toy.TASK, LearnerConfig(max_fit_points=80))
+    learner = Learner(
+        toy.skill(), shuffled, toy.TASK, LearnerConfig.from_dict(dict(max_fit_points=80))
+    )
     assert learner.demos.transition_names == ["t0", "t1", "t2", "t3"]
     np.testing.assert_array_equal(learner.demos[0].transition, demos[0].transition)
     with pytest.raises(ValueError, match="expected a permutation"):
@@ -120,7 +124,9 @@ def test_task_idle_control_reaches_the_executor():
     from compskill.learning.tasks import TaskSpec
 
     spec = TaskSpec(**{**toy.TASK.__dict__, "name": "reach-idle", "idle_control": (0.25,)})
-    learner = Learner(toy.skill(), toy.demos(), spec, LearnerConfig(max_fit_points=80))
+    learner = Learner(
+        toy.skill(), toy.demos(), spec, LearnerConfig.from_dict(dict(max_fit_points=80))
+    )
     skill = learner.learn_from_demonstrations()
     from compskill.learning.tasks import register_task
 
@@ -132,11 +138,15 @@ def test_task_idle_control_reaches_the_executor():
 def test_task_condition_inputs_name_the_variables_of_eq4():
     from compskill.learning.tasks import TaskSpec
 
-    base = Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(max_fit_points=80))
+    base = Learner(
+        toy.skill(), toy.demos(), toy.TASK, LearnerConfig.from_dict(dict(max_fit_points=80))
+    )
     learned = base.learn_from_demonstrations().net.condition("t1")
     assert learned.to_dict() == {"kind": "always"}  # no variables: nothing for Eq. (4) to learn
     spec = TaskSpec(**{**toy.TASK.__dict__, "condition_inputs": {"t1": ("pos", "vel")}})
-    learner = Learner(toy.skill(), toy.demos(), spec, LearnerConfig(max_fit_points=80))
+    learner = Learner(
+        toy.skill(), toy.demos(), spec, LearnerConfig.from_dict(dict(max_fit_points=80))
+    )
     cond = learner.learn_from_demonstrations().net.condition("t1").to_dict()
     assert cond["kind"] == "prototype" and cond["vars"] == ["pos", "vel"]
     for bad, match in [({"t9": ("pos",)}, "names transitions"), ({"t2": ("nope",)}, "t2")]:
@@ -152,20 +162,20 @@ def test_knots_per_contextual_policy():
     d["transitions"]["t1"]["form"] = "contextual"
     contextual = skill_from_dict(d)
     for n_knots, expected in [(6, 6), ({"drive": 7}, 7), ({"default": 5}, 5), ({"x": 3}, 10)]:
-        cfg = LearnerConfig(max_fit_points=80, n_knots=n_knots)
+        cfg = LearnerConfig.from_dict(dict(max_fit_points=80, n_knots=n_knots))
         skill = Learner(contextual, toy.demos(), toy.TASK, cfg).learn_from_demonstrations()
         assert len(skill.policies["drive"].knot_times) == expected, n_knots
     with pytest.raises(ValueError, match=r"n_knots\['drive'\]"):
-        LearnerConfig(n_knots={"drive": 1})
+        LearnerConfig.from_dict(dict(n_knots={"drive": 1}))
     with pytest.raises(TypeError, match="n_knots: expected policy names"):
-        LearnerConfig(n_knots={3: 4})
+        LearnerConfig.from_dict(dict(n_knots={3: 4}))
 
 
 def _gain_learner(**kw):
     cfg = dict(max_trials=8, batch_size=4, workers=1, window=4, max_fit_points=80)
     cfg.update(kw)
     return Learner(
-        toy.contextual_skill(), toy.primitive_demos(), toy.PRIMITIVE, LearnerConfig(**cfg)
+        toy.contextual_skill(), toy.primitive_demos(), toy.PRIMITIVE, LearnerConfig.from_dict(cfg)
     )
 
 
@@ -213,7 +223,12 @@ def test_primitive_needs_its_parameters_in_the_demonstrations():
         demos.transition_names,
         [dataclasses.replace(d, extras={}) for d in demos],
     )
-    learner = Learner(toy.contextual_skill(), bare, toy.PRIMITIVE, LearnerConfig(max_fit_points=80))
+    learner = Learner(
+        toy.contextual_skill(),
+        bare,
+        toy.PRIMITIVE,
+        LearnerConfig.from_dict(dict(max_fit_points=80)),
+    )
     with pytest.raises(ValueError, match=r"extras\['gain'\]: expected an array of shape \(T, 1\)"):
         learner.learn_from_demonstrations()
     from compskill.learning.tasks import TaskSpec
@@ -246,8 +261,10 @@ def _mixed_gain_demos():
 
 def test_exploring_primitive_tries_demonstrations_and_keeps_the_best():
     demos = _mixed_gain_demos()
-    cfg = LearnerConfig(
-        max_trials=24, batch_size=4, workers=1, window=30, max_fit_points=80, explore=("drive",)
+    cfg = LearnerConfig.from_dict(
+        dict(
+            max_trials=24, batch_size=4, workers=1, window=30, max_fit_points=80, explore=("drive",)
+        )
     )
     learner = Learner(toy.contextual_skill(), demos, toy.PRIMITIVE, cfg)
     lfd = learner.learn_from_demonstrations()
@@ -289,9 +306,11 @@ def _truth_grade(index, trial, ev):
 
 def test_explore_is_validated():
     with pytest.raises(TypeError, match="explore: expected a tuple of policy names"):
-        LearnerConfig(explore="drive")
+        LearnerConfig.from_dict(dict(explore="drive"))
     with pytest.raises(ValueError, match=r"explore: \[.drive.\] are neither motion-primitive"):
-        Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(explore=("drive",)))
+        Learner(
+            toy.skill(), toy.demos(), toy.TASK, LearnerConfig.from_dict(dict(explore=("drive",)))
+        )
 
 
 def test_one_rhythm_keeps_the_median_rhythm_and_its_duration():
@@ -307,7 +326,7 @@ def test_one_rhythm_keeps_the_median_rhythm_and_its_duration():
         tr[steps:] = -1
         out.append(dataclasses.replace(d, transition=tr))
     demos = DemoSet(base.task, base.state_names, base.control_names, base.transition_names, out)
-    cfg = LearnerConfig(max_fit_points=80, n_knots=5, one_rhythm=("drive",))
+    cfg = LearnerConfig.from_dict(dict(max_fit_points=80, n_knots=5, one_rhythm=("drive",)))
     learner = Learner(toy.contextual_skill(), demos, toy.TASK, cfg)
     skill = learner.learn_from_demonstrations()
     ok = {i for i, d in enumerate(demos) if d.success}
@@ -324,7 +343,7 @@ def test_one_rhythm_keeps_the_median_rhythm_and_its_duration():
             toy.contextual_skill(), toy.primitive_demos(), toy.PRIMITIVE, cfg
         ).learn_from_demonstrations()
     with pytest.raises(TypeError, match="one_rhythm: expected a tuple"):
-        LearnerConfig(one_rhythm="drive")
+        LearnerConfig.from_dict(dict(one_rhythm="drive"))
 
 
 def test_condition_spread_from_all_trials_keeps_a_rebuilt_condition_wide():
@@ -335,7 +354,9 @@ def test_condition_spread_from_all_trials_keeps_a_rebuilt_condition_wide():
     spec = TaskSpec(**{**toy.WEAK.__dict__, "condition_inputs": {"t1": ("pos", "vel")}})
     tolerance = {}
     for spread in ("successes", "all_trials"):
-        cfg = LearnerConfig(max_fit_points=80, n_subset=40, stride=2, condition_spread=spread)
+        cfg = LearnerConfig.from_dict(
+            dict(max_fit_points=80, n_subset=40, stride=2, condition_spread=spread)
+        )
         learner = Learner(toy.skill(), toy.demos(), spec, cfg)
         skill = learner.learn_from_demonstrations()
         trial = evaluate_skill(skill, trial_seeds(3, 1), workers=1)["results"][0]
@@ -349,7 +370,7 @@ def test_condition_spread_from_all_trials_keeps_a_rebuilt_condition_wide():
     assert np.all(tolerance["successes"] < floor)  # the demonstrations' alike states
     np.testing.assert_allclose(tolerance["all_trials"], floor)
     with pytest.raises(ValueError, match="condition_spread"):
-        LearnerConfig(condition_spread="some")
+        LearnerConfig.from_dict(dict(condition_spread="some"))
 
 
 def test_best_tried_is_among_the_tried_ones():
@@ -368,7 +389,9 @@ def test_blame_labelled_never_adapts_an_unlabelled_transition():
     from compskill.evaluation import Evaluation
     from compskill.learning.adaptation import weakest_transition
 
-    learner = Learner(toy.skill(), toy.demos(), toy.TASK, LearnerConfig(max_fit_points=80))
+    learner = Learner(
+        toy.skill(), toy.demos(), toy.TASK, LearnerConfig.from_dict(dict(max_fit_points=80))
+    )
     skill = learner.learn_from_demonstrations()
     trial = evaluate_skill(skill, trial_seeds(3, 1), workers=1)["results"][0]
     ev = Evaluation(0.0, False, 0.1, {"t0": 0.05, "t1": 0.4})  # t0 has no mentor label
@@ -377,7 +400,7 @@ def test_blame_labelled_never_adapts_an_unlabelled_transition():
     assert weakest_transition(skill.net, trial, ev) == "t0"
     assert weakest_transition(skill.net, trial, ev, skill.critic.labelled_transitions_) == "t1"
     with pytest.raises(ValueError, match="blame"):
-        LearnerConfig(blame="everything")
+        LearnerConfig.from_dict(dict(blame="everything"))
 
 
 def test_human_grades_the_first_trials_and_the_critic_learns_from_them():
@@ -419,9 +442,9 @@ def test_human_grades_the_first_trials_and_the_critic_learns_from_them():
 
 def test_human_trials_and_refit_critic_are_validated():
     with pytest.raises(ValueError, match="human_trials"):
-        LearnerConfig(human_trials=-1)
+        LearnerConfig.from_dict(dict(human_trials=-1))
     with pytest.raises(TypeError, match="refit_critic"):
-        LearnerConfig(refit_critic="yes")
+        LearnerConfig.from_dict(dict(refit_critic="yes"))
 
 
 def _two_rhythm_demos():
@@ -466,7 +489,7 @@ def _two_rhythm_demos():
 def _rhythm_config(**kw):
     """24 trials in batches of 4, the ``drive`` policy exploring its rhythms."""
     cfg = dict(max_trials=24, batch_size=4, workers=1, window=30, max_fit_points=80, n_knots=8)
-    return LearnerConfig(**cfg, one_rhythm=("drive",), **kw)
+    return LearnerConfig.from_dict(dict(**cfg, one_rhythm=("drive",), **kw))
 
 
 def test_exploring_rhythms_weights_down_the_style_the_robot_cannot_execute():
@@ -502,13 +525,16 @@ def test_pooled_exploration_prior_starts_every_arm_at_the_pooled_success_rate():
     demos = _mixed_gain_demos()
     cfg = dict(max_trials=12, batch_size=4, workers=1, window=30, max_fit_points=80)
     uniform = Learner(
-        toy.contextual_skill(), demos, toy.PRIMITIVE, LearnerConfig(**cfg, explore=("drive",))
+        toy.contextual_skill(),
+        demos,
+        toy.PRIMITIVE,
+        LearnerConfig.from_dict(dict(**cfg, explore=("drive",))),
     )
     pooled = Learner(
         toy.contextual_skill(),
         demos,
         toy.PRIMITIVE,
-        LearnerConfig(**cfg, explore=("drive",), explore_prior=4.0),
+        LearnerConfig.from_dict(dict(**cfg, explore=("drive",), explore_prior=4.0)),
     )
     for learner in (uniform, pooled):
         learner.practise(human=_truth_grade)
@@ -522,7 +548,7 @@ def test_pooled_exploration_prior_starts_every_arm_at_the_pooled_success_rate():
     t = uniform.exploration.plans["drive"].bandit.tries[ex["sources"]]
     np.testing.assert_allclose(ex["alpha"], 1.0 + t[:, 0])
     with pytest.raises(ValueError, match="explore_prior"):
-        LearnerConfig(explore_prior=-1.0)
+        LearnerConfig.from_dict(dict(explore_prior=-1.0))
 
 
 def test_a_plan_explored_under_explored_rhythms_is_counted_and_kept_per_rhythm():

@@ -36,12 +36,13 @@ def test_composite_skill_forms():
 
 def test_learner_config_defaults_and_overrides():
     cfg = learner_config()
-    assert cfg.one_rhythm == ("swing",) and cfg.explore == ("release",)
-    assert cfg.max_trials == 150 and cfg.decision_period == 0.001
-    assert not cfg.learn_conditions
-    cfg = learner_config(max_trials=7, seed=3)
-    assert cfg.max_trials == 7 and cfg.seed == 3
-    with pytest.raises(TypeError):
+    assert cfg.policies.one_rhythm == ("swing",) and cfg.exploration.policies == ("release",)
+    assert cfg.practice.max_trials == 150 and cfg.practice.decision_period == 0.001
+    assert not cfg.policies.learn_conditions
+    cfg = learner_config(max_trials=7, seed=3, practice={"window": 5})
+    assert cfg.practice.max_trials == 7 and cfg.seed == 3 and cfg.practice.window == 5
+    assert cfg.adaptation.blame == "labelled"  # the recipe's own, kept
+    with pytest.raises(ValueError, match="no_such_field: unknown setting"):
         learner_config(no_such_field=1)
 
 

@@ -37,7 +37,9 @@ def _coasting_skill():
 
 
 def _learn(run: Path, demos: Path, **kw):
-    return learn_run(_coasting_skill(), demos, toy.WEAK, run, config=LearnerConfig(**CONFIG), **kw)
+    return learn_run(
+        _coasting_skill(), demos, toy.WEAK, run, config=LearnerConfig.from_dict(CONFIG), **kw
+    )
 
 
 class _Stop(Exception):
@@ -157,7 +159,7 @@ def test_demonstrations_inside_the_run_folder_are_not_copied(tmp_path, demos_fil
         run / "data" / "reach.h5",
         toy.WEAK,
         run,
-        config=LearnerConfig(**{**CONFIG, "max_trials": 0}),
+        config=LearnerConfig.from_dict({**CONFIG, "max_trials": 0}),
     )
     assert json.loads((run / "config.json").read_text())["demos"] == "data/reach.h5"
     assert not (run / "demos.h5").exists()

@@ -69,7 +69,7 @@ def run_learn(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from compskill.cli.net import resolve_skill
-    from compskill.learning.learner import LearnerConfig
+    from compskill.learning.config import LearnerConfig
     from compskill.learning.run import learn_run, resolve_task
 
     try:
@@ -79,8 +79,8 @@ def run_learn(args: argparse.Namespace) -> int:
                     f"--resume: {args.resume} is not a run folder (no config.json)"
                 )
             out, skill, demos, spec = args.resume, None, None, None
-            config = LearnerConfig(
-                **json.loads((args.resume / "config.json").read_text())["learner"]
+            config = LearnerConfig.from_dict(
+                json.loads((args.resume / "config.json").read_text())["learner"]
             )
         else:
             missing = [
@@ -110,12 +110,12 @@ def run_learn(args: argparse.Namespace) -> int:
                 }.items()
                 if v is not None
             }
-            config = LearnerConfig(**kw)
+            config = LearnerConfig.from_dict(kw)
     except (ValueError, TypeError, FileNotFoundError) as exc:
         print(f"compskill learn: {exc}", file=sys.stderr)
         return 2
     bar = tqdm(
-        total=config.max_trials,
+        total=config.practice.max_trials,
         desc="practice",
         unit="trial",
         disable=args.no_progress,

@@ -1,7 +1,8 @@
 """The composite learning loop: the paper's twelve steps (Section II).
 
-* :class:`Learner` and :class:`LearnerConfig`: learning from demonstrations (policies,
-  switching conditions, critic) and practice graded by the critic, adapting the net;
+* :class:`Learner` and :class:`LearnerConfig` (one small config per part): learning from
+  demonstrations (policies, switching conditions, critic) and practice graded by the critic,
+  adapting the net; what practice changes is one :class:`PracticeState`;
 * :class:`LearnedSkill`: the adapted net, its GP policies and the critic, saved as a folder;
 * :func:`learn_run`, :func:`evaluate_run`: the same into a checkpointed run folder;
 * tasks (:class:`TaskSpec`, :func:`get_task`): what the learner needs to know of an
@@ -9,15 +10,19 @@
   :mod:`compskill.tasks`).
 """
 
-from compskill.learning.learner import (
-    Learner,
+from compskill.learning.config import (
+    AdaptationConfig,
+    CreditConfig,
+    CriticConfig,
+    ExplorationConfig,
     LearnerConfig,
-    TrialRecord,
-    demo_weight_by_style,
-    evaluate_skill,
+    PolicyConfig,
+    PracticeConfig,
 )
+from compskill.learning.learner import Learner, TrialRecord, demo_weight_by_style, evaluate_skill
 from compskill.learning.run import evaluate_run, learn_run, resolve_task, summarise
 from compskill.learning.skill import LearnedSkill, PolicyModel
+from compskill.learning.state import PracticeState
 from compskill.learning.tasks import (
     HoldJudge,
     TaskSpec,
@@ -29,11 +34,18 @@ from compskill.learning.tasks import (
 )
 
 __all__ = [
+    "AdaptationConfig",
+    "CreditConfig",
+    "CriticConfig",
+    "ExplorationConfig",
     "HoldJudge",
     "LearnedSkill",
     "Learner",
     "LearnerConfig",
+    "PolicyConfig",
     "PolicyModel",
+    "PracticeConfig",
+    "PracticeState",
     "TaskSpec",
     "TrialRecord",
     "demo_weight_by_style",

@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from compskill._validation import check_choice, check_int, check_real
 from compskill.data import DemoSet
 from compskill.evaluation import Evaluation
+from compskill.learning.config import AdaptationConfig
 from compskill.learning.policy_data import segments
 from compskill.learning.state import PracticeState
 from compskill.petri import adapt_transition, add_transition, prototype_variables
@@ -225,19 +225,20 @@ def adapt_on_failure(
     index: int,
     trial: TrialResult,
     ev: Evaluation,
+    config: AdaptationConfig,
     *,
     definition_net: Any,
     demos: DemoSet,
     condition_vars: Callable[[Any, int], tuple[str, ...] | None],
-    kappa: float,
-    floor: float,
-    n_std: float,
-    spread: str = "successes",
-    blame: str = "scored",
-    recovery_after: int = 2,
 ) -> list[str]:
     """Steps 7-9 on failed trial ``index``: Eq. (3)/(4) on the weakest transition, and a
-    recovery transition after ``recovery_after`` dead ends through one stop motion.
+    recovery transition after ``config.recovery_after`` dead ends through one stop motion.
+
+    Eq. (3) multiplies the weakest transition's lambda by ``config.kappa``; below
+    ``config.floor`` (0 while fewer than three firing states are known) Eq. (4) rebuilds its
+    condition at ``config.condition_n_std`` weighted standard deviations, with
+    ``condition_spread="all_trials"`` at least that many of every practice trial's firing
+    states (``state.fired_states``).
 
     Parameters
     ----------
@@ -249,26 +250,14 @@ def adapt_on_failure(
         The failed trial.
     ev : Evaluation
         Its grade.
+    config : AdaptationConfig
+        Eq. (3)/(4)'s settings, the blame and the recovery rule.
     definition_net : PetriNet
         The mentor's net (:func:`firing_states`).
     demos : DemoSet
         The demonstrations.
     condition_vars : callable
         ``condition_vars(net, j)``: the variables of transition ``j``'s learned condition.
-    kappa : float
-        Eq. (3)'s decay factor, in (0, 1).
-    floor : float
-        The lambda below which Eq. (4) rebuilds the condition (0 while fewer than three
-        firing states are known).
-    n_std : float
-        Eq. (4)'s tolerance, in weighted standard deviations.
-    spread : {"successes", "all_trials"}
-        ``"all_trials"``: the tolerance is at least ``n_std`` times the spread of every
-        practice trial's firing states (``state.fired_states``).
-    blame : {"scored", "labelled"}
-        Which transitions a failure can be blamed on (:func:`weakest_transition`).
-    recovery_after : int
-        Dead ends before a recovery transition is added (:func:`add_recovery`).
 
     Returns
     -------
@@ -277,18 +266,15 @@ def adapt_on_failure(
 
     Raises
     ------
-    ValueError
-        If a setting is out of range.
+    TypeError
+        If ``config`` is not an AdaptationConfig.
     """
-    check_real(kappa, "kappa", low=0.0, high=1.0, low_open=True, high_open=True)
-    check_real(floor, "floor", low=0.0, high=1.0)
-    check_real(n_std, "n_std", low=0.0, low_open=True)
-    check_choice(spread, "spread", ("successes", "all_trials"))
-    check_choice(blame, "blame", ("scored", "labelled"))
-    check_int(recovery_after, "recovery_after", low=1)
+    if not isinstance(config, AdaptationConfig):
+        raise TypeError(f"config: expected an AdaptationConfig, got {type(config).__name__}")
+    n_std = config.condition_n_std
     net = state.skill.net
     done = []
-    labelled = state.skill.critic.labelled_transitions_ if blame == "labelled" else None
+    labelled = state.skill.critic.labelled_transitions_ if config.blame == "labelled" else None
     weakest = weakest_transition(net, trial, ev, labelled)
     if weakest is not None:
         states, weights = firing_states(
@@ -296,7 +282,7 @@ def adapt_on_failure(
         )
         extra = {}
         fired = np.array(state.fired_states.get(weakest, []))
-        if spread == "all_trials" and len(fired) >= 3:
+        if config.condition_spread == "all_trials" and len(fired) >= 3:
             j = net.transition_index(weakest)
             names = prototype_variables(net, j, condition_vars(net, j))
             cols = [list(net.state_names).index(v) for v in names]
@@ -304,8 +290,8 @@ def adapt_on_failure(
         out = adapt_transition(
             net,
             weakest,
-            kappa=kappa,
-            floor=floor if len(states) >= 3 else 0.0,
+            kappa=config.kappa,
+            floor=config.floor if len(states) >= 3 else 0.0,
             states=states,
             weights=weights,
             vars=condition_vars(net, net.transition_index(weakest)),
@@ -320,7 +306,7 @@ def adapt_on_failure(
             done.append(f"{weakest}: condition rebuilt (Eq. 4), lambda reset to {lam:.2f}")
         else:
             done.append(f"{weakest}: lambda -> {lam:.3f} (Eq. 3)")
-    added = add_recovery(net, index, trial, state.dead_ends, recovery_after)
+    added = add_recovery(net, index, trial, state.dead_ends, config.recovery_after)
     if added is not None:
         name, policy, source = added
         state.data_policies[policy] = [source, policy]

@@ -8,7 +8,7 @@ After every batch the learner's whole state is written into a run folder::
     RUN/trial_data/trial_NNNNN.npz  each successful trial whose data joined the policies
                                   (written once, never changed)
     RUN/graded_trials/trial_NNNNN.npz  each trial the human graded, when the critic is refitted
-                                  on them (``LearnerConfig.refit_critic``; written once)
+                                  on them (``CriticConfig.refit``; written once)
     RUN/checkpoint.json           the name of the latest complete checkpoint folder
 
 The pointer file is replaced atomically *after* its folder is complete, and older folders are

@@ -15,9 +15,9 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from compskill._validation import check_choice, check_real
 from compskill.data import DemoSet
 from compskill.learning.adaptation import policy_transitions
+from compskill.learning.config import CreditConfig
 from compskill.learning.policy_data import segments
 from compskill.learning.skill import LearnedSkill
 from compskill.learning.state import PracticeState
@@ -119,10 +119,7 @@ def credit_trial(
     demos: DemoSet,
     share: np.ndarray,
     grade: float,
-    *,
-    lr: float,
-    bounds: tuple[float, float],
-    by: str = "style",
+    config: CreditConfig,
 ) -> None:
     """Move ``state``'s demonstration weights by one trial's grade against the baseline.
 
@@ -136,27 +133,31 @@ def credit_trial(
         The trial's attribution (:func:`attribute`).
     grade : float
         The trial's grade (graded success plus score).
-    lr : float
-        Learning rate of the weights.
-    bounds : (float, float)
-        Bounds of a weight.
-    by : {"style", "demo"}
-        Whether all demonstrations of a style share one credit, or each has its own.
+    config : CreditConfig
+        Learning rate, bounds, and whether a style's demonstrations share one credit.
 
     Raises
     ------
     ValueError
-        If ``share`` is not one value per demonstration, or ``by`` is unknown.
+        If ``share`` is not one value per demonstration.
+    TypeError
+        If ``config`` is not a CreditConfig.
     """
-    check_choice(by, "by", ("style", "demo"))
-    check_real(lr, "lr", low=0.0)
+    if not isinstance(config, CreditConfig):
+        raise TypeError(f"config: expected a CreditConfig, got {type(config).__name__}")
     share = np.asarray(share, dtype=float)
     if share.shape != (len(demos),):
         raise ValueError(f"share: expected shape ({len(demos)},), got {share.shape}")
     b = state.baseline if state.baseline is not None else grade
     state.baseline = b + BASELINE_RATE * (grade - b)
     used = np.array([d.success for d in demos])
-    groups = np.array([d.style for d in demos]) if by == "style" else None
+    groups = np.array([d.style for d in demos]) if config.by == "style" else None
     state.demo_weights = update_demo_weights(
-        state.demo_weights, used, share, grade - b, lr, bounds, groups
+        state.demo_weights,
+        used,
+        share,
+        grade - b,
+        config.lr,
+        (config.min_weight, config.max_weight),
+        groups,
     )

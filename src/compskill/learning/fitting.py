@@ -22,6 +22,7 @@ from compskill.data import DemoSet
 from compskill.evaluation import Critic, Evaluation
 from compskill.gp import GPPolicy
 from compskill.learning.adaptation import policy_transitions, switching_transitions
+from compskill.learning.config import LearnerConfig
 from compskill.learning.exploration import PlanArms, RhythmArms, ThompsonBandit, split_rhythms
 from compskill.learning.policy_data import (
     PolicyData,
@@ -61,17 +62,37 @@ class DemoFitter:
         The learner's settings.
     seed : numpy.random.SeedSequence
         Seeds the GPs' hyperparameter fits.
+
+    Attributes
+    ----------
+    period : float
+        The demonstrations' sample period in seconds (the median step), which turns
+        :attr:`PolicyConfig.sample_period` into a stride in steps.
+
+    Raises
+    ------
+    ValueError
+        If the demonstrations' times do not increase.
     """
 
     def __init__(
-        self, spec: TaskSpec, demos: DemoSet, config: Any, seed: np.random.SeedSequence
+        self, spec: TaskSpec, demos: DemoSet, config: LearnerConfig, seed: np.random.SeedSequence
     ) -> None:
         if not isinstance(seed, np.random.SeedSequence):
             raise TypeError(f"seed: expected a numpy.random.SeedSequence, got {seed!r}")
+        if not isinstance(config, LearnerConfig):
+            raise TypeError(f"config: expected a LearnerConfig, got {type(config).__name__}")
         self.spec = spec
         self.demos = demos
         self.config = config
         self.seed = seed
+        steps = [float(np.median(np.diff(d.times))) for d in demos if len(d.times) > 1]
+        self.period = float(np.median(steps)) if steps else 0.0
+        if not self.period > 0:
+            raise ValueError(
+                f"demos: expected increasing times to read the sample period from, got a "
+                f"median step of {self.period}"
+            )
 
     # ------------------------------------------------------------ inputs
     def inputs(self, state: PracticeState, policy: str) -> str:
@@ -129,7 +150,7 @@ class DemoFitter:
         return recs, weights, sources, indices
 
     def _trial_data(self, state: PracticeState) -> list[tuple[int, TrialResult, float]]:
-        return state.trial_data if self.config.add_trial_data else []
+        return state.trial_data if self.config.policies.add_trial_data else []
 
     def _best_plan_rows(self, state: PracticeState, name: str, data: PolicyData) -> PolicyData:
         """``data`` restricted to the best tried demonstration and the successful trials that
@@ -174,7 +195,12 @@ class DemoFitter:
                 data = PolicyData.concat([data, data])  # a rhythm of one demonstration
         else:
             data = reactive_rows(
-                recs, weights, indices, idx, stride=self.config.stride, sources=sources
+                recs,
+                weights,
+                indices,
+                idx,
+                stride=self.config.policies.stride(self.period),
+                sources=sources,
             )
         if len(data) < 2:
             raise ValueError(
@@ -187,7 +213,7 @@ class DemoFitter:
             arms = plans[name]
             arms.exemplars = data.U[demo_rows].copy()
             arms.sources = data.source[demo_rows].copy()
-            arms.noise = self.config.explore_noise * data.U[demo_rows].std(axis=0)
+            arms.noise = self.config.exploration.noise * data.U[demo_rows].std(axis=0)
             if state.exploration.settled:
                 data = self._best_plan_rows(state, name, data)
                 if len(data) == 1:  # the demonstration alone: a GP needs two rows
@@ -215,7 +241,7 @@ class DemoFitter:
         )
 
     def _make_gp(self, state: PracticeState, name: str, data: PolicyData, form: str) -> GPPolicy:
-        cfg = self.config
+        cfg = self.config.policies
         seed = int(self.seed.generate_state(1)[0]) + len(state.hyper)
         m = min(cfg.n_subset, len(data))
         base = dict(
@@ -235,7 +261,7 @@ class DemoFitter:
 
     def n_knots(self, policy: str) -> int:
         """Knots of contextual policy ``policy``'s motion."""
-        k = self.config.n_knots
+        k = self.config.policies.n_knots
         if isinstance(k, dict):
             return int(k.get(policy, k.get("default", 10)))
         return int(k)
@@ -289,7 +315,7 @@ class DemoFitter:
             If a one-rhythm policy is not contextual or predicts a primitive's parameters.
         """
         by_policy = policy_transitions(net)
-        for policy in self.config.one_rhythm:
+        for policy in self.config.policies.one_rhythm:
             indices = by_policy.get(policy)
             if not indices or {net.transition_info(j).form for j in indices} != {"contextual"}:
                 contextual = sorted(
@@ -315,11 +341,11 @@ class DemoFitter:
                     ]
             if not runs:
                 continue
-            explore = policy in self.config.explore
+            explore = policy in self.config.exploration.policies
             # an exploring policy's rhythms are split within each style of the mentor (one
             # rhythm: one way of moving), the others' over every demonstration
             styles = [self.demos[i].style if explore else "" for _, i in runs]
-            groups = split_rhythms(runs, styles, self.config.rhythm_gap)
+            groups = split_rhythms(runs, styles, self.config.policies.rhythm_gap)
             median = float(np.median([d for d, _ in runs]))
             # the rhythm whose durations span the median (else the nearest one)
             group = min(groups, key=lambda g: max(g[0][0] - median, median - g[-1][0], 0.0))
@@ -330,7 +356,7 @@ class DemoFitter:
                     [sorted({i for _, i in g}) for g in groups],
                     [float(np.median([d for d, _ in g])) for g in groups],
                     groups.index(group),
-                    ThompsonBandit(len(groups), self.config.explore_prior),
+                    ThompsonBandit(len(groups), self.config.exploration.prior),
                 )
             spans = ", ".join(f"{g[0][0]:.2f}-{g[-1][0]:.2f} s ({len(g)})" for g in groups)
             for j in indices:
@@ -346,9 +372,9 @@ class DemoFitter:
     def plan_arms(self) -> dict[str, PlanArms]:
         """Empty plan bandits for the exploring motion-primitive policies (arms: demos)."""
         return {
-            p: PlanArms(ThompsonBandit(len(self.demos), self.config.explore_prior))
-            for p in self.config.explore
-            if p not in self.config.one_rhythm
+            p: PlanArms(ThompsonBandit(len(self.demos), self.config.exploration.prior))
+            for p in self.config.exploration.policies
+            if p not in self.config.policies.one_rhythm
         }
 
     # ------------------------------------------------------------ conditions and critic
@@ -370,7 +396,7 @@ class DemoFitter:
                     np.array(states),
                     np.array(weights),
                     vars=self.condition_vars(net, j),
-                    n_std=self.config.condition_n_std,
+                    n_std=self.config.adaptation.condition_n_std,
                     reason=f"learned from the firing states of {len(states)} successful "
                     "demonstrations (Eq. (4))",
                 )

@@ -25,17 +25,23 @@
 
 Adaptations are applied between batches in trial order, so results do not depend on the number
 of workers.
+
+:class:`Learner` is the facade over one module per job: :mod:`~compskill.learning.fitting`
+(steps 3-4), :mod:`~compskill.learning.practice` (5-12), :mod:`~compskill.learning.exploration`
+(Thompson sampling of rhythms and plans), :mod:`~compskill.learning.adaptation` (7-9, Eq. (3)/(4)
+and recovery transitions) and :mod:`~compskill.learning.credit` (11); what they change is one
+:class:`~compskill.learning.state.PracticeState`, their settings one
+:class:`~compskill.learning.config.LearnerConfig`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from compskill._validation import check_choice, check_int, check_real
 from compskill.data import DemoSet
+from compskill.learning.config import LearnerConfig
 from compskill.learning.evaluate import demo_weight_by_style, evaluate_skill
 from compskill.learning.exploration import Exploration
 from compskill.learning.fitting import DemoFitter
@@ -55,195 +61,6 @@ __all__ = [
     "demo_weight_by_style",
     "evaluate_skill",
 ]
-
-
-@dataclass
-class LearnerConfig:
-    """Settings of the composite learner (defaults suit 1 kHz data).
-
-    Parameters
-    ----------
-    n_subset : int
-        Conditioned points per reactive policy (RRQR target size m).
-    max_fit_points : int
-        Hyperparameters are fitted on at most this many points.
-    ard : bool
-        One length scale per input (beyond the isotropic Eq. (5)).
-    stride : int
-        Keep every ``stride``-th recorded step as a candidate (before RRQR).
-    n_knots : int or dict of str to int
-        Knots of a contextual policy's motion; a dict gives them per policy name, its key
-        ``"default"`` (else 10) serving the other policies (a 1.5 s swing-up needs hundreds
-        of knots where a 0.15 s release needs ten).
-    kappa, floor : float
-        Eq. (3) decay factor and the lambda level below which Eq. (4) rebuilds a condition.
-    condition_n_std : float
-        Tolerance of learned prototype conditions, in weighted standard deviations.
-    blame : {"scored", "labelled"}
-        Which transitions a failure can be blamed on (step 7-8): every switching transition
-        that ran and has a graded score, or only those the mentor's labels scored (the
-        critic's ``labelled_transitions_``): a transition without labels, such as the start
-        of motion, has a score model fitted to the overall score on a segment that is the
-        same in successes and failures, and the lowest such score says nothing.
-    condition_spread : {"successes", "all_trials"}
-        Where an Eq. (4) rebuild in practice takes its tolerance from: the weighted spread of
-        the successful trials' firing states alone, or at least ``condition_n_std`` times the
-        spread of every practice trial's firing states of that transition. A box as narrow as
-        a handful of alike successes may never hold again where the robot actually is (the
-        nunchaku's release then never fires); the center is Eq. (4)'s either way.
-    window, target : int, float
-        Stop when the graded success rate over the last ``window`` trials reaches ``target``.
-    max_trials, batch_size : int
-        Trial budget; trials run in parallel batches of this size.
-    demo_lr : float
-        Learning rate of the demonstration weights.
-    credit : {"style", "demo"}
-        Credit trials to the mentor's styles (all demonstrations of a style share one weight)
-        or to each demonstration.
-    min_demo_weight, max_demo_weight : float
-        Bounds of a demonstration's weight (the mean weight is kept at 1).
-    recovery_after : int
-        Failures through the same dead end before a recovery transition is added.
-    learn_conditions : bool
-        Learn the switching conditions from the demonstrations (step 3).
-    add_trial_data : bool
-        Successful trials join the policies' data (step 10-11).
-    explore : tuple of str
-        Motion-primitive policies (:attr:`TaskSpec.primitives`) that explore in practice by
-        trying the demonstrations' parameters: each start in a practice trial executes, in
-        place of the GP's prediction, one demonstration's recorded parameters, chosen by
-        Thompson sampling on the graded successes of the trials that tried each one (a
-        Beta(1 + successes, 1 + failures) draw per demonstration, the largest wins); the trial
-        is credited to the demonstration of its last start. The LfD-only skill predicts with
-        the GP of every demonstration; after practice the policy is the GP of the
-        demonstration with the highest posterior success and the successful trials that tried
-        it alone (a GP over many demonstrations of a ballistic
-        release averages their plans, and an average of plans catches nothing).
-        A ``one_rhythm`` policy named here explores rhythms instead: its demonstrations'
-        executions are split into rhythms within each style of the mentor, and each batch of
-        practice trials runs one rhythm (its demonstrations' motion, for its median
-        duration), chosen by Thompson sampling on the graded successes of the trials that ran
-        each; the trials are credited to that rhythm's demonstrations (so a style whose
-        motions fail on the robot loses weight); after practice the policy keeps the best
-        rhythm, with the successful trials that ran it. The LfD-only skill keeps the median
-        rhythm. While rhythms are explored, the exploring primitives count their tries per
-        rhythm in use and keep the best under the kept rhythm.
-    explore_prior : float
-        Strength of a pooled prior of the Thompson draws. 0: every demonstration (rhythm)
-        starts from Beta(1, 1), so while successes are rare an untried one (mean 1/2) is
-        drawn over one that caught once in five; s > 0: Beta(s p, s (1 - p)) before its own
-        tries, with p the Laplace-smoothed success rate of all the policy's tries so far
-        (for a primitive, under the rhythms in use).
-    explore_noise : float
-        Gaussian noise on the tried parameters, as a fraction of each parameter's standard
-        deviation over the demonstrations.
-    one_rhythm : tuple of str
-        Contextual policies (controls at knots) learned from the demonstrations of one rhythm:
-        their executions are grouped by duration (split where consecutive durations differ by
-        more than ``rhythm_gap`` seconds), only the group holding the median duration trains
-        the policy, and its transitions run for that group's median duration (logged as
-        ``set_duration``). An average over rhythms is no rhythm: the nunchaku mentor's
-        swing-ups take one of three pumping rhythms, and the mean command of one reaches the
-        trigger from every start where the mean of all reaches it from none.
-    rhythm_gap : float
-        Seconds between consecutive execution durations that separate two rhythms.
-    human_trials : int or None
-        The practice trials that the ``human`` callback of :meth:`Learner.practise` sees: the
-        first ``human_trials`` of them (None: every one); the critic alone grades the others.
-    refit_critic : bool
-        After each batch in which the human graded trials, refit the critic (step 4 again) on
-        the demonstrations and every practice trial the human graded, with the human's grades
-        as labels (success, score, and the scores of the transitions the demonstrations'
-        labels score). The mentor's labels of the robot's own trials teach the critic what
-        the robot's successes and failures look like, which the mentor's own motions need not
-        show (a critic fitted on the nunchaku mentor's attempts alone took the robot's missed
-        catches for catches).
-    decision_period : float
-        Seconds between decision epochs while waiting in a place.
-    workers : int or None
-        Worker processes (None: all cores).
-    seed : int
-        Experiment seed (split with ``SeedSequence.spawn``).
-    """
-
-    n_subset: int = 200
-    max_fit_points: int = 400
-    ard: bool = False
-    stride: int = 10
-    n_knots: int | dict[str, int] = 10
-    gp_noise: float = 0.1
-    kappa: float = 0.7
-    floor: float = 0.3
-    condition_n_std: float = 2.0
-    condition_spread: str = "successes"
-    blame: str = "scored"
-    window: int = 20
-    target: float = 0.9
-    max_trials: int = 150
-    batch_size: int = 4
-    demo_lr: float = 0.3
-    credit: str = "style"
-    min_demo_weight: float = 0.02
-    max_demo_weight: float = 5.0
-    recovery_after: int = 2
-    learn_conditions: bool = True
-    add_trial_data: bool = True
-    explore: tuple[str, ...] = ()
-    explore_prior: float = 0.0
-    explore_noise: float = 0.0
-    one_rhythm: tuple[str, ...] = ()
-    rhythm_gap: float = 0.15
-    human_trials: int | None = None
-    refit_critic: bool = False
-    decision_period: float = 0.01
-    workers: int | None = None
-    seed: int = 0
-
-    def __post_init__(self) -> None:
-        check_int(self.n_subset, "n_subset", low=1)
-        check_int(self.max_fit_points, "max_fit_points", low=2)
-        check_int(self.stride, "stride", low=1)
-        if isinstance(self.n_knots, dict):
-            for name, k in self.n_knots.items():
-                if not isinstance(name, str):
-                    raise TypeError(f"n_knots: expected policy names as keys, got {name!r}")
-                check_int(k, f"n_knots[{name!r}]", low=2)
-        else:
-            check_int(self.n_knots, "n_knots", low=2)
-        check_real(self.gp_noise, "gp_noise", low=0.0, low_open=True)
-        check_real(self.kappa, "kappa", low=0.0, high=1.0, low_open=True, high_open=True)
-        check_real(self.floor, "floor", low=0.0, high=1.0)
-        check_real(self.condition_n_std, "condition_n_std", low=0.0, low_open=True)
-        check_choice(self.condition_spread, "condition_spread", ("successes", "all_trials"))
-        check_choice(self.blame, "blame", ("scored", "labelled"))
-        check_int(self.window, "window", low=1)
-        check_real(self.target, "target", low=0.0, high=1.0)
-        check_int(self.max_trials, "max_trials", low=0)
-        check_int(self.batch_size, "batch_size", low=1)
-        check_real(self.demo_lr, "demo_lr", low=0.0)
-        check_choice(self.credit, "credit", ("style", "demo"))
-        check_real(self.min_demo_weight, "min_demo_weight", low=0.0, low_open=True)
-        check_real(self.max_demo_weight, "max_demo_weight", low=self.min_demo_weight)
-        check_int(self.recovery_after, "recovery_after", low=1)
-        if isinstance(self.explore, str) or not all(isinstance(p, str) for p in self.explore):
-            raise TypeError(f"explore: expected a tuple of policy names, got {self.explore!r}")
-        self.explore = tuple(self.explore)
-        check_real(self.explore_noise, "explore_noise", low=0.0)
-        check_real(self.explore_prior, "explore_prior", low=0.0)
-        if isinstance(self.one_rhythm, str) or not all(isinstance(p, str) for p in self.one_rhythm):
-            raise TypeError(
-                f"one_rhythm: expected a tuple of policy names, got {self.one_rhythm!r}"
-            )
-        self.one_rhythm = tuple(self.one_rhythm)
-        check_real(self.rhythm_gap, "rhythm_gap", low=0.0, low_open=True)
-        if self.human_trials is not None:
-            check_int(self.human_trials, "human_trials", low=0)
-        if not isinstance(self.refit_critic, bool):
-            raise TypeError(f"refit_critic: expected a bool, got {self.refit_critic!r}")
-        check_real(self.decision_period, "decision_period", low=0.0, low_open=True)
-        if self.workers is not None:
-            check_int(self.workers, "workers", low=1)
-        check_int(self.seed, "seed", low=0)
 
 
 class Learner:
@@ -311,16 +128,17 @@ class Learner:
             condition_input_names(self.spec, name, skill.state_names)
         for primitive in self.spec.primitives.values():
             get_primitive(primitive)  # registered (a clear error otherwise)
+        one_rhythm = self.config.policies.one_rhythm
         bad = [
             p
-            for p in self.config.explore
-            if p not in self.spec.primitives and p not in self.config.one_rhythm
+            for p in self.config.exploration.policies
+            if p not in self.spec.primitives and p not in one_rhythm
         ]
         if bad:
             raise ValueError(
                 f"explore: {bad} are neither motion-primitive policies of task "
                 f"{self.spec.name!r} (its primitives: {sorted(self.spec.primitives)}) nor "
-                f"one_rhythm policies ({list(self.config.one_rhythm)})"
+                f"one_rhythm policies ({list(one_rhythm)})"
             )
         self.definition = skill.copy()
         self.demos = demos
@@ -374,13 +192,13 @@ class Learner:
         state = self.state
         skill = self.definition.copy()
         net = skill.net
-        if self.config.learn_conditions:
+        if self.config.policies.learn_conditions:
             self.fitter.learn_conditions(net)
         critic = self.fitter.fit_critic(net, skill.control_names)
         self.fitter.keep_one_rhythm(state, net)
         state.skill = None
         policies = self.fitter.fit_policies(state, net)
-        meta = {"config": asdict(self.config)}
+        meta = {"config": self.config.to_dict()}
         styles = [d.style for d in self.demos]
         state.skill = LearnedSkill(
             skill, self.spec.key, policies, critic, state.demo_weights.copy(), styles, meta

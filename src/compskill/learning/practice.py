@@ -29,6 +29,7 @@ from compskill.learning.adaptation import (
     policy_transitions,
     switching_transitions,
 )
+from compskill.learning.config import LearnerConfig
 from compskill.learning.credit import attribute, credit_trial
 from compskill.learning.evaluate import demo_weight_by_style
 from compskill.learning.fitting import DemoFitter
@@ -69,7 +70,7 @@ class Practice:
         self.seed = seed
 
     @property
-    def config(self) -> Any:
+    def config(self) -> LearnerConfig:
         """The learner's settings."""
         return self.fitter.config
 
@@ -95,14 +96,14 @@ class Practice:
         """
         if state.skill is None:
             raise ValueError("state.skill: learn from the demonstrations first (step 3)")
-        cfg = self.config
+        cfg = self.config.practice
         seeds = trial_seeds(self.seed, cfg.max_trials)
         while len(state.records) < cfg.max_trials:
             start = len(state.records)
             batch = seeds[start : start + cfg.batch_size]
             for policy in state.exploration.rhythms:
                 # each batch practises one rhythm, drawn by Thompson sampling
-                gen = np.random.default_rng([cfg.seed, RHYTHM_STREAM, start])
+                gen = np.random.default_rng([self.config.seed, RHYTHM_STREAM, start])
                 self.use_rhythm(
                     state,
                     policy,
@@ -119,7 +120,7 @@ class Practice:
             )
             for k, (seed, trial) in enumerate(zip(batch, results, strict=True)):
                 self.learn_from_trial(state, start + k, seed, trial, human, progress)
-            if cfg.refit_critic and len(state.graded) > state.critic_fitted_on:
+            if self.config.critic.refit and len(state.graded) > state.critic_fitted_on:
                 # the mentor graded some of this batch: its labels refit the critic (step 4)
                 state.skill.critic = self.fitter.fit_critic(
                     state.skill.net,
@@ -147,10 +148,10 @@ class Practice:
 
     def learned(self, state: PracticeState) -> bool:
         """Step 12: the graded success rate over the last ``window`` trials reached ``target``."""
-        w = self.config.window
+        w, target = self.config.practice.window, self.config.practice.target
         if len(state.records) < w:
             return False
-        return float(np.mean([r.graded_success for r in state.records[-w:]])) >= self.config.target
+        return float(np.mean([r.graded_success for r in state.records[-w:]])) >= target
 
     def use_rhythm(self, state: PracticeState, policy: str, g: int, why: str) -> None:
         """Train ``policy`` on rhythm ``g``'s demonstrations (and the successful trials that
@@ -209,21 +210,15 @@ class Practice:
     ) -> list[str]:
         """Steps 7-9 on failed trial ``index`` with the learner's settings
         (:func:`~compskill.learning.adaptation.adapt_on_failure`); returns what changed."""
-        cfg = self.config
         return adapt_on_failure(
             state,
             index,
             trial,
             ev,
+            self.config.adaptation,
             definition_net=self.definition.net,
             demos=self.demos,
             condition_vars=self.fitter.condition_vars,
-            kappa=cfg.kappa,
-            floor=cfg.floor,
-            n_std=cfg.condition_n_std,
-            spread=cfg.condition_spread,
-            blame=cfg.blame,
-            recovery_after=cfg.recovery_after,
         )
 
     def learn_from_trial(
@@ -246,11 +241,12 @@ class Practice:
         t0 = time.perf_counter()
         ev = state.skill.critic.evaluate(trial)
         graded_by = "critic"
-        if human is not None and (cfg.human_trials is None or index < cfg.human_trials):
+        limit = cfg.critic.human_trials
+        if human is not None and (limit is None or index < limit):
             override = human(index, trial, ev)
             if override is not None:
                 ev, graded_by = override, "human"
-                if cfg.refit_critic:
+                if cfg.critic.refit:
                     state.graded.append((index, trial, ev))
         exploration = state.exploration
         share = attribute(
@@ -263,21 +259,13 @@ class Practice:
         exploration.count_plans(index, self._drawn_plans(state, trial), bool(ev.success))
         if not exploration.settled:
             exploration.count_rhythms(index, bool(ev.success))
-        if cfg.condition_spread == "all_trials":
+        if cfg.adaptation.condition_spread == "all_trials":
             self._keep_firing_states(state, trial)
-        credit_trial(
-            state,
-            self.demos,
-            share,
-            float(ev.success) + ev.score,
-            lr=cfg.demo_lr,
-            bounds=(cfg.min_demo_weight, cfg.max_demo_weight),
-            by=cfg.credit,
-        )
+        credit_trial(state, self.demos, share, float(ev.success) + ev.score, cfg.credit)
         if ev.success:
             # kept for Eq. (4) in any case; joins the policies' data if add_trial_data
             state.trial_data.append((index, trial, max(ev.score, 1e-3)))
-            actions = ["added to the policy data"] if cfg.add_trial_data else []
+            actions = ["added to the policy data"] if cfg.policies.add_trial_data else []
         else:
             actions = self.adapt(state, index, trial, ev)
         net = state.skill.net

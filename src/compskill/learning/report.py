@@ -51,6 +51,7 @@ def write_plots(run: str | os.PathLike[str]) -> list[Path]:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
+    from compskill.learning.config import LearnerConfig
     from compskill.learning.run import load_records
     from compskill.learning.skill import LearnedSkill
     from compskill.petri import write_png
@@ -60,7 +61,8 @@ def write_plots(run: str | os.PathLike[str]) -> list[Path]:
     plots.mkdir(parents=True, exist_ok=True)
     records = load_records(run)
     cfg = json.loads((run / "config.json").read_text())
-    window = int(cfg["learner"]["window"])
+    practice = LearnerConfig.from_dict(cfg["learner"]).practice
+    window = practice.window
     written: list[Path] = []
     if records:
         trial = np.array([r["trial"] for r in records])
@@ -71,7 +73,7 @@ def write_plots(run: str | os.PathLike[str]) -> list[Path]:
         n_human = sum(r.get("graded_by") == "human" for r in records)
         label = "graded by the critic" if not n_human else f"graded ({n_human} by the mentor)"
         ax.plot(trial, _moving(graded, window), "--", label=label)
-        ax.axhline(cfg["learner"]["target"], color="grey", lw=0.8, ls=":", label="target")
+        ax.axhline(practice.target, color="grey", lw=0.8, ls=":", label="target")
         ax.set(
             xlabel="practice trial",
             ylabel=f"success rate (last {window})",

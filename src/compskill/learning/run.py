@@ -28,7 +28,6 @@ import os
 import shutil
 import time
 from collections.abc import Callable
-from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -37,7 +36,8 @@ import numpy as np
 from compskill._io import atomic_path, atomic_write_json, atomic_write_text
 from compskill._validation import check_int
 from compskill.data import DemoSet, load_demos
-from compskill.learning.learner import Learner, LearnerConfig, TrialRecord, evaluate_skill
+from compskill.learning.config import LearnerConfig
+from compskill.learning.learner import Learner, TrialRecord, evaluate_skill
 from compskill.learning.skill import LearnedSkill, task_settings
 from compskill.learning.tasks import TaskSpec, get_task, task_names
 from compskill.learning.trials import trial_seeds
@@ -202,7 +202,7 @@ def learn_run(
         spec = resolve_task(cfg["task"])
         definition = load_skill(out / "definition.yaml")
         demo_set = load_demos(run_demos(out, cfg))
-        config = LearnerConfig(**cfg["learner"])
+        config = LearnerConfig.from_dict(cfg["learner"])
     else:
         spec = resolve_task(task) if isinstance(task, str) else task
         definition = skill if isinstance(skill, SkillDefinition) else load_skill(skill)
@@ -221,12 +221,12 @@ def learn_run(
                 "demos": demos_path,
                 "demos_sha256": _sha256(out / demos_path),
                 "n_demos": len(demo_set),
-                "learner": asdict(config),
+                "learner": config.to_dict(),
             },
         )
     learner = Learner(definition, demo_set, spec, config)
     # the settings the practice trials run with go with the skills (LearnedSkill.settings)
-    settings = task_settings(spec, config.decision_period)
+    settings = task_settings(spec, config.practice.decision_period)
     if resume and has_checkpoint(out):
         load_checkpoint(learner, out)
         learner.skill.settings = learner.lfd_skill.settings = settings
@@ -275,7 +275,7 @@ def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
     old = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
     cfg = json.loads((run / "config.json").read_text())
     records = load_records(run)
-    window = int(cfg["learner"]["window"])
+    window = LearnerConfig.from_dict(cfg["learner"]).practice.window
     last = records[-window:]
     skill = LearnedSkill.load(run / "skill")
     lfd = load_skill(run / "lfd_skill" / "skill.yaml")
@@ -343,7 +343,9 @@ def evaluate_run(
     run_demos(run, cfg)
 
     def decision_period(sk: LearnedSkill) -> float | None:
-        return None if sk.settings is not None else float(cfg["learner"]["decision_period"])
+        if sk.settings is not None:
+            return None
+        return LearnerConfig.from_dict(cfg["learner"]).practice.decision_period
 
     learned = evaluate_skill(
         skill, seeds, workers=workers, decision_period=decision_period(skill), progress=progress

@@ -309,7 +309,7 @@ def _baselines_and_robustness(
     from compskill.tasks.nunchaku.spec import NUNCHAKU
 
     seeds = evaluation_seeds(args.seed + 1, args.trials)  # evaluate_run's trials
-    dp = learner.config.decision_period
+    dp = learner.config.practice.decision_period
     rows: list[dict] = []
     result: dict[str, Any] = {}
 

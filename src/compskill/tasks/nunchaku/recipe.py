@@ -11,8 +11,8 @@ These are the choices that the studies measured (``docs/nunchaku_lfd.md`` for th
   ``release="end"`` t2 fires as the swing-up ends until practice rebuilds its condition by
   Eq. (4).
 * :func:`learner_config`: t1 learned from the demonstrations of one rhythm
-  (``LearnerConfig.one_rhythm``), t2's plan explored by Thompson sampling over the demonstrated
-  plans (``LearnerConfig.explore``), the net deciding every millisecond.
+  (``PolicyConfig.one_rhythm``), t2's plan explored by Thompson sampling over the demonstrated
+  plans (``ExplorationConfig.policies``), the net deciding every millisecond.
 * :class:`MentorGrade`: step 6's human evaluation, simulated: the mentor watches a trial and
   grades it from the ground truth, as it labels its demonstrations.
 * :func:`practice_demos`: the successful demonstrations of the styles the policies learn from,
@@ -27,7 +27,13 @@ from typing import Any
 
 from compskill.data import DemoSet
 from compskill.evaluation import Evaluation
-from compskill.learning.learner import LearnerConfig
+from compskill.learning.config import (
+    AdaptationConfig,
+    ExplorationConfig,
+    LearnerConfig,
+    PolicyConfig,
+    PracticeConfig,
+)
 from compskill.petri import SkillDefinition, skill_from_dict
 from compskill.petri.definition import load_skill
 from compskill.tasks.nunchaku.spec import NUNCHAKU, align_demos
@@ -80,7 +86,8 @@ def composite_skill(release: str = "end") -> SkillDefinition:
 
 
 def learner_config(**overrides: Any) -> LearnerConfig:
-    """The learner's settings for :func:`composite_skill`; ``overrides`` replace any field.
+    """The learner's settings for :func:`composite_skill`; ``overrides`` (nested or flat, as
+    :meth:`LearnerConfig.from_dict` reads them) replace any of them.
 
     ``n_knots`` 300 for the swing (one motion of 1.5 s); ``one_rhythm`` and ``explore`` as the
     module docstring says; Eq. (4) at 3 standard deviations, at least those of every trial's
@@ -89,22 +96,23 @@ def learner_config(**overrides: Any) -> LearnerConfig:
     ``always``); decisions every millisecond (a Bernoulli draw of lambda_2 that fails delays
     the release by one decision period, and the catch's margin is about 5 ms); 150 practice
     trials at most, 95 % over the last 30 to call the skill learned.
+
+    Raises
+    ------
+    ValueError
+        If an override names no setting.
     """
-    settings: dict[str, Any] = {
-        "n_knots": {"swing": 300, "default": 10},
-        "one_rhythm": ("swing",),
-        "explore": ("release",),
-        "condition_n_std": 3.0,
-        "condition_spread": "all_trials",
-        "blame": "labelled",
-        "learn_conditions": False,
-        "max_trials": 150,
-        "window": 30,
-        "target": 0.95,
-        "decision_period": 0.001,
-    }
-    settings.update(overrides)
-    return LearnerConfig(**settings)
+    recipe = LearnerConfig(
+        policies=PolicyConfig(
+            n_knots={"swing": 300, "default": 10}, one_rhythm=("swing",), learn_conditions=False
+        ),
+        exploration=ExplorationConfig(policies=("release",)),
+        adaptation=AdaptationConfig(
+            condition_n_std=3.0, condition_spread="all_trials", blame="labelled"
+        ),
+        practice=PracticeConfig(max_trials=150, window=30, target=0.95, decision_period=0.001),
+    )
+    return recipe.replace(overrides)
 
 
 class MentorGrade:

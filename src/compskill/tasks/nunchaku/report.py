@@ -232,6 +232,7 @@ def write_nunchaku_media(out: str | Path, *, video: bool = True) -> list[Path]:
     """Plots and videos of a nunchaku main-job run folder; returns the paths."""
     import sys
 
+    from compskill.learning.config import LearnerConfig
     from compskill.learning.report import write_plots
     from compskill.learning.run import load_records
 
@@ -243,7 +244,7 @@ def write_nunchaku_media(out: str | Path, *, video: bool = True) -> list[Path]:
         paths.append(_t2_plot(out, records, _practice_audit(out)))
     if video:
         try:
-            paths += _videos(out, float(cfg["learner"]["decision_period"]))
+            paths += _videos(out, LearnerConfig.from_dict(cfg["learner"]).practice.decision_period)
         except Exception as exc:  # rendering needs an OpenGL platform; the run stands without
             print(
                 f"      videos skipped: offscreen rendering failed ({exc}); set MUJOCO_GL="

@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from compskill.cli.learning import _table
-    from compskill.learning.learner import LearnerConfig
+    from compskill.learning.config import LearnerConfig, PracticeConfig
     from compskill.learning.report import write_plots
     from compskill.learning.run import evaluate_run, learn_run
     from compskill.tasks.pendulum.mentor import record_demos
@@ -93,10 +93,10 @@ def run(args: argparse.Namespace) -> int:
 
     print("[2/4] learning: demonstrations, then practice graded by the learned critic")
     config = LearnerConfig(
-        max_trials=args.max_trials,
+        practice=PracticeConfig(
+            max_trials=args.max_trials, target=DEFAULTS["target"], window=DEFAULTS["window"]
+        ),
         seed=args.seed,
-        target=DEFAULTS["target"],
-        window=DEFAULTS["window"],
     )
     bar = tqdm(total=args.max_trials, desc="practice", unit="trial", file=sys.stderr)
 

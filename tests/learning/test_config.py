@@ -1,0 +1,64 @@
+import json
+
+import pytest
+
+from compskill.learning.config import (
+    CreditConfig,
+    LearnerConfig,
+    PolicyConfig,
+    PracticeConfig,
+)
+
+
+def test_flat_and_nested_dicts_build_the_same_config():
+    flat = {
+        "max_trials": 12,
+        "demo_lr": 0.2,
+        "credit": "style",  # flat: how to credit; nested: the credit part
+        "explore": ["drive"],
+        "stride": 10,
+        "seed": 3,
+    }
+    nested = {
+        "practice": {"max_trials": 12},
+        "credit": {"lr": 0.2},
+        "exploration": {"policies": ["drive"]},
+        "policies": {"sample_period": 0.01},
+        "seed": 3,
+    }
+    a, b = LearnerConfig.from_dict(flat), LearnerConfig.from_dict(nested)
+    assert a == b
+    assert a.exploration.policies == ("drive",) and a.credit == CreditConfig(lr=0.2)
+    # the nested dict round-trips through JSON (config.json) exactly
+    assert LearnerConfig.from_dict(json.loads(json.dumps(a.to_dict()))) == a
+
+
+def test_replace_keeps_what_it_does_not_name():
+    base = LearnerConfig(practice=PracticeConfig(window=30, target=0.95))
+    cfg = base.replace({"practice": {"max_trials": 7}}, seed=2)
+    assert (cfg.practice.window, cfg.practice.max_trials, cfg.seed) == (30, 7, 2)
+    assert base.practice.max_trials == 150 and base.seed == 0
+
+
+def test_unknown_settings_name_the_key_and_the_allowed_ones():
+    with pytest.raises(ValueError, match=r"practice\.max_trail: unknown setting; practice has "):
+        LearnerConfig.from_dict({"practice": {"max_trail": 3}})
+    with pytest.raises(ValueError, match=r"colour: unknown setting; expected one of adaptation"):
+        LearnerConfig.from_dict({"colour": 1})
+    with pytest.raises(TypeError, match="practice: expected a mapping"):
+        LearnerConfig.from_dict({"practice": 3})
+    with pytest.raises(TypeError, match="policies: expected a PolicyConfig"):
+        LearnerConfig(policies={"n_subset": 3})
+    with pytest.raises(AttributeError):
+        LearnerConfig().learn_conditions = False  # a flat name is not an attribute
+
+
+def test_sample_period_is_seconds_scaled_by_the_data_rate():
+    cfg = PolicyConfig()  # 0.01 s
+    assert cfg.stride(0.001) == 10  # 1 kHz: every 10th step, as before
+    assert cfg.stride(0.05) == 1  # 20 Hz: every step
+    assert PolicyConfig(sample_period=0.1).stride(0.05) == 2
+    with pytest.raises(ValueError, match="sample_period"):
+        PolicyConfig(sample_period=0.0)
+    with pytest.raises(ValueError, match="stride"):
+        LearnerConfig.from_dict({"stride": 0})
