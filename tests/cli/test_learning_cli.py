@@ -96,3 +96,31 @@ def test_bad_arguments_write_nothing(tmp_path, capsys):
     assert "not a run folder" in capsys.readouterr().err
     assert main(["demo", "--out", str(tmp_path / "d"), "--demos", "0"]) == 2
     assert not (tmp_path / "d").exists()
+
+
+def test_learn_takes_its_settings_from_a_yaml_config_and_saves_them(tmp_path, capsys):
+    from tests.learning import toy
+
+    from compskill.learning.tasks import register_task
+
+    register_task(toy.TASK)
+    (tmp_path / "skill.yaml").write_text(toy.SKILL)
+    toy.demos().save(tmp_path / "demos.h5")
+    args = ["learn", str(tmp_path / "skill.yaml"), str(tmp_path / "demos.h5"), "--task", "reach"]
+    (tmp_path / "bad.yaml").write_text("practice:\n  max_trail: 3\n")
+    bad = main([*args, "-o", str(tmp_path / "bad"), "--config", str(tmp_path / "bad.yaml")])
+    err = capsys.readouterr().err
+    assert bad == 2 and "bad.yaml: practice.max_trail: unknown setting" in err
+    assert "batch_size" in err and not (tmp_path / "bad").exists()
+    (tmp_path / "learner.yaml").write_text(
+        "policies: {max_fit_points: 80, n_subset: 40}\npractice: {max_trials: 8, workers: 1}\n"
+        "credit: {lr: 0.2}\nseed: 5\n"
+    )
+    run = tmp_path / "run"
+    cfg = ["--config", str(tmp_path / "learner.yaml"), "--batch-size", "2", "--no-progress"]
+    assert main([*args, "-o", str(run), *cfg]) == 0
+    saved = json.loads((run / "config.json").read_text())["learner"]
+    assert saved["practice"]["max_trials"] == 8 and saved["practice"]["batch_size"] == 2
+    assert saved["credit"]["lr"] == 0.2 and saved["seed"] == 5
+    assert saved["policies"]["max_fit_points"] == 80
+    assert len((run / "trials.jsonl").read_text().splitlines()) == 8

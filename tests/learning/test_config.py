@@ -62,3 +62,22 @@ def test_sample_period_is_seconds_scaled_by_the_data_rate():
         PolicyConfig(sample_period=0.0)
     with pytest.raises(ValueError, match="stride"):
         LearnerConfig.from_dict({"stride": 0})
+
+
+def test_load_config_reads_yaml_and_names_the_file_in_errors(tmp_path):
+    from compskill.learning.config import load_config
+
+    path = tmp_path / "learner.yaml"
+    path.write_text("practice:\n  max_trials: 5\nexplore: [drive]\n")
+    cfg = load_config(path)
+    assert cfg.practice.max_trials == 5 and cfg.exploration.policies == ("drive",)
+    path.write_text("")
+    assert load_config(path, base=cfg) == cfg
+    path.write_text("- 1\n- 2\n")
+    with pytest.raises(ValueError, match=r"learner\.yaml: expected a mapping of settings"):
+        load_config(path)
+    path.write_text("critic: {refit: 1}\n")
+    with pytest.raises(ValueError, match=r"learner\.yaml: refit_critic: expected a bool"):
+        load_config(path)
+    with pytest.raises(FileNotFoundError, match="no such learner config file"):
+        load_config(tmp_path / "missing.yaml")

@@ -43,9 +43,18 @@ def register(subparsers: Any) -> None:
         help="continue the interrupted run in RUN from its latest checkpoint "
         "(SKILL, DEMOS, --env and the settings come from the run)",
     )
+    p.add_argument(
+        "--config",
+        type=Path,
+        metavar="YAML",
+        default=None,
+        help="learner settings in YAML, nested as the run's config.json holds them (e.g. "
+        "'practice: {max_trials: 50}'); --max-trials, --batch-size and --seed override "
+        "them; saved with the run",
+    )
     p.add_argument("--max-trials", type=int, default=None, help="practice trial budget")
     p.add_argument("--batch-size", type=int, default=None, help="trials per parallel batch")
-    p.add_argument("--seed", type=int, default=0, help="experiment seed")
+    p.add_argument("--seed", type=int, default=None, help="experiment seed (default 0)")
     add_executor_args(p, workers_help="trials run at once (default: every core)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_learn)
@@ -69,7 +78,7 @@ def run_learn(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from compskill.cli.net import resolve_skill
-    from compskill.learning.config import LearnerConfig
+    from compskill.learning.config import LearnerConfig, load_config
     from compskill.learning.run import learn_run, resolve_task
 
     try:
@@ -110,7 +119,8 @@ def run_learn(args: argparse.Namespace) -> int:
                 }.items()
                 if v is not None
             }
-            config = LearnerConfig.from_dict(kw)
+            base = load_config(args.config) if args.config is not None else None
+            config = LearnerConfig.from_dict(kw, base=base)
     except (ValueError, TypeError, FileNotFoundError) as exc:
         print(f"compskill learn: {exc}", file=sys.stderr)
         return 2

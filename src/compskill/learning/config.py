@@ -20,8 +20,10 @@ flat dict of earlier versions (``{"max_trials": 50, "stride": 10}``).
 from __future__ import annotations
 
 import dataclasses
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from compskill._validation import check_choice, check_int, check_real
@@ -34,6 +36,7 @@ __all__ = [
     "LearnerConfig",
     "PolicyConfig",
     "PracticeConfig",
+    "load_config",
 ]
 
 
@@ -402,3 +405,40 @@ _PARTS: dict[str, type] = {
     "critic": CriticConfig,
     "practice": PracticeConfig,
 }
+
+
+def load_config(
+    path: str | os.PathLike[str], *, base: LearnerConfig | None = None
+) -> LearnerConfig:
+    """The learner's settings from a YAML file (nested or flat, as :meth:`LearnerConfig.from_dict`).
+
+    Parameters
+    ----------
+    path : path-like
+        The YAML file, e.g. ``practice: {max_trials: 50}``; an empty file gives ``base``.
+    base : LearnerConfig, optional
+        The settings the file does not give (default: the defaults).
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist.
+    ValueError
+        If the file is not a YAML mapping, or names an unknown setting (the error names the
+        file, the key and the allowed ones) or an invalid value.
+    """
+    import yaml
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such learner config file")
+    try:
+        settings = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path}: not valid YAML ({exc})") from exc
+    if not isinstance(settings, Mapping):
+        raise ValueError(f"{path}: expected a mapping of settings, got {type(settings).__name__}")
+    try:
+        return LearnerConfig.from_dict(settings, base=base)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: {exc}") from exc
