@@ -278,6 +278,18 @@ def from_pnml(text: str, source: str = "pnml") -> tuple[SkillDefinition, list[st
             group = _child(tool, tag)
             d[tag] = [] if group is None else [v.get("name") for v in _children(group, "variable")]
         d["audit"] = _tool_value(tool, "audit", "net", errors) or []
+    # A final marking (process-mining tools write <finalmarkings>) names the places that hold
+    # tokens when the net is done: read them as success places, not as places of the net.
+    final: dict[str, int] = {}
+    for fm in _children(el_net, "finalmarkings"):
+        el_net.remove(fm)
+        for marking in _children(fm, "marking"):
+            for ref in _children(marking, "place"):
+                pid = ref.get("idref") or ""
+                txt = _child(ref, "text")
+                count = None if txt is None or txt.text is None else txt.text
+                n = _int(count, f"finalmarkings.{pid}", errors, 1)
+                final[pid] = max(final.get(pid, 0), n)
     places: dict[str, dict] = {}
     trans: dict[str, dict] = {}
     arcs: list[ET.Element] = []
@@ -329,6 +341,12 @@ def from_pnml(text: str, source: str = "pnml") -> tuple[SkillDefinition, list[st
             trans[src]["outputs"][dst] = trans[src]["outputs"].get(dst, 0) + w
         else:
             errors.append(f"arcs.{aid}: must join a place and a transition, got {src!r} -> {dst!r}")
+    for pid, n in final.items():
+        if pid not in places:
+            errors.append(f"finalmarkings.{pid}: names no place of the net")
+        elif n > 0 and "role" not in places[pid]:
+            places[pid]["role"] = "success"
+            defaults.append(f"places.{pid}: in the final marking, role 'success'")
     consumed = {p for td in trans.values() for p in td["inputs"]}
     for pid, pd in places.items():
         if "role" not in pd and pid not in consumed:

@@ -1,4 +1,4 @@
-"""Skill files built to exhaust the loader are refused with a named problem, not run."""
+"""Skill and PNML files built to exhaust or confuse the loaders are refused with a named problem."""
 
 from __future__ import annotations
 
@@ -123,3 +123,22 @@ def test_a_40_digit_pnml_marking_is_refused():
 
     with pytest.raises(SkillFileError, match="initialMarking: expected an integer of at most"):
         from_pnml(_chain_pnml(4, marking="9" * 40))
+
+
+def _with_final_marking(doc: str, place: str, count: str = "1") -> str:
+    final = (
+        f'<finalmarkings><marking><place idref="{place}"><text>{count}</text></place>'
+        "</marking></finalmarkings>"
+    )
+    return doc.replace("</page></net>", f"</page>{final}</net>")
+
+
+def test_a_pnml_final_marking_is_read_as_the_success_places():
+    from compskill.petri.export import from_pnml
+
+    skill, defaults = from_pnml(_with_final_marking(_chain_pnml(4), "p3"))
+    assert skill.net.places == ("p0", "p1", "p2", "p3")
+    assert skill.net.place_info("p3").role == "success"
+    assert "places.p3: in the final marking, role 'success'" in defaults
+    with pytest.raises(SkillFileError, match=r"finalmarkings\.nowhere: names no place"):
+        from_pnml(_with_final_marking(_chain_pnml(4), "nowhere"))
