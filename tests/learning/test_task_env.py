@@ -74,17 +74,19 @@ def _task(**kw) -> TaskSpec:
     )
 
 
-def _trial(spec: TaskSpec, **kw):
-    ex = SkillExecutor(
+def _executor(spec: TaskSpec) -> SkillExecutor:
+    return SkillExecutor(
         loads_skill(SKILL).net,
         {},
         spec.make_env(),
         spec.observation_names,
         judge=spec.judge(),
         reset_options=spec.reset_options,
-        **kw,
     )
-    return ex.run(0)
+
+
+def _trial(spec: TaskSpec):
+    return _executor(spec).run(0)
 
 
 def test_the_judge_reads_a_wrappers_info_when_the_task_keeps_wrappers():
@@ -97,14 +99,6 @@ def test_the_judge_reads_a_wrappers_info_when_the_task_keeps_wrappers():
 
 
 def test_reset_options_reach_the_trial_and_a_run_may_override_them():
-    spec = _task(reset_options={"start": 0.9}, unwrap=False)
-    ex = SkillExecutor(
-        loads_skill(SKILL).net,
-        {},
-        spec.make_env(),
-        spec.observation_names,
-        judge=spec.judge(),
-        reset_options=spec.reset_options,
-    )
+    ex = _executor(_task(reset_options={"start": 0.9}, unwrap=False))
     assert ex.run(0).success
     assert not ex.run(0, reset_options={"start": 0.0}).success
