@@ -28,6 +28,8 @@ import contextvars
 import dataclasses
 import multiprocessing as mp
 import os
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import TYPE_CHECKING, Any, Protocol, TypeVar, runtime_checkable
@@ -128,10 +130,26 @@ class JobExecutor(Protocol):
 _WORKER_SHARED: Any = NO_SHARED
 
 
-def _init_worker(shared: Any, threads: int | None) -> None:
-    """Initializer of each LocalExecutor pool worker: the shared argument, BLAS/OpenMP threads."""
+#: Seconds between a pool worker's checks that the process that started it is alive.
+ORPHAN_CHECK_S = 0.5
+
+
+def _exit_when_orphaned(parent: int) -> None:
+    # A worker whose parent was killed (kill -9 leaves no chance to shut the pool down) is
+    # re-parented and would wait on its pipe for good; it ends itself instead.
+    while True:
+        time.sleep(ORPHAN_CHECK_S)
+        if os.getppid() != parent:
+            os._exit(1)
+
+
+def _init_worker(shared: Any, threads: int | None, parent: int | None = None) -> None:
+    """Initializer of each LocalExecutor pool worker: the shared argument, BLAS/OpenMP threads,
+    and a watchdog thread that ends the worker when ``parent`` (the pool's process) is gone."""
     global _WORKER_SHARED
     _WORKER_SHARED = shared
+    if parent is not None:
+        threading.Thread(target=_exit_when_orphaned, args=(parent,), daemon=True).start()
     if threads is not None:
         from threadpoolctl import threadpool_limits
 
@@ -239,7 +257,7 @@ class LocalExecutor:
             max_workers=n_workers,
             mp_context=mp.get_context(method),
             initializer=_init_worker,
-            initargs=(shared, self.threads_per_worker),
+            initargs=(shared, self.threads_per_worker, os.getpid()),
         )
         try:
             if has_shared:
