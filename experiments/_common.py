@@ -21,6 +21,9 @@ from benchmarks._common import make_parser, print_table, write_json
 from compskill.data import DemoSet, load_demos
 
 __all__ = [
+    "QUICK_BUDGET",
+    "QUICK_DEMOS",
+    "QUICK_MISTIMED",
     "demo_parser",
     "demo_plan",
     "load_or_record",
@@ -30,29 +33,55 @@ __all__ = [
     "write_json",
 ]
 
+#: The mentor's search budget (candidates per post-trigger search) of a ``--quick`` run: fewer
+#: candidates than the mentor's default (64-96), so recording is quicker and fails more often.
+QUICK_BUDGET = 8
+#: At most this many demonstrations in a ``--quick`` run.
+QUICK_DEMOS = 6
+#: Release shifts (ms) of the mentor's mistimed attempts that a ``--quick`` run adds where the
+#: critic needs a failed demonstration (the mentor rarely fails one of six).
+QUICK_MISTIMED = (-20, 20)
+
 
 def demo_parser(description: str, *, demos: int, seed: int) -> argparse.ArgumentParser:
     """:func:`make_parser` (``--json``, ``--quick``) with the demonstrations' flags: ``--demos``,
-    ``--seed``, ``--workers`` and ``--demos-file``."""
+    ``--seed``, ``--workers``, ``--demos-file`` and ``--mentor-budget``."""
     parser = make_parser(description)
     parser.add_argument("--demos", type=int, default=demos, help="demonstrations to record")
     parser.add_argument("--seed", type=int, default=seed, help="experiment seed")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--demos-file", help="load the demonstrations from / save them to HDF5")
+    parser.add_argument(
+        "--mentor-budget",
+        type=int,
+        default=None,
+        help="candidates of each of the mentor's post-trigger searches (default: the "
+        f"mentor's own; --quick: {QUICK_BUDGET})",
+    )
     return parser
 
 
-def load_or_record(args: argparse.Namespace) -> tuple[DemoSet, float]:
+def load_or_record(
+    args: argparse.Namespace, mistimed_ms: tuple[int, ...] = ()
+) -> tuple[DemoSet, float]:
     """The demonstrations of ``--demos-file`` if it exists, else ``--demos`` recorded with the
-    simulated mentor (seed ``--seed``; saved to ``--demos-file`` if given); and the seconds the
+    simulated mentor (seed ``--seed``, ``--mentor-budget``; with ``--quick`` at most
+    :data:`QUICK_DEMOS` and the budget :data:`QUICK_BUDGET`; and the mentor's attempts with the
+    release moved by ``mistimed_ms``; saved to ``--demos-file`` if given); and the seconds the
     recording took (nan when loaded)."""
     from compskill.tasks.nunchaku.mentor import record_demos
 
+    budget = args.mentor_budget
+    if args.quick:
+        args.demos = min(args.demos, QUICK_DEMOS)
+        budget = QUICK_BUDGET if budget is None else budget
     path = Path(args.demos_file) if args.demos_file else None
     if path is not None and path.exists():
         return load_demos(path), math.nan
     t0 = time.perf_counter()
-    demos = record_demos(args.demos, args.seed, workers=args.workers)
+    demos = record_demos(
+        args.demos, args.seed, workers=args.workers, budget=budget, mistimed_ms=mistimed_ms
+    )
     took = time.perf_counter() - t0
     if path is not None:
         demos.save(path)

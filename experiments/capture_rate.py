@@ -25,6 +25,7 @@ Usage::
     python experiments/capture_rate.py                  # the default study (about 30 s)
     python experiments/capture_rate.py --json out.json --plot docs/filtering_capture_rate.png
     python experiments/capture_rate.py --variants       # what moves the threshold (minutes)
+    python experiments/capture_rate.py --quick          # a smoke run (seconds), no figure
 
 The seed of every channel is derived from ``--seed`` with ``numpy.random.SeedSequence.spawn``.
 """
@@ -49,6 +50,7 @@ ALGO_HZ = 1000.0
 WARMUP = 0.2
 DEFAULT_RATIOS = (*range(2, 21), *range(22, 41, 2))
 EXTRA_RATIOS = (50, 60, 70, 80)  # the variants also look beyond 40
+QUICK_RATIOS = (5, 10, 15, 30)  # --quick
 FAMILIES = ("sines", "swing")
 
 
@@ -370,12 +372,28 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=0, help="experiment seed (0)")
     p.add_argument("--ratios", type=str, default=None, help="comma-separated ratios")
     p.add_argument("--no-smooth", action="store_true", help="skip the RTS smoother")
-    p.add_argument("--plot", type=Path, default=Path("docs/filtering_capture_rate.png"))
+    p.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        help="figure to write (default docs/filtering_capture_rate.png; none with --quick)",
+    )
     p.add_argument("--no-plot", action="store_true")
     p.add_argument("--json", type=Path, default=None, metavar="OUT")
     p.add_argument("--variants", action="store_true", help="also sweep noise, r, delay, fixed q")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"a smoke run: ratios {QUICK_RATIOS}, 1 seed per family, no figure unless --plot",
+    )
     args = p.parse_args(argv)
+    if args.quick:
+        args.seeds = 1
+        args.ratios = args.ratios or ",".join(map(str, QUICK_RATIOS))
+        args.no_plot = args.no_plot or args.plot is None
+    if args.plot is None:
+        args.plot = Path("docs/filtering_capture_rate.png")
     ratios = (
         DEFAULT_RATIOS if args.ratios is None else tuple(float(x) for x in args.ratios.split(","))
     )

@@ -65,7 +65,15 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _common import demo_parser, demo_plan, load_or_record, print_table, swing_modes, write_json
+from _common import (
+    QUICK_MISTIMED,
+    demo_parser,
+    demo_plan,
+    load_or_record,
+    print_table,
+    swing_modes,
+    write_json,
+)
 from compskill.data import DemoSet
 from compskill.learning import Learner, LearnerConfig, evaluate_skill
 from compskill.learning.policy_data import segments
@@ -410,10 +418,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     if args.quick:
-        # the demonstrations stay: the critic needs a failed one, and the mentor fails rarely
+        # fewer demonstrations (load_or_record), with mistimed attempts: the critic needs a
+        # failed one, and the mentor fails rarely
         args.eval, args.folds = min(args.eval, 4), 2
-    raw, record_s = load_or_record(args)
-    if len(raw) != args.demos:
+    raw, record_s = load_or_record(args, QUICK_MISTIMED if args.quick else ())
+    if sum("attempt_of" not in d.metadata for d in raw) != args.demos:
         raise SystemExit(
             f"--demos-file {args.demos_file}: holds {len(raw)} demos, --demos {args.demos}"
         )

@@ -664,8 +664,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     if args.quick:
-        args.demos, args.swing, args.swing_seconds = min(args.demos, 6), 2, 2.0
-        args.others, args.trials, args.eval_starts = 3, 12, 8
+        args.swing, args.swing_seconds = 1, 1.5  # and fewer demonstrations (load_or_record)
+        args.others, args.trials, args.eval_starts = 2, 6, 4
     t0 = time.perf_counter()
     demos, _ = load_or_record(args)
     bf = [d for d in demos.successes if d.style == "back_and_forth"]

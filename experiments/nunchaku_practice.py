@@ -42,7 +42,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _common import demo_parser, load_or_record, print_table, write_json
+from _common import QUICK_MISTIMED, demo_parser, load_or_record, print_table, write_json
 from compskill.learning import Learner, evaluate_skill
 from compskill.learning.skill import LearnedSkill
 from compskill.learning.tasks import get_task, register_task
@@ -156,9 +156,16 @@ def main(argv: list[str] | None = None) -> int:
         default="back_and_forth",
         help="comma-separated styles whose successful demonstrations train the policies",
     )
+    parser.add_argument(
+        "--save-skill",
+        metavar="DIR",
+        help="save the learned skill there (LearnedSkill.save; nunchaku_release_moment.py --skill)",
+    )
     args = parser.parse_args(argv)
     if args.quick:
         args.trials, args.eval, args.robust = min(args.trials, 8), min(args.eval, 4), 0
+        # fewer demonstrations (load_or_record): mistimed attempts give the critic its failures
+        args.mistimed = args.mistimed or ",".join(map(str, QUICK_MISTIMED))
     t0 = time.perf_counter()
     if args.continue_motion is not None or args.hold_still:
         # the task by name, as the trials' workers look it up
@@ -211,6 +218,8 @@ def main(argv: list[str] | None = None) -> int:
     t1 = time.perf_counter()
     learner.practise(human=grade)
     practice_s = time.perf_counter() - t1
+    if args.save_skill:
+        learner.skill.save(args.save_skill)
     recs = learner.records
     eval_seeds = trial_seeds(np.random.SeedSequence([args.seed, 1]), args.eval)
     records = []

@@ -34,6 +34,7 @@ Usage::
 
     python experiments/nunchaku_release_moment.py --skill runs/demo/skill --starts 40 \\
         --max-delay 40 --json runs/release_moment.json      # about 7 min on 2 cores
+    python experiments/nunchaku_release_moment.py --quick --skill DIR   # 4 starts x 4 delays
 """
 
 from __future__ import annotations
@@ -221,7 +222,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--noise-trials", type=int, default=100, help="trials per start spread")
     args = parser.parse_args(argv)
     if args.quick:
-        args.starts, args.max_delay, args.noise_trials = 6, 4, 4
+        args.starts, args.max_delay, args.noise_trials = 4, 3, 2
+        args.start_noise = args.start_noise.split(",")[0]
     try:
         spreads = [float(v) for v in args.start_noise.split(",") if v.strip()]
     except ValueError:

@@ -1,0 +1,82 @@
+"""Each study of ``experiments/`` runs its ``--quick`` mode to the end and writes its JSON.
+
+The studies run as a user runs them (``python experiments/<study>.py --quick``), in a
+subprocess whose working folder is ``tmp_path``; the nunchaku ones record a few
+demonstrations with the simulated mentor first, which takes minutes on 2 cores (``slow``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
+
+
+def run_quick(study: str, cwd: Path, *args: str) -> str:
+    """Run ``experiments/<study> --quick *args`` in ``cwd``; its stdout (exit status 0)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    res = subprocess.run(
+        [sys.executable, str(EXPERIMENTS / study), "--quick", *args],
+        cwd=cwd,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+    print(f"{study} --quick: {time.perf_counter() - t0:.1f} s wall, {cpu:.1f} s CPU")
+    tail = f"{res.stdout[-4000:]}\n{res.stderr[-4000:]}"
+    assert res.returncode == 0, f"{study}: exit {res.returncode}\n{tail}"
+    return res.stdout
+
+
+def records(path: Path) -> list[dict]:
+    """The records of a study's ``--json`` file (``benchmarks/_common.write_json``)."""
+    data = json.loads(path.read_text())
+    assert data["environment"]["python"]
+    assert data["records"]
+    return data["records"]
+
+
+def test_capture_rate_quick(tmp_path):
+    out = run_quick("capture_rate.py", tmp_path, "--workers", "2", "--json", "out.json")
+    assert "done in" in out
+    data = json.loads((tmp_path / "out.json").read_text())
+    assert [r["ratio"] for r in data["rows"]] == [5.0, 10.0, 15.0, 30.0]
+    assert not list(tmp_path.glob("*.png"))  # no figure without --plot
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(1800)
+@pytest.mark.parametrize("study", ["nunchaku_phases.py", "nunchaku_lfd.py"])
+def test_nunchaku_study_quick(tmp_path, study):
+    out = run_quick(study, tmp_path, "--json", "out.json")
+    assert "|" in out
+    assert all("case" in r for r in records(tmp_path / "out.json"))
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(1800)
+def test_practice_then_release_moment_quick(tmp_path):
+    """The practice study's learned skill is the release-moment study's input."""
+    out = run_quick(
+        "nunchaku_practice.py", tmp_path, "--json", "practice.json", "--save-skill", "skill"
+    )
+    assert "nunchaku practice" in out
+    assert any(r["case"].startswith("learned") for r in records(tmp_path / "practice.json"))
+    out = run_quick(
+        "nunchaku_release_moment.py", tmp_path, "--skill", "skill", "--json", "release.json"
+    )
+    assert "release moment" in out
+    rules = [r["rule"] for r in records(tmp_path / "release.json")]
+    assert rules[0] == "release as the swing-up ends (0 ms)"
