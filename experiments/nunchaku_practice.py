@@ -243,12 +243,13 @@ def main(argv: list[str] | None = None) -> int:
     # the learned policies with the release fired as the swing-up ends (lambda 1): what the
     # learned release plan does without the rebuilt Eq. (4) condition
     at_end = LearnedSkill(
-        learner.skill.skill.copy(),
+        learner.skill.definition.copy(),
         learner.skill.task,
         dict(learner.skill.policies),
         learner.skill.critic,
         learner.skill.demo_weights,
         learner.skill.demo_styles,
+        settings=learner.skill.settings,
     )
     set_condition(at_end.net, "t2", Always(), reason="study: release as the swing-up ends")
     set_fire_prob(at_end.net, "t2", 1.0, reason="study: release as the swing-up ends")
