@@ -17,9 +17,9 @@ import numpy as np
 from _common import make_parser, print_table, write_json
 from compskill.learning.config import LearnerConfig, PracticeConfig
 from compskill.learning.learner import Learner
-from compskill.learning.tasks import get_task
+from compskill.learning.tasks import get_task, skill_file
 from compskill.learning.trials import trial_seeds
-from compskill.petri import builtin_skill, load_skill
+from compskill.petri import load_skill
 from compskill.tasks.pendulum.mentor import record_demos
 
 
@@ -33,7 +33,7 @@ def main() -> None:
 
     demos = record_demos(n_demos, args.seed, workers=None, progress=False)
     learner = Learner(
-        load_skill(builtin_skill("pendulum_swingup")),
+        load_skill(skill_file("pendulum_swingup")),
         demos,
         "pendulum",
         LearnerConfig(practice=PracticeConfig(workers=1), seed=args.seed),

@@ -99,7 +99,7 @@ def learned_payload() -> dict[str, Any]:
     from compskill.learning.config import LearnerConfig, PolicyConfig, PracticeConfig
     from compskill.learning.learner import Learner
     from compskill.learning.tasks import get_task
-    from compskill.petri import builtin_skill, load_skill
+    from compskill.petri import load_skill
     from compskill.tasks.pendulum.mentor import record_demos
 
     spec = get_task(_SKILL_TASK)
@@ -107,7 +107,7 @@ def learned_payload() -> dict[str, Any]:
     config = LearnerConfig(
         policies=PolicyConfig(n_subset=40, max_fit_points=80), practice=PracticeConfig(workers=1)
     )
-    learner = Learner(load_skill(builtin_skill(spec.skill)), demos, spec, config)
+    learner = Learner(load_skill(spec.skill), demos, spec, config)
     return learner.learn_from_demonstrations().payload()
 
 

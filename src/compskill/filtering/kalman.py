@@ -43,7 +43,7 @@ scale free and needs no knowledge of the motion. The direct moment solution (sol
 ``mean(e^2) = mean(S)`` for ``q`` at once) was tried first and oscillated between ``q_min`` and
 large values on sinusoids, because the posterior part of ``S`` lags the change of ``q``; the
 relaxation oscillates too when ``gain * window`` is much above 2 (measured: 0.3 x 16, 0.3 x 32).
-The defaults ``gain = 0.1``, ``window = 16`` gave, in ``benchmarks/study_capture_rate.py``
+The defaults ``gain = 0.1``, ``window = 16`` gave, in ``experiments/capture_rate.py``
 (30 Hz camera, one frame of delay, sampling 10-40 times the bandwidth), velocity errors within
 3 % of the best fixed ``q`` chosen afresh for each bandwidth, and much better than one fixed
 ``q`` for all bandwidths. With ``adaptive=False``, ``q`` stays at its initial value.

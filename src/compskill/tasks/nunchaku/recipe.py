@@ -3,7 +3,7 @@ grade of a practice trial and the demonstrations the policies learn from.
 
 These are the choices that the studies measured (``docs/nunchaku_lfd.md`` for the forms,
 ``docs/nunchaku_practice.md`` for practice); ``compskill demo`` (the main job) and
-``benchmarks/study_nunchaku_practice.py`` both build on them.
+``experiments/nunchaku_practice.py`` both build on them.
 
 * :func:`composite_skill`: the mentor's net ``nunchaku_flip`` (Fig. 5) with t1 (the swing-up)
   one contextual motion from the state at its start, started once, and t2 (the release) the
