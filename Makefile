@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.compskill-installed
 DEMO_OUT ?= runs/demo
 
-.PHONY: demo demo-pendulum test lint venv clean
+.PHONY: demo demo-pendulum test test-experiments lint venv clean
 
 venv: $(STAMP)
 
@@ -26,6 +26,10 @@ demo-pendulum: $(STAMP)
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest
+
+# The nunchaku studies' quick modes (experiments/README.md), left out of `make test`.
+test-experiments: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/python -m pytest -m experiments tests/experiments
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks experiments

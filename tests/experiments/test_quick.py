@@ -56,7 +56,7 @@ def test_capture_rate_quick(tmp_path):
     assert not list(tmp_path.glob("*.png"))  # no figure without --plot
 
 
-@pytest.mark.slow
+@pytest.mark.experiments
 @pytest.mark.timeout(1800)
 @pytest.mark.parametrize("study", ["nunchaku_phases.py", "nunchaku_lfd.py"])
 def test_nunchaku_study_quick(tmp_path, study):
@@ -65,7 +65,7 @@ def test_nunchaku_study_quick(tmp_path, study):
     assert all("case" in r for r in records(tmp_path / "out.json"))
 
 
-@pytest.mark.slow
+@pytest.mark.experiments
 @pytest.mark.timeout(1800)
 def test_practice_then_release_moment_quick(tmp_path):
     """The practice study's learned skill is the release-moment study's input."""
