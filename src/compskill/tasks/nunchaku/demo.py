@@ -401,10 +401,12 @@ def _file_forms_config(learner: Any) -> Any:
     """The learner's settings for the skill file's own forms: the same, without one_rhythm
     and explore (which name policies those forms do not have), conditions learned by Eq. (4)
     from the demonstrations (the skill file's t2 is a threshold to learn)."""
-    import dataclasses
-
-    return dataclasses.replace(
-        learner.config, one_rhythm=(), explore=(), learn_conditions=True, max_trials=0
+    return learner.config.replace(
+        {
+            "policies": {"one_rhythm": (), "learn_conditions": True},
+            "exploration": {"policies": ()},
+            "practice": {"max_trials": 0},
+        }
     )
 
 
