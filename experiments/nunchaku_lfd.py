@@ -163,7 +163,7 @@ def _plan_release_rows(subset, mode, eval_seeds, args) -> tuple[list[dict[str, A
             d["transitions"]["t2"]["condition"] = {"kind": "always"}
             skill_def = skill_from_dict(d, source=f"{NUNCHAKU.skill} (release at end of swing)")
         config = _swing_config(args, 3.0)
-        config.learn_conditions = trigger == "Eq. (4)"
+        config.policies.learn_conditions = trigger == "Eq. (4)"
         lfd = Learner(skill_def, subset, NUNCHAKU, config).learn_from_demonstrations()
         cases.append((trigger, "GP state -> plan", lfd, None))
         for d in mode:
@@ -205,11 +205,13 @@ def _evaluate(case: str, lfd, eval_seeds, workers: int, learn_s: float | None = 
 
 def _swing_config(args, n_std: float) -> LearnerConfig:
     """The learner's settings of the contextual swing-up variants."""
-    return LearnerConfig(
-        workers=args.workers,
-        seed=args.seed,
-        n_knots={"swing": args.swing_knots, "default": 10},
-        condition_n_std=n_std,
+    return LearnerConfig.from_dict(
+        {
+            "workers": args.workers,
+            "seed": args.seed,
+            "n_knots": {"swing": args.swing_knots, "default": 10},
+            "condition_n_std": n_std,
+        }
     )
 
 
@@ -466,7 +468,7 @@ def main(argv: list[str] | None = None) -> int:
         rows = [_knot_replay(demos[i], names, n_knots) for i in ok]
         records.append(_rate_record(f"knot replay K={n_knots}", rows, time.perf_counter() - t0))
         details[f"knot_replay_{n_knots}"] = rows
-    cfg = LearnerConfig(workers=args.workers, seed=args.seed)
+    cfg = LearnerConfig.from_dict({"workers": args.workers, "seed": args.seed})
     for variant in VARIANTS:
         skill_def = _skill(variant)
         t0 = time.perf_counter()
