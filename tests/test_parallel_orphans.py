@@ -36,7 +36,7 @@ def _alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
-@pytest.mark.parametrize("method", ["fork", "spawn"])
+@pytest.mark.parametrize("method", ["fork", "spawn", "forkserver"])
 def test_workers_end_when_the_parent_is_killed(tmp_path, method):
     script = tmp_path / "pool.py"
     script.write_text(SCRIPT)

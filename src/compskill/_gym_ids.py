@@ -50,8 +50,10 @@ class _RegisterAfterImport:
             exec_module(module)
             try:
                 register_envs()
-            except Exception:
-                pass
+            except Exception as exc:
+                import warnings
+
+                warnings.warn(f"compskill: Gymnasium ids not registered: {exc}", stacklevel=2)
 
         loader.exec_module = exec_then_register  # type: ignore[method-assign]
         return spec

@@ -134,22 +134,35 @@ _WORKER_SHARED: Any = NO_SHARED
 ORPHAN_CHECK_S = 0.5
 
 
-def _exit_when_orphaned(parent: int) -> None:
-    # A worker whose parent was killed (kill -9 leaves no chance to shut the pool down) is
-    # re-parented and would wait on its pipe for good; it ends itself instead.
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _exit_when_orphaned(parent: int, pool: int) -> None:
+    # A worker whose pool's process was killed (kill -9 leaves no chance to shut the pool
+    # down) would wait on its pipe for good; it ends itself instead. Its parent is the pool's
+    # process (fork, spawn) or the forkserver, which outlives the pool's process.
     while True:
         time.sleep(ORPHAN_CHECK_S)
-        if os.getppid() != parent:
+        if os.getppid() != parent or not _alive(pool):
             os._exit(1)
 
 
-def _init_worker(shared: Any, threads: int | None, parent: int | None = None) -> None:
+def _init_worker(shared: Any, threads: int | None, pool: int | None = None) -> None:
     """Initializer of each LocalExecutor pool worker: the shared argument, BLAS/OpenMP threads,
-    and a watchdog thread that ends the worker when ``parent`` (the pool's process) is gone."""
+    and a watchdog thread that ends the worker when ``pool`` (the pid of the pool's process)
+    or the worker's parent is gone."""
     global _WORKER_SHARED
     _WORKER_SHARED = shared
-    if parent is not None:
-        threading.Thread(target=_exit_when_orphaned, args=(parent,), daemon=True).start()
+    if pool is not None:
+        watch = (os.getppid(), pool)
+        threading.Thread(target=_exit_when_orphaned, args=watch, daemon=True).start()
     if threads is not None:
         from threadpoolctl import threadpool_limits
 

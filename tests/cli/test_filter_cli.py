@@ -75,11 +75,7 @@ def test_filter_command_options(tmp_path):
         ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--rate-out", "0"], r"rate_out: must be in \(0, inf\)"),
         ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--rate-out", "5"], "rate_out: must be >= rate_in"),
         ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--rate-in", "30"], "rate_in: the samples arrive"),
-        (
-            "t,j1\n0.0,1\n0.1,2\n0.2,3\n",
-            ["--order", "-1"],
-            r"order: expected an integer in \[0, 8\]",
-        ),
+        ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--order", "-1"], r"order: must be in \[0, inf\]"),
         ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--order", "0"], "order: must be >= 1 to write"),
         ("t,j1\n0.0,1\n0.1,2\n0.2,3\n", ["--meas-std", "0"], "meas_std: expected values > 0"),
     ],

@@ -142,3 +142,9 @@ def test_a_pnml_final_marking_is_read_as_the_success_places():
     assert "places.p3: in the final marking, role 'success'" in defaults
     with pytest.raises(SkillFileError, match=r"finalmarkings\.nowhere: names no place"):
         from_pnml(_with_final_marking(_chain_pnml(4), "nowhere"))
+
+
+def test_nesting_reached_through_aliases_counts():
+    lines = ["a0: &a0 [x]"] + [f"a{i}: &a{i} [*a{i - 1}]" for i in range(1, MAX_YAML_DEPTH + 5)]
+    with pytest.raises(SkillFileError, match="levels through its aliases"):
+        loads_skill("\n".join(lines) + "\n" + BASE)

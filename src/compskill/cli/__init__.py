@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import os
 import sys
 from collections.abc import Sequence
 
@@ -37,9 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``compskill`` command; return its exit status."""
-    # Offscreen rendering (videos) without a display: EGL unless the user chose a backend.
-    # MuJoCo reads this when it is first imported, which the commands do lazily.
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    # Offscreen rendering (videos) without a display: ``import compskill`` chose EGL there.
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "func", None) is None:

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compskill._validation import as_float_array, check_real
+from compskill._validation import as_float_array, check_int, check_real
 from compskill.filtering.kalman import DualRateKalmanFilter
 from compskill.filtering.smoother import rts_smooth
 from compskill.filtering.taylor import TaylorModel
@@ -180,7 +180,8 @@ def filter_samples(
     delay = check_real(delay, "delay", low=0.0)
     if not math.isfinite(delay):
         raise ValueError(f"delay: expected a finite number, got {delay!r}")
-    if isinstance(order, bool) or not isinstance(order, int) or not 0 <= order <= MAX_ORDER:
+    order = check_int(order, "order", low=0)
+    if order > MAX_ORDER:
         raise ValueError(
             f"order: expected an integer in [0, {MAX_ORDER}] (higher orders fit the noise and "
             f"diverge), got {order!r}"

@@ -140,8 +140,9 @@ class TaskSpec:
         ``idle_control``: for every policy, or for the named ones
         (:class:`~compskill.runtime.executor.SkillExecutor`).
     primitives : dict of str to str, optional
-        The motion primitive (a name registered with
-        :func:`compskill.runtime.primitives.register_primitive`) whose parameters a contextual
+        The motion primitive (``"module:attr"`` of a
+        :class:`~compskill.runtime.primitives.MotionPrimitive`, or a name registered with
+        :func:`~compskill.runtime.primitives.register_primitive`) whose parameters a contextual
         policy predicts, by policy name, where the skill makes that policy contextual; the
         other contextual policies predict their controls at knots.
     reset_options : dict, optional
@@ -229,8 +230,10 @@ def _load_ref(ref: str) -> TaskSpec:
         raise ValueError(f"task: expected 'module:attr', got {ref!r}")
     try:
         module = importlib.import_module(module_name)
-    except ModuleNotFoundError as exc:
-        raise ValueError(f"task {ref!r}: cannot import module {module_name!r} ({exc})") from exc
+    except Exception as exc:
+        raise ValueError(
+            f"task {ref!r}: cannot import module {module_name!r} ({type(exc).__name__}: {exc})"
+        ) from exc
     spec = module
     for part in attr.split("."):
         spec = getattr(spec, part, None)
@@ -294,8 +297,16 @@ def as_task(task: TaskSpec | str) -> TaskSpec:
     if not isinstance(task, TaskSpec):
         raise TypeError(f"task: expected a TaskSpec or a task name, got {type(task).__name__}")
     try:
-        get_task(task.key)
+        known = get_task(task.key)
     except ValueError:
+        known = None
+    if known is not task and known != task:
+        if task.ref:
+            raise ValueError(
+                f"task: this TaskSpec differs from the one its reference {task.ref!r} gives, "
+                "which worker processes would import; give it a name of its own "
+                "(dataclasses.replace(spec, name=..., ref=''))"
+            )
         register_task(task)
     return task
 

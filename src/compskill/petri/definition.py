@@ -214,7 +214,11 @@ def _check_nodes(root: yaml.Node, errors: list[str]) -> None:
                     seen[k] = key.start_mark.line
         stack.append((node, path, depth, True))
         stack += [(c, sub, depth + 1, False) for c, sub in reversed(children) if id(c) not in sizes]
-    if sizes.get(id(root), 0) > MAX_YAML_NODES:
+    if depth_of.get(id(root), 0) > MAX_YAML_DEPTH:
+        errors.append(
+            f"(top level): nested deeper than {MAX_YAML_DEPTH} levels through its aliases"
+        )
+    elif sizes.get(id(root), 0) > MAX_YAML_NODES:
         errors.append(
             f"(top level): the document expands to {sizes[id(root)]:,} nodes through its "
             f"aliases, at most {MAX_YAML_NODES:,} are allowed"
