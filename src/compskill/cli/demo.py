@@ -38,11 +38,19 @@ def _jobs() -> dict[str, Any]:
     for name in task_names():
         try:
             module_name = get_task(name).demo
-        except (ValueError, TypeError, ImportError) as exc:
+            if not module_name:
+                continue
+            module = importlib.import_module(module_name)
+            missing = [k for k in _COMMON if k not in getattr(module, "DEFAULTS", {})]
+            if missing or not callable(getattr(module, "run", None)):
+                raise TypeError(
+                    f"its main job {module_name} needs DEFAULTS with {list(_COMMON)} and run(args)"
+                    + (f" (DEFAULTS lacks {missing})" if missing else "")
+                )
+        except Exception as exc:
             print(f"compskill demo: task {name!r} skipped: {exc}", file=sys.stderr)
             continue
-        if module_name:
-            jobs[name] = importlib.import_module(module_name)
+        jobs[name] = module
     return jobs
 
 
@@ -81,7 +89,12 @@ def register(subparsers: Any) -> None:
     own: dict[str, tuple[str, ...]] = {}
     for name, module in jobs.items():
         before = {a.dest for a in p._actions}
-        module.add_arguments(p.add_argument_group(f"{name} only"))
+        add = getattr(module, "add_arguments", None)
+        if add is not None:
+            try:
+                add(p.add_argument_group(f"{name} only"))
+            except argparse.ArgumentError as exc:  # an option another task already has
+                print(f"compskill demo: task {name!r}: {exc}", file=sys.stderr)
         own[name] = tuple(a.dest for a in p._actions if a.dest not in before)
     p.set_defaults(func=run, _jobs=jobs, _own_options=own)
 

@@ -55,6 +55,7 @@ from compskill.tasks.nunchaku._model import (
     BodyLimits,
     NunchakuParams,
 )
+from compskill.tasks.nunchaku._names import ACTION_NAMES, OBSERVATION_NAMES
 from compskill.tasks.nunchaku._physics import CatchRule, NunchakuPhysics
 
 __all__ = [
@@ -66,23 +67,6 @@ __all__ = [
     "NunchakuParams",
 ]
 
-OBSERVATION_NAMES: tuple[str, ...] = (
-    *(f"q{j}" for j in range(1, 7)),
-    *(f"dq{j}" for j in range(1, 7)),
-    *(f"tau{j}" for j in range(1, 7)),
-    "hand_closure",
-    "touch_fingers",
-    "touch_palm",
-    "touch_back",
-    "wrist_fx",
-    "wrist_fy",
-    "wrist_fz",
-    "wrist_tx",
-    "wrist_ty",
-    "wrist_tz",
-    "wrist_force",
-)
-ACTION_NAMES: tuple[str, ...] = (*(f"dq{j}_cmd" for j in range(1, 7)), "hand_cmd")
 
 _NOISE_STD = np.array(
     [1e-4] * 6 + [1e-3] * 6 + [0.05] * 6 + [0.005] + [0.1] * 3 + [0.05] * 3 + [0.005] * 3 + [0.05]

@@ -51,14 +51,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from compskill.data import DemoSet
 from compskill.learning.tasks import TaskSpec
 from compskill.runtime.safety import SafetyLimits
-from compskill.tasks.nunchaku.env import OBSERVATION_NAMES
+
+if TYPE_CHECKING:
+    from compskill.data import DemoSet
+from compskill.tasks.nunchaku._names import OBSERVATION_NAMES
 
 __all__ = [
     "JOINT_MARGIN",
