@@ -35,7 +35,8 @@ def _ok(proc: subprocess.CompletedProcess) -> str:
 
 
 def test_no_file_under_src_names_the_plugin():
-    named = [p for p in SRC.rglob("*") if p.is_file() and b"reach_plugin" in p.read_bytes()]
+    package = SRC / "compskill"  # not the install's metadata, which copies the README
+    named = [p for p in package.rglob("*") if p.is_file() and b"reach_plugin" in p.read_bytes()]
     assert named == []
 
 
