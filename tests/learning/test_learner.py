@@ -594,3 +594,12 @@ def test_evaluation_seeds_are_a_stream_of_their_own():
         evaluation_seeds(1, 0)
     with pytest.raises(ValueError, match="seed"):
         evaluation_seeds(-1, 5)
+
+
+def test_skills_from_the_python_api_carry_their_runtime_settings(tmp_path):
+    learner = _learner(decision_period=0.25)
+    skill = learner.learn_from_demonstrations()
+    assert skill.settings.decision_period == 0.25
+    assert learner.lfd_skill.settings == skill.settings
+    skill.save(tmp_path / "s")
+    assert LearnedSkill.load(tmp_path / "s").executor().decision_period == 0.25

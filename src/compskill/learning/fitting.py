@@ -237,7 +237,8 @@ class DemoFitter:
             k,
             None if knot_times is None or primitive is not None else np.asarray(knot_times),
             data.source[gp.subset_indices_],
-            None if primitive is None else primitive.name,
+            # the task's reference (module:attr), which any process can import
+            None if primitive is None else self.spec.primitives[self.inputs(state, name)],
         )
 
     def _make_gp(self, state: PracticeState, name: str, data: PolicyData, form: str) -> GPPolicy:

@@ -46,7 +46,7 @@ from compskill.learning.evaluate import demo_weight_by_style, evaluate_skill
 from compskill.learning.exploration import Exploration
 from compskill.learning.fitting import DemoFitter
 from compskill.learning.practice import HumanCallback, Practice
-from compskill.learning.skill import LearnedSkill
+from compskill.learning.skill import LearnedSkill, task_settings
 from compskill.learning.state import PracticeState, TrialRecord
 from compskill.learning.tasks import TaskSpec, as_task, condition_input_names
 from compskill.petri import SkillDefinition
@@ -211,6 +211,11 @@ class Learner:
             state.demo_weights.copy(),
             styles,
             {**meta, "stage": "lfd_only"},
+        )
+        # the settings practice runs the trials with go with the skills, so that a saved skill
+        # runs its trials again on its own (LearnedSkill.settings)
+        state.skill.settings = state.lfd_skill.settings = task_settings(
+            self.spec, self.config.practice.decision_period
         )
         return state.skill
 

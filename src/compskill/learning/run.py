@@ -225,14 +225,14 @@ def learn_run(
             },
         )
     learner = Learner(definition, demo_set, spec, config)
-    # the settings the practice trials run with go with the skills (LearnedSkill.settings)
-    settings = task_settings(spec, config.practice.decision_period)
     if resume and has_checkpoint(out):
         load_checkpoint(learner, out)
-        learner.skill.settings = learner.lfd_skill.settings = settings
+        # a checkpoint written before skills carried their settings
+        settings = task_settings(spec, config.practice.decision_period)
+        for skill in (learner.skill, learner.lfd_skill):
+            skill.settings = skill.settings or settings
     else:
         learner.learn_from_demonstrations()
-        learner.skill.settings = learner.lfd_skill.settings = settings
         learner.lfd_skill.save(out / "lfd_skill")
         save_checkpoint(learner, out)
 
