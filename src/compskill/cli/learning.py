@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from compskill.cli._executor import add_executor_args, executor_from_args
+from compskill.learning.report import summary_rows, summary_table
 from compskill.parallel import use_executor
 
 __all__ = ["register", "summary_rows"]
@@ -155,7 +156,7 @@ def run_learn(args: argparse.Namespace) -> int:
         print(f"compskill learn: {exc}", file=sys.stderr)
         return 1
     bar.close()
-    print(_table(out))
+    print(summary_table(out))
     print(f"learned: {learner.learned()} after {len(learner.records)} trials -> {out}")
     return 0
 
@@ -191,7 +192,7 @@ def run_run(args: argparse.Namespace) -> int:
         print(f"compskill run: {exc}", file=sys.stderr)
         return 2
     bar.close()
-    print(_table(args.run))
+    print(summary_table(args.run))
     return 0
 
 
@@ -206,36 +207,6 @@ def run_report(args: argparse.Namespace) -> int:
         )
         return 2
     paths = write_plots(args.run)
-    print(_table(args.run))
+    print(summary_table(args.run))
     print("plots: " + ", ".join(str(p) for p in paths))
     return 0
-
-
-def summary_rows(summary: dict[str, Any]) -> list[tuple[str, Any]]:
-    """The rows of the summary table, in a fixed order (keys that are present)."""
-    keys = [
-        "task",
-        "trials",
-        "learned",
-        "success_rate_final",
-        "graded_success_rate_final",
-        "eval_success_rate",
-        "eval_trials",
-        "lfd_only_success_rate",
-        "replay_success_rate",
-        "critic_accuracy",
-        "added_transitions",
-        "adaptations",
-        "demo_weight_by_style",
-        "eval_failures",
-        "lfd_only_failures",
-        "wall_s",
-    ]
-    return [(k, summary[k]) for k in keys if k in summary]
-
-
-def _table(run: Path) -> str:
-    from compskill.learning.report import format_table
-
-    summary = json.loads((run / "summary.json").read_text())
-    return format_table(summary_rows(summary), title=f"summary of {run}")

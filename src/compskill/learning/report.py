@@ -25,7 +25,7 @@ import numpy as np
 
 from compskill._io import atomic_path
 
-__all__ = ["format_table", "write_plots"]
+__all__ = ["format_table", "summary_rows", "summary_table", "write_plots"]
 
 
 def _moving(values: np.ndarray, window: int) -> np.ndarray:
@@ -176,3 +176,34 @@ def format_table(rows: list[tuple[str, Any]], title: str = "") -> str:
     out += [f"| {k.ljust(w)} | {x.ljust(v)} |" for k, x in cells]
     out.append(line)
     return "\n".join(out)
+
+
+def summary_rows(summary: dict[str, Any]) -> list[tuple[str, Any]]:
+    """The rows of the summary table, in a fixed order (keys that are present)."""
+    keys = [
+        "task",
+        "trials",
+        "learned",
+        "success_rate_final",
+        "graded_success_rate_final",
+        "eval_success_rate",
+        "eval_trials",
+        "lfd_only_success_rate",
+        "replay_success_rate",
+        "critic_accuracy",
+        "added_transitions",
+        "adaptations",
+        "demo_weight_by_style",
+        "eval_failures",
+        "lfd_only_failures",
+        "wall_s",
+    ]
+    return [(k, summary[k]) for k in keys if k in summary]
+
+
+def summary_table(run: str | os.PathLike[str]) -> str:
+    """The summary table of the run folder ``run`` (its ``summary.json``), as printed by the
+    commands."""
+    run = Path(run)
+    summary = json.loads((run / "summary.json").read_text())
+    return format_table(summary_rows(summary), title=f"summary of {run}")

@@ -163,8 +163,8 @@ def _check(args: argparse.Namespace) -> str | None:
 def run(args: argparse.Namespace) -> int:
     """The nunchaku main job (see the module docstring)."""
     from compskill._io import atomic_write_json
-    from compskill.cli.learning import _table
     from compskill.data import load_demos
+    from compskill.learning.report import summary_table
     from compskill.learning.run import evaluate_run, learn_run
     from compskill.tasks.nunchaku.mentor import record_demos
     from compskill.tasks.nunchaku.recipe import (
@@ -287,7 +287,7 @@ def run(args: argparse.Namespace) -> int:
         _update_readme(Path(args.readme), out, summary)
     else:
         print("[5/5] README not updated (--readme not given)")
-    print(_table(out))
+    print(summary_table(out))
     print(_results_table(summary))
     print("files: " + ", ".join(str(p.relative_to(out)) for p in paths))
     print(f"done in {summary['demo_wall_s']:.0f} s -> {out}")

@@ -64,9 +64,8 @@ def run(args: argparse.Namespace) -> int:
     """Record, learn, evaluate, report; print the results table."""
     from tqdm import tqdm
 
-    from compskill.cli.learning import _table
     from compskill.learning.config import LearnerConfig, PracticeConfig
-    from compskill.learning.report import write_plots
+    from compskill.learning.report import summary_table, write_plots
     from compskill.learning.run import evaluate_run, learn_run
     from compskill.tasks.pendulum.mentor import record_demos
     from compskill.tasks.pendulum.spec import PENDULUM
@@ -136,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     from compskill._io import atomic_write_json
 
     atomic_write_json(out / "summary.json", summary)
-    print(_table(out))
+    print(summary_table(out))
     print("files: " + ", ".join(str(p.relative_to(out)) for p in paths))
     print(f"done in {summary['demo_wall_s']:.0f} s -> {out}")
     return 0
