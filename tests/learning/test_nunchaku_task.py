@@ -215,7 +215,7 @@ def test_composite_nunchaku_learner_runs_end_to_end(tmp_path):
     learner = Learner(skill_def, align_demos(raw, list(skill_def.net.transitions)), NUNCHAKU, cfg)
     lfd = learner.learn_from_demonstrations()
     assert lfd.net.audit[-1].action == "set_duration"
-    assert lfd.policies["release"].primitive == "nunchaku_plan"
+    assert lfd.policies["release"].primitive == NUNCHAKU.primitives["release"]
     assert len(lfd.policies["swing"].knot_times) == 100
     skill = learner.practise()
     tries = learner.exploration.plans["release"].bandit.tries
