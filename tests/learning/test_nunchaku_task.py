@@ -223,7 +223,7 @@ def test_composite_nunchaku_learner_runs_end_to_end(tmp_path):
     assert learner.best_tried("release") is not None
     skill.save(tmp_path / "skill")
     again = LearnedSkill.load(tmp_path / "skill")
-    assert again.policies["release"].primitive == "nunchaku_plan"
+    assert again.policies["release"].primitive == NUNCHAKU.primitives["release"]
     assert again.runtime_policies()["release"].exemplars is None
 
 
