@@ -60,9 +60,13 @@ def test_a_users_task_records_learns_runs_and_reports_through_the_cli(tmp_path):
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["task"] == REF and summary["eval_trials"] == 6
     assert 0.0 <= summary["eval_success_rate"] <= 1.0
-    report = _ok(_compskill(tmp_path, "report", "run"))
+    report = _ok(_compskill(tmp_path, "report", "run", "--no-video"))
     assert "eval_success_rate" in report
     assert any((tmp_path / "run" / "plots").glob("*.png"))
+    # the task's own report hook ran after the generic plots, with the options given
+    hooked = json.loads((tmp_path / "run" / "reach_report.json").read_text())
+    assert hooked == {"trials": 4, "video": False}
+    assert "reach_report.json" in report
 
 
 def test_an_unimportable_reference_is_named(tmp_path):

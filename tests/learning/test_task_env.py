@@ -102,3 +102,30 @@ def test_reset_options_reach_the_trial_and_a_run_may_override_them():
     ex = _executor(_task(reset_options={"start": 0.9}, unwrap=False))
     assert ex.run(0).success
     assert not ex.run(0, reset_options={"start": 0.0}).success
+
+
+def test_a_tasks_hooks_import_by_module_and_function_and_name_what_is_wrong():
+    import dataclasses
+
+    import pytest
+
+    from compskill.learning.report import write_plots
+    from compskill.learning.tasks import get_task
+
+    spec = get_task("pendulum")
+    from compskill.tasks.pendulum.mentor import record_demos
+
+    assert spec.hook("record") is record_demos
+    assert dataclasses.replace(spec, report="").hook("report") is None
+    assert (
+        dataclasses.replace(spec, report="compskill.learning.report:write_plots").hook("report")
+        is write_plots
+    )
+    with pytest.raises(ValueError, match="field_name: expected 'record' or 'report'"):
+        spec.hook("demo")
+    with pytest.raises(ValueError, match="report: expected 'module:function', got 'nocolon'"):
+        dataclasses.replace(spec, report="nocolon").hook("report")
+    with pytest.raises(ImportError, match=r"report: module compskill\.absent_module is missing"):
+        dataclasses.replace(spec, report="compskill.absent_module:f").hook("report")
+    with pytest.raises(ImportError, match="has no function 'absent'"):
+        dataclasses.replace(spec, report="compskill.learning.report:absent").hook("report")

@@ -69,8 +69,11 @@ def register(subparsers: Any) -> None:
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=run_run)
 
-    s = subparsers.add_parser("report", help="plot a run and print its summary")
+    s = subparsers.add_parser(
+        "report", help="plot a run (the generic plots and its task's own) and print its summary"
+    )
     s.add_argument("run", metavar="RUN", type=Path, help="run folder")
+    s.add_argument("--no-video", action="store_true", help="no videos from the task's hook")
     s.set_defaults(func=run_report)
 
 
@@ -198,15 +201,13 @@ def run_run(args: argparse.Namespace) -> int:
 
 def run_report(args: argparse.Namespace) -> int:
     """``compskill report``."""
-    from compskill.learning.report import write_plots
+    from compskill.learning.report import write_report
 
-    if not (args.run / "skill" / "learned.json").exists():
-        print(
-            f"compskill report: {args.run} is not a run folder (no skill/learned.json)",
-            file=sys.stderr,
-        )
+    try:
+        paths = write_report(args.run, video=not args.no_video)
+    except (FileNotFoundError, ValueError, ImportError) as exc:
+        print(f"compskill report: {exc}", file=sys.stderr)
         return 2
-    paths = write_plots(args.run)
     print(summary_table(args.run))
     print("plots: " + ", ".join(str(p) for p in paths))
     return 0

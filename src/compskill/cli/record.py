@@ -12,7 +12,6 @@ seed, *, workers, progress, env_kwargs) -> DemoSet``.
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 import time
 from collections.abc import Callable
@@ -48,24 +47,14 @@ def load_recorder(task: str) -> Callable[..., DemoSet]:
     from compskill.learning.tasks import get_task
 
     spec = get_task(task)
-    module_name, _, func_name = spec.record.partition(":")
-    if not module_name or not func_name:
-        raise TaskUnavailableError(
-            f"task {task!r} has no mentor to record with (TaskSpec.record is {spec.record!r}; "
-            "expected 'module:function')"
-        )
     try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError as exc:
-        if exc.name is not None and module_name.startswith(exc.name):
-            raise TaskUnavailableError(
-                f"task {task!r} is not available: its mentor module {module_name} is missing"
-            ) from exc
-        raise
-    func = getattr(module, func_name, None)
+        func = spec.hook("record")
+    except (ValueError, ImportError) as exc:
+        raise TaskUnavailableError(f"task {task!r} is not available: {exc}") from exc
     if func is None:
         raise TaskUnavailableError(
-            f"task {task!r} is not available: {module_name} has no function {func_name!r}"
+            f"task {task!r} has no mentor to record with (TaskSpec.record is empty; "
+            "expected 'module:function')"
         )
     return func
 

@@ -11,6 +11,10 @@ Writes into ``RUN/plots/``:
 * ``transition_scores.png``: the graded score of each transition against trial;
 * ``net.png``: the final net drawn with its learned probabilities and conditions.
 
+:func:`write_report` adds what the run's task draws itself (its
+:attr:`~compskill.learning.tasks.TaskSpec.report` hook: for the nunchaku, t2's condition and
+videos of the learned skill).
+
 matplotlib is imported here only, so the rest of compskill does not need it.
 """
 
@@ -25,7 +29,7 @@ import numpy as np
 
 from compskill._io import atomic_path
 
-__all__ = ["format_table", "summary_rows", "summary_table", "write_plots"]
+__all__ = ["format_table", "summary_rows", "summary_table", "write_plots", "write_report"]
 
 
 def _moving(values: np.ndarray, window: int) -> np.ndarray:
@@ -199,6 +203,32 @@ def summary_rows(summary: dict[str, Any]) -> list[tuple[str, Any]]:
         "wall_s",
     ]
     return [(k, summary[k]) for k in keys if k in summary]
+
+
+def write_report(run: str | os.PathLike[str], *, video: bool = True) -> list[Path]:
+    """The generic plots (:func:`write_plots`) and then the run's task's own (its
+    :attr:`~compskill.learning.tasks.TaskSpec.report` hook, called as ``hook(run,
+    video=video)``); returns the paths written.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``run`` is not a run folder (no ``skill/learned.json``).
+    ValueError, ImportError
+        If the run's task is unknown or its hook does not import.
+    """
+    from compskill.learning.run import resolve_task
+
+    run = Path(run)
+    meta = run / "skill" / "learned.json"
+    if not meta.is_file():
+        raise FileNotFoundError(f"{run}: not a run folder (no skill/learned.json)")
+    paths = write_plots(run)
+    task = json.loads((run / "config.json").read_text())["task"]
+    hook = resolve_task(task).hook("report")
+    if hook is not None:
+        paths += list(hook(run, video=video))
+    return paths
 
 
 def summary_table(run: str | os.PathLike[str]) -> str:

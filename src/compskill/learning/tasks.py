@@ -126,6 +126,10 @@ class TaskSpec:
     demo : str
         ``"module"`` of the task's main job (``compskill demo --task``): it offers
         ``add_arguments(group)``, ``DEFAULTS`` and ``run(args) -> int``; empty for none.
+    report : str
+        ``"module:function"`` of the task's report hook, ``report(run, *, video) -> list of
+        Path``: the plots and media a run folder of this task gets beyond the generic ones
+        (``compskill report``, :func:`compskill.learning.report.write_report`); empty for none.
     idle_control : tuple of float, optional
         The control while the net waits in a place with no action running (default zeros;
         a hand that must keep holding needs its closure here).
@@ -174,6 +178,7 @@ class TaskSpec:
     continue_motion: bool | tuple[str, ...] = False
     extra: dict[str, Any] = field(default_factory=dict)
     demo: str = ""
+    report: str = ""
     reset_options: dict[str, Any] = field(default_factory=dict)
     unwrap: bool = True
     ref: str = ""
@@ -182,6 +187,43 @@ class TaskSpec:
     def key(self) -> str:
         """What :func:`get_task` finds this task by in any process (``ref``, else ``name``)."""
         return self.ref or self.name
+
+    def hook(self, field_name: str) -> Callable[..., Any] | None:
+        """The function a ``"module:function"`` field names (:attr:`record`, :attr:`report`),
+        imported; None when the field is empty.
+
+        Raises
+        ------
+        ValueError
+            If ``field_name`` is not such a field, or its value is not ``"module:function"``.
+        ImportError
+            If the module does not import or has no such function (the message names the task,
+            the field and the module).
+        """
+        if field_name not in ("record", "report"):
+            raise ValueError(f"field_name: expected 'record' or 'report', got {field_name!r}")
+        ref = getattr(self, field_name)
+        if not ref:
+            return None
+        module_name, _, func_name = ref.partition(":")
+        if not module_name or not func_name:
+            raise ValueError(
+                f"task {self.key!r}: {field_name}: expected 'module:function', got {ref!r}"
+            )
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name is not None and module_name.startswith(exc.name):
+                raise ImportError(
+                    f"task {self.key!r}: {field_name}: module {module_name} is missing"
+                ) from exc
+            raise
+        func = getattr(module, func_name, None)
+        if not callable(func):
+            raise ImportError(
+                f"task {self.key!r}: {field_name}: {module_name} has no function {func_name!r}"
+            )
+        return func
 
     def make_env(self, **overrides: Any) -> gym.Env:
         """The robot's environment (``env_kwargs`` updated with ``overrides``; bare unless

@@ -33,4 +33,5 @@ TASK = TaskSpec(
     judge=judge,
     max_seconds=3.0,
     record="reach_plugin.mentor:record_demos",
+    report="reach_plugin.report:write_report",
 )

@@ -276,9 +276,10 @@ def run(args: argparse.Namespace) -> int:
     atomic_write_json(out / "summary.json", summary)
 
     print("[4/5] report")
-    from compskill.tasks.nunchaku.report import write_nunchaku_media, write_report_markdown
+    from compskill.learning.report import write_report
+    from compskill.tasks.nunchaku.report import write_report_markdown
 
-    paths = write_nunchaku_media(out, video=not args.no_video)
+    paths = write_report(out, video=not args.no_video)
     summary["demo_wall_s"] = time.perf_counter() - t0
     atomic_write_json(out / "summary.json", summary)
     paths.append(write_report_markdown(out))  # with the whole job's time

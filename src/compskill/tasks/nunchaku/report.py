@@ -229,20 +229,21 @@ def _practice_audit(out: Path) -> list[dict]:
 
 
 def write_nunchaku_media(out: str | Path, *, video: bool = True) -> list[Path]:
-    """Plots and videos of a nunchaku main-job run folder; returns the paths."""
+    """The nunchaku's report hook (:attr:`~compskill.learning.tasks.TaskSpec.report`): t2's
+    condition against trial and videos of a run folder's skills; returns the paths. The
+    generic plots are :func:`compskill.learning.report.write_plots`'."""
     import sys
 
     from compskill.learning.config import LearnerConfig
-    from compskill.learning.report import write_plots
     from compskill.learning.run import load_records
 
     out = Path(out)
     cfg = json.loads((out / "config.json").read_text())
     records = load_records(out)
-    paths = write_plots(out)
+    paths: list[Path] = []
     if records:
         paths.append(_t2_plot(out, records, _practice_audit(out)))
-    if video:
+    if video and (out / "evaluation.jsonl").is_file():
         try:
             paths += _videos(out, LearnerConfig.from_dict(cfg["learner"]).practice.decision_period)
         except Exception as exc:  # rendering needs an OpenGL platform; the run stands without

@@ -197,6 +197,7 @@ NUNCHAKU = TaskSpec(
     idle_control=(0.0,) * 6 + (1.0,),
     continue_motion=("swing",),
     demo="compskill.tasks.nunchaku.demo",
+    report="compskill.tasks.nunchaku.report:write_nunchaku_media",
 )
 
 

@@ -12,7 +12,6 @@ import argparse
 import json
 import sys
 import time
-from pathlib import Path
 from typing import Any
 
 __all__ = ["DEFAULTS", "add_arguments", "run"]
@@ -26,46 +25,12 @@ def add_arguments(group: Any) -> None:
     """The pendulum's main job has no options of its own."""
 
 
-def _videos(out: Path) -> list[Path]:
-    """A learned successful trial and an LfD-only failure, from the evaluation seeds."""
-    from compskill.learning.skill import LearnedSkill
-    from compskill.learning.tasks import get_task
-    from compskill.video import write_video
-
-    rows = [json.loads(line) for line in (out / "evaluation.jsonl").read_text().splitlines()]
-    picks = []
-    ok = [r for r in rows if r["skill"] == "learned" and r["success"]]
-    bad = [r for r in rows if r["skill"] == "lfd_only" and not r["success"]] or [
-        r for r in rows if not r["success"]
-    ]
-    if ok:
-        picks.append(("skill", ok[0]["seed"], "learned_success.gif"))
-    if bad:
-        picks.append(
-            (
-                "lfd_skill" if bad[0]["skill"] == "lfd_only" else "skill",
-                bad[0]["seed"],
-                f"{bad[0]['skill']}_failure.gif",
-            )
-        )
-    written = []
-    for folder, seed, name in picks:
-        skill = LearnedSkill.load(out / folder)
-        env = get_task(skill.task).make_env(render_mode="rgb_array", width=320, height=240)
-        try:
-            res = skill.executor(env=env).run(seed, render_every=40)  # 25 fps
-        finally:
-            env.close()
-        written.append(write_video(res.frames, out / "videos" / name, fps=25))
-    return written
-
-
 def run(args: argparse.Namespace) -> int:
     """Record, learn, evaluate, report; print the results table."""
     from tqdm import tqdm
 
     from compskill.learning.config import LearnerConfig, PracticeConfig
-    from compskill.learning.report import summary_table, write_plots
+    from compskill.learning.report import summary_table, write_report
     from compskill.learning.run import evaluate_run, learn_run
     from compskill.tasks.pendulum.mentor import record_demos
     from compskill.tasks.pendulum.spec import PENDULUM
@@ -120,16 +85,7 @@ def run(args: argparse.Namespace) -> int:
     bar.close()
 
     print("[4/4] report")
-    paths = write_plots(out)
-    if not args.no_video:
-        try:
-            paths += _videos(out)
-        except Exception as exc:  # rendering needs an OpenGL platform; the run stands without
-            print(
-                f"      videos skipped: offscreen rendering failed ({exc}); set MUJOCO_GL="
-                "egl or osmesa",
-                file=sys.stderr,
-            )
+    paths = write_report(out, video=not args.no_video)
     summary = json.loads((out / "summary.json").read_text())
     summary["demo_wall_s"] = time.perf_counter() - t0
     from compskill._io import atomic_write_json

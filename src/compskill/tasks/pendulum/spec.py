@@ -47,4 +47,5 @@ PENDULUM = TaskSpec(
     max_seconds=20.0,
     record="compskill.tasks.pendulum.mentor:record_demos",
     demo="compskill.tasks.pendulum.demo",
+    report="compskill.tasks.pendulum.report:write_pendulum_media",
 )
