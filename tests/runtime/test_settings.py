@@ -20,7 +20,29 @@ def test_the_json_form_round_trips_exactly():
     assert back.reset_options == {"start": 0.9}
     plain = RuntimeSettings()
     assert RuntimeSettings.from_dict(plain.to_dict()) == plain
-    assert set(plain.executor_kwargs()) == set(RuntimeSettings.__dataclass_fields__)
+    assert set(plain.to_dict()) == set(RuntimeSettings.__dataclass_fields__)
+
+
+def test_settings_left_none_leave_the_tasks_own_in_force():
+    import dataclasses
+
+    from tests.learning import toy
+
+    from compskill.learning.skill import build_executor
+    from compskill.learning.tasks import register_task
+
+    register_task(
+        dataclasses.replace(
+            toy.TASK, name="reach-idle", idle_control=(0.25,), reset_options={"start": 0.5}
+        )
+    )
+    plain = RuntimeSettings(decision_period=0.02)
+    assert set(plain.executor_kwargs()) == {"decision_period", "max_seconds", "continue_motion"}
+    ex = build_executor("reach-idle", toy.skill().net, {}, **plain.executor_kwargs())
+    assert ex.idle_control.tolist() == [0.25] and ex.reset_options == {"start": 0.5}
+    own = RuntimeSettings(0.02, idle_control=(0.0,), reset_options={})
+    ex = build_executor("reach-idle", toy.skill().net, {}, **own.executor_kwargs())
+    assert ex.idle_control.tolist() == [0.0] and ex.reset_options == {}
 
 
 @pytest.mark.parametrize(

@@ -226,6 +226,11 @@ class SkillExecutor:
                 )
         self.dt = float(getattr(env.unwrapped, "dt", 1e-3))
 
+    @property
+    def idle_control(self) -> np.ndarray:
+        """The control the robot receives while no action runs (a copy)."""
+        return self._idle(np.empty(0), 0.0).copy()
+
     def _policy_of(self, j: int) -> TransitionPolicy:
         return self.policies.get(self.net.transition_info(j).policy, self._idle)
 

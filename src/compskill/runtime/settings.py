@@ -39,11 +39,12 @@ class RuntimeSettings:
     max_seconds : float, default 30.0
         Trial length limit in seconds.
     idle_control : tuple of float, optional
-        The control while no action runs (``None``: zeros).
+        The control while no action runs (``None``: the task's, zeros where it has none).
     continue_motion : bool or tuple of str, default False
         Whether (or for which policies) an action's motion goes on while the net waits.
     reset_options : dict, optional
-        The ``env.reset(options=...)`` of every trial (JSON-serialisable to be saved).
+        The ``env.reset(options=...)`` of every trial (JSON-serialisable to be saved;
+        ``None``: the task's).
     safety : SafetyLimits, optional
         The safety layer's limits (``None``: the task's limits of the environment at hand).
 
@@ -89,12 +90,13 @@ class RuntimeSettings:
             )
 
     def executor_kwargs(self) -> dict[str, Any]:
-        """Keyword arguments of :func:`compskill.learning.skill.build_executor`."""
-        return {name: getattr(self, name) for name in _FIELDS}
+        """Keyword arguments of :func:`compskill.learning.skill.build_executor`; a setting left
+        ``None`` is left out, so the task's own applies."""
+        return {name: getattr(self, name) for name in _FIELDS if getattr(self, name) is not None}
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-serialisable form (floats round-trip exactly)."""
-        out = self.executor_kwargs()
+        out = {name: getattr(self, name) for name in _FIELDS}
         out["idle_control"] = None if self.idle_control is None else list(self.idle_control)
         if not isinstance(self.continue_motion, bool):
             out["continue_motion"] = list(self.continue_motion)
