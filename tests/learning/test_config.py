@@ -77,7 +77,19 @@ def test_load_config_reads_yaml_and_names_the_file_in_errors(tmp_path):
     with pytest.raises(ValueError, match=r"learner\.yaml: expected a mapping of settings"):
         load_config(path)
     path.write_text("critic: {refit: 1}\n")
-    with pytest.raises(ValueError, match=r"learner\.yaml: refit_critic: expected a bool"):
+    with pytest.raises(ValueError, match=r"learner\.yaml: critic\.refit: expected a bool"):
         load_config(path)
     with pytest.raises(FileNotFoundError, match="no such learner config file"):
         load_config(tmp_path / "missing.yaml")
+
+
+def test_every_bad_setting_is_named_by_its_nested_path():
+    import dataclasses
+
+    from compskill.learning import config as config_module
+
+    for part, cls in config_module._PARTS.items():
+        for f in dataclasses.fields(cls):
+            with pytest.raises((TypeError, ValueError)) as err:
+                LearnerConfig.from_dict({part: {f.name: -7.5}})
+            assert str(err.value).startswith(f"{part}.{f.name}"), (part, f.name, err.value)

@@ -305,9 +305,11 @@ def _truth_grade(index, trial, ev):
 
 
 def test_explore_is_validated():
-    with pytest.raises(TypeError, match="explore: expected a tuple of policy names"):
+    with pytest.raises(TypeError, match=r"exploration\.policies: expected a tuple of policy names"):
         LearnerConfig.from_dict(dict(explore="drive"))
-    with pytest.raises(ValueError, match=r"explore: \[.drive.\] are neither motion-primitive"):
+    with pytest.raises(
+        ValueError, match=r"exploration\.policies: \[.drive.\] are neither motion-primitive"
+    ):
         Learner(
             toy.skill(), toy.demos(), toy.TASK, LearnerConfig.from_dict(dict(explore=("drive",)))
         )
@@ -441,9 +443,9 @@ def test_human_grades_the_first_trials_and_the_critic_learns_from_them():
 
 
 def test_human_trials_and_refit_critic_are_validated():
-    with pytest.raises(ValueError, match="human_trials"):
+    with pytest.raises(ValueError, match=r"critic\.human_trials"):
         LearnerConfig.from_dict(dict(human_trials=-1))
-    with pytest.raises(TypeError, match="refit_critic"):
+    with pytest.raises(TypeError, match=r"critic\.refit"):
         LearnerConfig.from_dict(dict(refit_critic="yes"))
 
 
@@ -547,7 +549,7 @@ def test_pooled_exploration_prior_starts_every_arm_at_the_pooled_success_rate():
     ex = uniform.practice.payload(uniform.state)["policies"]["drive"].exploration
     t = uniform.exploration.plans["drive"].bandit.tries[ex["sources"]]
     np.testing.assert_allclose(ex["alpha"], 1.0 + t[:, 0])
-    with pytest.raises(ValueError, match="explore_prior"):
+    with pytest.raises(ValueError, match=r"exploration\.prior"):
         LearnerConfig.from_dict(dict(explore_prior=-1.0))
 
 

@@ -42,7 +42,11 @@ __all__ = [
 
 def _names(value: Any, name: str) -> tuple[str, ...]:
     """``value`` as a tuple of policy names (a lone string is refused: it is not a tuple)."""
-    if isinstance(value, str) or not all(isinstance(p, str) for p in value):
+    if (
+        isinstance(value, str)
+        or not isinstance(value, (list, tuple))
+        or not all(isinstance(p, str) for p in value)
+    ):
         raise TypeError(f"{name}: expected a tuple of policy names, got {value!r}")
     return tuple(value)
 
@@ -97,22 +101,24 @@ class PolicyConfig:
     rhythm_gap: float = 0.15
 
     def __post_init__(self) -> None:
-        check_int(self.n_subset, "n_subset", low=1)
-        check_int(self.max_fit_points, "max_fit_points", low=2)
-        _bool(self.ard, "ard")
-        check_real(self.gp_noise, "gp_noise", low=0.0, low_open=True)
-        check_real(self.sample_period, "sample_period", low=0.0, low_open=True)
+        check_int(self.n_subset, "policies.n_subset", low=1)
+        check_int(self.max_fit_points, "policies.max_fit_points", low=2)
+        _bool(self.ard, "policies.ard")
+        check_real(self.gp_noise, "policies.gp_noise", low=0.0, low_open=True)
+        check_real(self.sample_period, "policies.sample_period", low=0.0, low_open=True)
         if isinstance(self.n_knots, dict):
             for name, k in self.n_knots.items():
                 if not isinstance(name, str):
-                    raise TypeError(f"n_knots: expected policy names as keys, got {name!r}")
-                check_int(k, f"n_knots[{name!r}]", low=2)
+                    raise TypeError(
+                        f"policies.n_knots: expected policy names as keys, got {name!r}"
+                    )
+                check_int(k, f"policies.n_knots[{name!r}]", low=2)
         else:
-            check_int(self.n_knots, "n_knots", low=2)
-        _bool(self.learn_conditions, "learn_conditions")
-        _bool(self.add_trial_data, "add_trial_data")
-        self.one_rhythm = _names(self.one_rhythm, "one_rhythm")
-        check_real(self.rhythm_gap, "rhythm_gap", low=0.0, low_open=True)
+            check_int(self.n_knots, "policies.n_knots", low=2)
+        _bool(self.learn_conditions, "policies.learn_conditions")
+        _bool(self.add_trial_data, "policies.add_trial_data")
+        self.one_rhythm = _names(self.one_rhythm, "policies.one_rhythm")
+        check_real(self.rhythm_gap, "policies.rhythm_gap", low=0.0, low_open=True)
 
     def stride(self, period: float) -> int:
         """Steps between kept samples for data sampled every ``period`` seconds (>= 1)."""
@@ -142,9 +148,9 @@ class ExplorationConfig:
     noise: float = 0.0
 
     def __post_init__(self) -> None:
-        self.policies = _names(self.policies, "explore")
-        check_real(self.prior, "explore_prior", low=0.0)
-        check_real(self.noise, "explore_noise", low=0.0)
+        self.policies = _names(self.policies, "exploration.policies")
+        check_real(self.prior, "exploration.prior", low=0.0)
+        check_real(self.noise, "exploration.noise", low=0.0)
 
 
 @dataclass(slots=True)
@@ -178,12 +184,14 @@ class AdaptationConfig:
     recovery_after: int = 2
 
     def __post_init__(self) -> None:
-        check_real(self.kappa, "kappa", low=0.0, high=1.0, low_open=True, high_open=True)
-        check_real(self.floor, "floor", low=0.0, high=1.0)
-        check_real(self.condition_n_std, "condition_n_std", low=0.0, low_open=True)
-        check_choice(self.condition_spread, "condition_spread", ("successes", "all_trials"))
-        check_choice(self.blame, "blame", ("scored", "labelled"))
-        check_int(self.recovery_after, "recovery_after", low=1)
+        check_real(self.kappa, "adaptation.kappa", low=0.0, high=1.0, low_open=True, high_open=True)
+        check_real(self.floor, "adaptation.floor", low=0.0, high=1.0)
+        check_real(self.condition_n_std, "adaptation.condition_n_std", low=0.0, low_open=True)
+        check_choice(
+            self.condition_spread, "adaptation.condition_spread", ("successes", "all_trials")
+        )
+        check_choice(self.blame, "adaptation.blame", ("scored", "labelled"))
+        check_int(self.recovery_after, "adaptation.recovery_after", low=1)
 
 
 @dataclass(slots=True)
@@ -207,10 +215,10 @@ class CreditConfig:
     max_weight: float = 5.0
 
     def __post_init__(self) -> None:
-        check_real(self.lr, "demo_lr", low=0.0)
-        check_choice(self.by, "credit", ("style", "demo"))
-        check_real(self.min_weight, "min_demo_weight", low=0.0, low_open=True)
-        check_real(self.max_weight, "max_demo_weight", low=self.min_weight)
+        check_real(self.lr, "credit.lr", low=0.0)
+        check_choice(self.by, "credit.by", ("style", "demo"))
+        check_real(self.min_weight, "credit.min_weight", low=0.0, low_open=True)
+        check_real(self.max_weight, "credit.max_weight", low=self.min_weight)
 
 
 @dataclass(slots=True)
@@ -232,8 +240,8 @@ class CriticConfig:
 
     def __post_init__(self) -> None:
         if self.human_trials is not None:
-            check_int(self.human_trials, "human_trials", low=0)
-        _bool(self.refit, "refit_critic")
+            check_int(self.human_trials, "critic.human_trials", low=0)
+        _bool(self.refit, "critic.refit")
 
 
 @dataclass(slots=True)
@@ -262,13 +270,13 @@ class PracticeConfig:
     workers: int | None = None
 
     def __post_init__(self) -> None:
-        check_int(self.max_trials, "max_trials", low=0)
-        check_int(self.batch_size, "batch_size", low=1)
-        check_int(self.window, "window", low=1)
-        check_real(self.target, "target", low=0.0, high=1.0)
-        check_real(self.decision_period, "decision_period", low=0.0, low_open=True)
+        check_int(self.max_trials, "practice.max_trials", low=0)
+        check_int(self.batch_size, "practice.batch_size", low=1)
+        check_int(self.window, "practice.window", low=1)
+        check_real(self.target, "practice.target", low=0.0, high=1.0)
+        check_real(self.decision_period, "practice.decision_period", low=0.0, low_open=True)
         if self.workers is not None:
-            check_int(self.workers, "workers", low=1)
+            check_int(self.workers, "practice.workers", low=1)
 
 
 # the flat names of earlier versions: flat name -> (part, field)

@@ -136,7 +136,7 @@ class Learner:
         ]
         if bad:
             raise ValueError(
-                f"explore: {bad} are neither motion-primitive policies of task "
+                f"exploration.policies: {bad} are neither motion-primitive policies of task "
                 f"{self.spec.name!r} (its primitives: {sorted(self.spec.primitives)}) nor "
                 f"one_rhythm policies ({list(one_rhythm)})"
             )
