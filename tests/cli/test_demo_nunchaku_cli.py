@@ -7,19 +7,20 @@ import json
 
 import pytest
 from tests.cli.test_learning_cli import SUMMARY_KEYS
+from tests.nunchaku_demos import demonstration
 
 from compskill.cli import main
 from compskill.data import DemoSet, load_demos
 from compskill.tasks.nunchaku.demo import README_END, README_START
 from compskill.tasks.nunchaku.env import ACTION_NAMES, OBSERVATION_NAMES
-from compskill.tasks.nunchaku.mentor import TRANSITION_NAMES, demonstrate
+from compskill.tasks.nunchaku.mentor import TRANSITION_NAMES
 
 
 @pytest.fixture(scope="module")
 def demos_file(tmp_path_factory):
     """Three back_and_forth and one fast demonstration (small search budgets)."""
-    demos = [demonstrate(s, "back_and_forth", budget=8, margin_check=False) for s in (3, 5, 8)]
-    demos.append(demonstrate(4, "fast", budget=8, margin_check=False))
+    demos = [demonstration(s) for s in (3, 5, 8)]
+    demos.append(demonstration(4, "fast"))
     path = tmp_path_factory.mktemp("nunchaku") / "demos.h5"
     DemoSet(
         "nunchaku", list(OBSERVATION_NAMES), list(ACTION_NAMES), list(TRANSITION_NAMES), demos

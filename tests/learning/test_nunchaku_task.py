@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from tests.nunchaku_demos import demonstration
 
 from compskill.data import Demonstration, DemoSet
 from compskill.learning import get_task, resolve_task
@@ -188,10 +189,10 @@ def test_composite_nunchaku_learner_runs_end_to_end(tmp_path):
     """One rhythm's contextual swing-up, the planned release exploring the demonstrations'
     plans, practice graded by the critic, on three recorded demonstrations (about 15 s)."""
     from compskill.learning import LearnedSkill, Learner
-    from compskill.tasks.nunchaku.mentor import demonstrate, mistimed
+    from compskill.tasks.nunchaku.mentor import mistimed
     from compskill.tasks.nunchaku.recipe import composite_skill, learner_config
 
-    demos = [demonstrate(s, "back_and_forth", budget=8, margin_check=False) for s in (3, 5, 8)]
+    demos = [demonstration(s) for s in (3, 5, 8)]
     ok = [d for d in demos if d.success]
     assert len(ok) >= 2
     failed = [a for a in (mistimed(d, 30) for d in ok) if not a.success]

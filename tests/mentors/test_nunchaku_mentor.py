@@ -2,6 +2,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from tests.nunchaku_demos import demonstration
 
 from compskill.data import Demonstration, DemoSet, load_demos
 from compskill.tasks.nunchaku import mentor
@@ -158,7 +159,7 @@ def test_record_demos_validates_arguments():
 
 @pytest.mark.slow
 def test_a_demonstration_is_consistent_and_replays_exactly(tmp_path):
-    demo = mentor.demonstrate(3, "back_and_forth", budget=8, margin_check=False)
+    demo = demonstration(3)
     tr = demo.transition
     assert tr[0] == mentor.T0
     body = tr[:-1] if not demo.success else tr
@@ -188,13 +189,15 @@ def test_a_demonstration_is_consistent_and_replays_exactly(tmp_path):
 
 @pytest.mark.slow
 def test_record_demos_does_not_depend_on_workers():
-    a = mentor.record_demos(2, 7, workers=1, progress=False, budget=4)
-    b = mentor.record_demos(2, 7, workers=2, progress=False, budget=4)
+    # two worker processes record the set; the cheaper demonstration (the fast one, about 6 s
+    # of the back-and-forth's 25) is recorded again in this process and must be the same
+    a = mentor.record_demos(2, 7, workers=2, progress=False, budget=4)
     assert [d.style for d in a] == ["fast", "back_and_forth"]
     assert a.transition_names == [f"t{i}" for i in range(9)]
-    for da, db in zip(a, b, strict=True):
-        np.testing.assert_array_equal(da.controls, db.controls)
-        assert da.success == db.success and da.score == db.score
+    again = mentor.demonstrate(mentor.demo_seeds(7, 2)[0], "fast", budget=4)
+    np.testing.assert_array_equal(a[0].controls, again.controls)
+    np.testing.assert_array_equal(a[0].states, again.states)
+    assert (a[0].success, a[0].score, a[0].seed) == (again.success, again.score, again.seed)
     # the fast style commands beyond the robot's limits; the robot's replay clips them
     assert mentor.replay_on_robot(a[0])["clipped_fraction"] > 0.1
     assert np.abs(a[0].controls[:, :6]).max() > 1.5 * np.deg2rad(150)
@@ -202,7 +205,7 @@ def test_record_demos_does_not_depend_on_workers():
 
 @pytest.mark.slow
 def test_mistimed_attempts_move_only_the_release_and_are_labelled_by_outcome():
-    demo = mentor.demonstrate(3, "back_and_forth", budget=8, margin_check=False)
+    demo = demonstration(3)
     assert demo.success
     trig = demo.metadata["trigger_step"]
     outcomes = {}
@@ -226,6 +229,10 @@ def test_mistimed_attempts_move_only_the_release_and_are_labelled_by_outcome():
     assert not all(outcomes.values())  # 30 ms off the mentor's release misses
     both = mentor.mistimed_attempts([demo], (-30, 30), workers=1)
     assert [a.success for a in both] == [outcomes[-30], outcomes[30]]
+    pooled = mentor.mistimed_attempts([demo], (-30, 30), workers=2)  # the same on two workers
+    for one, two in zip(both, pooled, strict=True):
+        np.testing.assert_array_equal(one.controls, two.controls)
+        assert (one.success, one.score) == (two.success, two.score)
     assert mentor.mistimed_attempts([dataclasses.replace(demo, success=False)], (30,)) == []
     with pytest.raises(ValueError, match="non-zero"):
         mentor.mistimed(demo, 0)
@@ -237,7 +244,7 @@ def test_mistimed_attempts_move_only_the_release_and_are_labelled_by_outcome():
 
 @pytest.mark.slow
 def test_replay_trials_replay_the_successes_in_turn_on_the_given_starts():
-    ok = mentor.demonstrate(3, "back_and_forth", budget=8, margin_check=False)
+    ok = demonstration(3)
     assert ok.success
     failed = dataclasses.replace(ok, success=False, seed=99)
     rows = mentor.replay_trials([failed, ok], [ok.seed, 11], workers=1)
