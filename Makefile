@@ -18,11 +18,11 @@ $(STAMP): pyproject.toml constraints.txt
 
 # The nunchaku flip end to end; the README's results table and GIF are regenerated from it.
 demo: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/compskill demo --out $(DEMO_OUT) --readme README.md
+	MPLBACKEND=Agg $(BIN)/compskill demo --out $(DEMO_OUT) --force --readme README.md
 
 # The inverted-pendulum swing-up, the earlier main job.
 demo-pendulum: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/compskill demo --task pendulum --out runs/demo-pendulum
+	MPLBACKEND=Agg $(BIN)/compskill demo --task pendulum --out runs/demo-pendulum --force
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest

@@ -124,3 +124,16 @@ def test_learn_takes_its_settings_from_a_yaml_config_and_saves_them(tmp_path, ca
     assert saved["credit"]["lr"] == 0.2 and saved["seed"] == 5
     assert saved["policies"]["max_fit_points"] == 80
     assert len((run / "trials.jsonl").read_text().splitlines()) == 8
+
+
+def test_demo_refuses_a_folder_holding_a_run_before_recording(tmp_path, capsys):
+    out = tmp_path / "old"
+    out.mkdir()
+    (out / "config.json").write_text(
+        json.dumps({"task": "pendulum", "demos": "d.h5", "learner": {}})
+    )
+    before = sorted(p.name for p in out.iterdir())
+    assert main(["demo", "--task", "pendulum", "--out", str(out), "--demos", "2"]) == 2
+    err = capsys.readouterr().err
+    assert f"{out} holds a run already" in err and "--force" in err
+    assert sorted(p.name for p in out.iterdir()) == before

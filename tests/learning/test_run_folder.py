@@ -180,7 +180,7 @@ def test_a_changed_or_missing_demonstration_file_is_refused(tmp_path, reference,
     demos.unlink()
     with pytest.raises(FileNotFoundError, match=r"demos\.h5 is missing \(expected sha256"):
         learn_run(None, None, None, run, resume=True)
-    assert main(["learn", "--resume", str(run), "--no-progress"]) == 1
+    assert main(["learn", "--resume", str(run), "--no-progress"]) == 2
     assert "is missing" in capsys.readouterr().err
 
 

@@ -74,6 +74,9 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--out", type=Path, default=Path("runs/demo"), help="run folder")
     p.add_argument(
+        "--force", action="store_true", help="replace a run already in --out (removed whole)"
+    )
+    p.add_argument(
         "--demos", type=int, default=None, help=f"demonstrations to record ({defaults('demos')})"
     )
     p.add_argument(
@@ -123,9 +126,12 @@ def run(args: argparse.Namespace) -> int:
     for name in (*_COMMON, *args._own_options[args.task]):
         if getattr(args, name) is None and name in module.DEFAULTS:
             setattr(args, name, module.DEFAULTS[name])
+    from compskill.learning.run import check_run_folder
+
     try:
+        check_run_folder(args.out, overwrite=args.force)  # before minutes of recording
         executor = executor_from_args(args)
-    except (ValueError, TypeError, ImportError) as exc:
+    except (ValueError, TypeError, ImportError, FileExistsError) as exc:
         print(f"compskill demo: {exc}", file=sys.stderr)
         return 2
     with executor, use_executor(executor):

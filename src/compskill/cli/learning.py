@@ -9,7 +9,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -35,7 +34,10 @@ def register(subparsers: Any) -> None:
         dest="env",
         help="task: a name, module:attr of a TaskSpec, or an environment id",
     )
-    p.add_argument("--output", "-o", type=Path, help="run folder")
+    p.add_argument("--output", "-o", type=Path, help="run folder (a new one)")
+    p.add_argument(
+        "--force", action="store_true", help="replace a run already in --output (removed whole)"
+    )
     p.add_argument(
         "--resume",
         type=Path,
@@ -82,8 +84,9 @@ def run_learn(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from compskill.cli.net import resolve_skill
+    from compskill.learning.checkpoint import has_checkpoint
     from compskill.learning.config import LearnerConfig, load_config
-    from compskill.learning.run import learn_run, resolve_task
+    from compskill.learning.run import check_run_folder, learn_run, resolve_task, run_config
 
     try:
         if args.resume is not None:
@@ -92,9 +95,13 @@ def run_learn(args: argparse.Namespace) -> int:
                     f"--resume: {args.resume} is not a run folder (no config.json)"
                 )
             out, skill, demos, spec = args.resume, None, None, None
-            config = LearnerConfig.from_dict(
-                json.loads((args.resume / "config.json").read_text())["learner"]
-            )
+            config = LearnerConfig.from_dict(run_config(args.resume)["learner"])
+            if not has_checkpoint(out):  # interrupted while learning from the demonstrations
+                print(
+                    f"compskill learn: {out} has no checkpoint yet: learning from the "
+                    "demonstrations again, then practice from trial 0",
+                    file=sys.stderr,
+                )
         else:
             missing = [
                 n
@@ -109,6 +116,7 @@ def run_learn(args: argparse.Namespace) -> int:
             if missing:
                 raise ValueError(f"{', '.join(missing)} required (or --resume RUN)")
             out = args.output
+            check_run_folder(out, overwrite=args.force)
             spec = resolve_task(args.env)
             skill = resolve_skill(args.skill)
             demos = args.demos
@@ -125,7 +133,7 @@ def run_learn(args: argparse.Namespace) -> int:
             }
             base = load_config(args.config) if args.config is not None else None
             config = LearnerConfig.from_dict(kw, base=base)
-    except (ValueError, TypeError, FileNotFoundError) as exc:
+    except (ValueError, TypeError, FileNotFoundError, FileExistsError) as exc:
         print(f"compskill learn: {exc}", file=sys.stderr)
         return 2
     bar = tqdm(
@@ -153,11 +161,12 @@ def run_learn(args: argparse.Namespace) -> int:
                 config=config,
                 progress=progress,
                 resume=args.resume is not None,
+                overwrite=args.force,
             )
-    except (ValueError, TypeError, ImportError, FileNotFoundError) as exc:
-        bar.close()
+    except (ValueError, TypeError, ImportError, FileNotFoundError, FileExistsError) as exc:
+        bar.close()  # bad data, a damaged checkpoint: bad input, as bad arguments are
         print(f"compskill learn: {exc}", file=sys.stderr)
-        return 1
+        return 2
     bar.close()
     print(summary_table(out))
     print(f"learned: {learner.learned()} after {len(learner.records)} trials -> {out}")

@@ -9,26 +9,33 @@ After every batch the learner's whole state is written into a run folder::
                                   (written once, never changed)
     RUN/graded_trials/trial_NNNNN.npz  each trial the human graded, when the critic is refitted
                                   on them (``CriticConfig.refit``; written once)
-    RUN/checkpoint.json           the name of the latest complete checkpoint folder
+    RUN/checkpoint.json           the name of the latest complete checkpoint folder, its trial
+                                  count and the run's seconds so far
 
 The pointer file is replaced atomically *after* its folder is complete, and older folders are
 removed only after that, so a ``kill -9`` at any moment leaves the previous checkpoint intact
 and nothing written before is lost. Resuming reloads the state and continues with the next
 batch; since trial seeds come from the experiment seed by trial index and every adaptation is
 applied in trial order, a resumed run reaches the same result as an uninterrupted one.
+
+A damaged checkpoint (a truncated or missing file, a pointer naming anything but one of the
+run's own checkpoint folders) is refused with a ``ValueError`` that names the file; it is never
+mistaken for a run without a checkpoint, which would start practice again from trial 0.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
+import zipfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from compskill._io import atomic_path, atomic_write_json
+from compskill._io import atomic_path, atomic_write_json, read_json
 from compskill.learning.skill import LearnedSkill
 from compskill.learning.state import PracticeState
 from compskill.petri.trace import FiringTrace
@@ -37,7 +44,13 @@ from compskill.runtime.executor import TrialResult
 if TYPE_CHECKING:  # pragma: no cover
     from compskill.learning.learner import Learner
 
-__all__ = ["CHECKPOINT_FORMAT_VERSION", "has_checkpoint", "load_checkpoint", "save_checkpoint"]
+__all__ = [
+    "CHECKPOINT_FORMAT_VERSION",
+    "checkpoint_wall_s",
+    "has_checkpoint",
+    "load_checkpoint",
+    "save_checkpoint",
+]
 
 CHECKPOINT_FORMAT_VERSION = 2
 
@@ -71,6 +84,15 @@ def _save_trial(path: Path, trial: TrialResult, weight: float) -> None:
 
 
 def _load_trial(path: Path) -> tuple[TrialResult, float]:
+    try:
+        return _read_trial(path)
+    except FileNotFoundError:
+        raise ValueError(f"{path}: missing: the checkpoint's trial data is gone") from None
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{path}: damaged trial file ({type(exc).__name__}: {exc})") from None
+
+
+def _read_trial(path: Path) -> tuple[TrialResult, float]:
     with np.load(path) as z:
         meta = json.loads(str(z["meta"]))
         trial = TrialResult(
@@ -91,8 +113,13 @@ def _load_trial(path: Path) -> tuple[TrialResult, float]:
         return trial, float(z["weight"])
 
 
-def save_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> Path:
+def save_checkpoint(
+    learner: Learner, run: str | os.PathLike[str], *, wall_s: float | None = None
+) -> Path:
     """Write the learner's state after ``len(learner.records)`` trials; return its folder.
+
+    ``wall_s``, the seconds the run has taken so far, is kept with the checkpoint, so that a
+    resumed run counts the time before its interruption (up to this checkpoint).
 
     Raises
     ------
@@ -129,20 +156,64 @@ def save_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> Path:
             "state": state.to_json(),
         },
     )
-    atomic_write_json(run / "checkpoint.json", {"folder": folder.name, "n_trials": n})
+    pointer: dict[str, object] = {"folder": folder.name, "n_trials": n}
+    if wall_s is not None:
+        pointer["wall_s"] = float(wall_s)
+    atomic_write_json(run / "checkpoint.json", pointer)
     for old in (run / "checkpoints").iterdir():
         if old.name != folder.name:
             shutil.rmtree(old, ignore_errors=True)
     return folder
 
 
+_FOLDER = re.compile(r"ckpt_[0-9]{5,}")
+
+
+def _pointed_folder(run: Path) -> tuple[dict, Path]:
+    """``checkpoint.json`` and the folder it names, checked to be one of ``run``'s."""
+    pointer_path = run / "checkpoint.json"
+    pointer = read_json(pointer_path, keys=("folder", "n_trials"))
+    name = pointer["folder"]
+    if not isinstance(name, str) or not _FOLDER.fullmatch(name):
+        raise ValueError(
+            f"{pointer_path}: folder: expected a checkpoint folder name like 'ckpt_00012', "
+            f"got {name!r}"
+        )
+    return pointer, run / "checkpoints" / name
+
+
 def has_checkpoint(run: str | os.PathLike[str]) -> bool:
-    """Whether ``run`` holds a complete checkpoint."""
-    pointer = Path(run) / "checkpoint.json"
-    if not pointer.exists():
+    """Whether ``run`` holds a checkpoint (False when it has no ``checkpoint.json``: a run
+    interrupted before its first one).
+
+    Raises
+    ------
+    ValueError
+        If ``checkpoint.json`` is damaged or names a folder that is not a complete checkpoint
+        of ``run`` (a damaged run is not silently started again).
+    """
+    run = Path(run)
+    if not (run / "checkpoint.json").exists():
         return False
-    folder = Path(run) / "checkpoints" / json.loads(pointer.read_text())["folder"]
-    return (folder / "state.json").exists()
+    pointer, folder = _pointed_folder(run)
+    if not (folder / "state.json").is_file():
+        raise ValueError(
+            f"{run / 'checkpoint.json'}: names {pointer['folder']}, but "
+            f"{folder / 'state.json'} is missing: the checkpoint is damaged (start the run "
+            "again with --force)"
+        )
+    return True
+
+
+def checkpoint_wall_s(run: str | os.PathLike[str]) -> float:
+    """Seconds the run had taken at its latest checkpoint (0 when none was recorded)."""
+    run = Path(run)
+    if not has_checkpoint(run):
+        return 0.0
+    wall = _pointed_folder(run)[0].get("wall_s", 0.0)
+    if isinstance(wall, bool) or not isinstance(wall, (int, float)) or not wall >= 0.0:
+        raise ValueError(f"{run / 'checkpoint.json'}: wall_s: expected seconds >= 0, got {wall!r}")
+    return float(wall)
 
 
 def load_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> int:
@@ -156,26 +227,34 @@ def load_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> int:
     Raises
     ------
     FileNotFoundError
-        If ``run`` holds no complete checkpoint.
+        If ``run`` holds no checkpoint.
     ValueError
-        If the checkpoint is of another format version.
+        If the checkpoint is of another format version, or any of its files is damaged or
+        missing (the message names the file).
     """
     run = Path(run)
     if not has_checkpoint(run):
         raise FileNotFoundError(f"{run}: no checkpoint to resume from (checkpoint.json)")
-    folder = run / "checkpoints" / json.loads((run / "checkpoint.json").read_text())["folder"]
-    state = json.loads((folder / "state.json").read_text())
+    folder = _pointed_folder(run)[1]
+    state_path = folder / "state.json"
+    state = read_json(state_path, keys=("format_version", "n_trials", "state"))
     if state.get("format_version") != CHECKPOINT_FORMAT_VERSION:
         raise ValueError(
             f"{folder}: checkpoint format_version {state.get('format_version')!r} "
             f"is not supported (this compskill reads {CHECKPOINT_FORMAT_VERSION})"
         )
-    learner.state = PracticeState.from_json(
-        state["state"],
-        skill=LearnedSkill.load(folder),
-        lfd_skill=LearnedSkill.load(run / "lfd_skill"),
-        load_trial=lambda kind, index: _load_trial(
-            run / _TRIAL_DIRS[kind] / f"trial_{index:05d}.npz"
-        ),
-    )
-    return int(state["n_trials"])
+    skill = LearnedSkill.load(folder)
+    lfd_skill = LearnedSkill.load(run / "lfd_skill")
+    try:
+        learner.state = PracticeState.from_json(
+            state["state"],
+            skill=skill,
+            lfd_skill=lfd_skill,
+            load_trial=lambda kind, index: _load_trial(
+                run / _TRIAL_DIRS[kind] / f"trial_{index:05d}.npz"
+            ),
+        )
+        n_trials = int(state["n_trials"])
+    except (KeyError, TypeError, IndexError, AttributeError) as exc:
+        raise ValueError(f"{state_path}: damaged state ({type(exc).__name__}: {exc})") from None
+    return n_trials

@@ -56,7 +56,7 @@ def write_plots(run: str | os.PathLike[str]) -> list[Path]:
     import matplotlib.pyplot as plt
 
     from compskill.learning.config import LearnerConfig
-    from compskill.learning.run import load_records
+    from compskill.learning.run import load_records, run_config
     from compskill.learning.skill import LearnedSkill
     from compskill.petri import write_png
 
@@ -64,7 +64,7 @@ def write_plots(run: str | os.PathLike[str]) -> list[Path]:
     plots = run / "plots"
     plots.mkdir(parents=True, exist_ok=True)
     records = load_records(run)
-    cfg = json.loads((run / "config.json").read_text())
+    cfg = run_config(run)
     practice = LearnerConfig.from_dict(cfg["learner"]).practice
     window = practice.window
     written: list[Path] = []
@@ -217,14 +217,14 @@ def write_report(run: str | os.PathLike[str], *, video: bool = True) -> list[Pat
     ValueError, ImportError
         If the run's task is unknown or its hook does not import.
     """
-    from compskill.learning.run import resolve_task
+    from compskill.learning.run import resolve_task, run_config
 
     run = Path(run)
     meta = run / "skill" / "learned.json"
     if not meta.is_file():
         raise FileNotFoundError(f"{run}: not a run folder (no skill/learned.json)")
     paths = write_plots(run)
-    task = json.loads((run / "config.json").read_text())["task"]
+    task = run_config(run)["task"]
     hook = resolve_task(task).hook("report")
     if hook is not None:
         paths += list(hook(run, video=video))

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from compskill._io import atomic_path, atomic_write_json, atomic_write_text
+from compskill._io import atomic_path, atomic_write_json, atomic_write_text, read_json
 from compskill._validation import check_int
 from compskill.data import DemoSet, load_demos
 from compskill.learning.config import LearnerConfig
@@ -44,11 +44,15 @@ from compskill.learning.trials import trial_seeds
 from compskill.petri import SkillDefinition, load_skill, save_skill
 
 __all__ = [
+    "check_run_folder",
     "evaluate_run",
     "evaluation_seeds",
+    "is_run_folder",
     "learn_run",
     "load_records",
+    "prepare_run_folder",
     "resolve_task",
+    "run_config",
     "run_demos",
     "summarise",
 ]
@@ -122,7 +126,7 @@ def run_demos(run: str | os.PathLike[str], config: dict[str, Any] | None = None)
         If the file's SHA-256 differs from the recorded one.
     """
     run = Path(run)
-    cfg = json.loads((run / "config.json").read_text()) if config is None else config
+    cfg = run_config(run) if config is None else config
     path = Path(cfg["demos"])
     path = path if path.is_absolute() else run / path
     expected = cfg.get("demos_sha256")
@@ -142,6 +146,150 @@ def run_demos(run: str | os.PathLike[str], config: dict[str, Any] | None = None)
     return path
 
 
+def run_config(run: str | os.PathLike[str]) -> dict[str, Any]:
+    """The run folder's ``config.json`` (its task, demonstrations and the learner's settings).
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``run`` has no ``config.json``.
+    ValueError
+        If it is not JSON or lacks ``task``, ``demos`` or ``learner`` (the message names it).
+    """
+    return read_json(Path(run) / "config.json", keys=("task", "demos", "learner"))
+
+
+def is_run_folder(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` is a folder holding a run (its ``config.json`` names a task and the
+    learner's settings)."""
+    config = Path(path) / "config.json"
+    if not config.is_file():
+        return False
+    try:
+        cfg = json.loads(config.read_text())
+    except (OSError, UnicodeDecodeError, ValueError):
+        return False
+    return isinstance(cfg, dict) and "task" in cfg and "learner" in cfg
+
+
+def check_run_folder(out: str | os.PathLike[str], *, overwrite: bool = False) -> None:
+    """Refuse to start a run in ``out`` where that would mix two runs or clobber a file.
+
+    Raises
+    ------
+    FileExistsError
+        If ``out`` is a file, holds a run (:func:`is_run_folder`) and ``overwrite`` is False,
+        or holds files of a run without its ``config.json`` (a folder compskill cannot tell
+        from the user's own: it is never removed).
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise FileExistsError(f"output: {out} is a file, expected a run folder")
+    if not out.is_dir():
+        return
+    if is_run_folder(out):
+        if not overwrite:
+            raise FileExistsError(
+                f"output: {out} holds a run already (config.json); give --force to replace it "
+                f"(the folder is removed whole) or --resume {out} to continue it"
+            )
+        return
+    left = sorted(p.name for p in out.iterdir() if p.name in _RUN_ENTRIES)
+    if left:
+        raise FileExistsError(
+            f"output: {out} holds files of a run ({', '.join(left)}) but no config.json; "
+            "remove them or choose another folder"
+        )
+
+
+def prepare_run_folder(out: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
+    """Make ``out`` ready for a new run and return it: :func:`check_run_folder`, then, with
+    ``overwrite``, the run already there removed whole, then the folder created.
+
+    A task's main job calls this where it first writes into its folder (after checking its
+    arguments, so that bad arguments remove nothing).
+    """
+    out = Path(out)
+    check_run_folder(out, overwrite=overwrite)
+    if overwrite and is_run_folder(out):
+        shutil.rmtree(out)
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+# What a run writes into its folder; a folder holding any of them without a config.json is
+# neither a run nor free.
+_RUN_ENTRIES = frozenset(
+    {
+        "checkpoint.json",
+        "checkpoints",
+        "trial_data",
+        "graded_trials",
+        "skill",
+        "lfd_skill",
+        "trials.jsonl",
+        "evaluation.jsonl",
+        "summary.json",
+        "definition.yaml",
+    }
+)
+
+
+def _check_demos_task(demo_set: DemoSet, spec: TaskSpec, source: Any) -> None:
+    """Refuse demonstrations of another task; those of a variant of the task (a known task on
+    the same environment, e.g. with other arguments) are the task's."""
+    if not demo_set.task or demo_set.task in (spec.name, spec.key):
+        return
+    try:
+        same_env = get_task(demo_set.task).env_id == spec.env_id
+    except (ValueError, TypeError):
+        same_env = False
+    if not same_env:
+        where = "" if isinstance(source, DemoSet) else f"{source}: "
+        raise ValueError(
+            f"{where}task: the demonstrations are of task {demo_set.task!r}, expected "
+            f"{spec.name!r} (the task learned) or a task on its environment {spec.env_id!r}"
+        )
+
+
+def _start_run_folder(
+    out: Path,
+    definition: SkillDefinition,
+    demos: DemoSet | str | os.PathLike[str],
+    demo_set: DemoSet,
+    spec: TaskSpec,
+    config: LearnerConfig,
+    overwrite: bool,
+) -> None:
+    """Write the run's inputs into ``out`` (replacing a run there when ``overwrite``)."""
+    if (
+        overwrite
+        and is_run_folder(out)
+        and not isinstance(demos, DemoSet)
+        and Path(demos).resolve().is_relative_to(out.resolve())
+    ):
+        raise ValueError(
+            f"demos: {demos} lies inside the run folder {out} that replacing it would remove; "
+            "move the file out of it first"
+        )
+    prepare_run_folder(out, overwrite=overwrite)
+    if isinstance(demos, DemoSet):
+        demos = demos.save(out / "demos.h5")
+    demos_path = _demos_into_run(demos, out)
+    save_skill(definition, out / "definition.yaml")
+    atomic_write_json(
+        out / "config.json",
+        {
+            "task": spec.key,
+            "skill": definition.name,
+            "demos": demos_path,
+            "demos_sha256": _sha256(out / demos_path),
+            "n_demos": len(demo_set),
+            "learner": config.to_dict(),
+        },
+    )
+
+
 def learn_run(
     skill: SkillDefinition | str | os.PathLike[str] | None,
     demos: DemoSet | str | os.PathLike[str] | None,
@@ -152,12 +300,15 @@ def learn_run(
     progress: Callable[[TrialRecord], Any] | None = None,
     human: Any = None,
     resume: bool = False,
+    overwrite: bool = False,
 ) -> Learner:
     """Steps 1-12 into a run folder: learn from demonstrations, practise, save.
 
-    The folder gets ``definition.yaml`` (the mentor's net as given) and ``config.json`` first,
-    then a checkpoint after the demonstrations and after every practice batch (see
-    :mod:`compskill.learning.checkpoint`), so ``resume=True`` continues an interrupted run.
+    Once the skill is learned from the demonstrations (nothing is written before, so
+    demonstrations the learner refuses leave no trace), the folder gets ``definition.yaml``
+    (the mentor's net as given), ``config.json``, the demonstrations and a checkpoint; then a
+    checkpoint after every practice batch (see :mod:`compskill.learning.checkpoint`), so
+    ``resume=True`` continues an interrupted run.
 
     Parameters
     ----------
@@ -178,6 +329,9 @@ def learn_run(
         Step 6's human evaluation, see :meth:`Learner.practise`.
     resume : bool, default False
         Continue the run in ``out`` from its latest checkpoint.
+    overwrite : bool, default False
+        Replace a run already in ``out`` (the folder is removed whole first); without it, a
+        folder holding a run is refused. Ignored when resuming.
 
     Returns
     -------
@@ -186,68 +340,68 @@ def learn_run(
 
     Raises
     ------
+    FileExistsError
+        If ``out`` holds a run and ``overwrite`` is False, or is a file (see
+        :func:`check_run_folder`).
     FileNotFoundError
         When resuming a folder without ``config.json``, or whose demonstration file is missing.
     ValueError
-        When resuming a run whose demonstration file changed (see :func:`run_demos`).
+        When resuming a run whose demonstration file changed (see :func:`run_demos`), or the
+        demonstrations are of another task.
     """
-    from compskill.learning.checkpoint import has_checkpoint, load_checkpoint, save_checkpoint
+    from compskill.learning.checkpoint import (
+        checkpoint_wall_s,
+        has_checkpoint,
+        load_checkpoint,
+        save_checkpoint,
+    )
 
     t0 = time.perf_counter()
     out = Path(out)
+    before_s = 0.0
     if resume:
         if not (out / "config.json").exists():
             raise FileNotFoundError(f"{out}: not a run folder to resume (no config.json)")
-        cfg = json.loads((out / "config.json").read_text())
+        cfg = run_config(out)
         spec = resolve_task(cfg["task"])
         definition = load_skill(out / "definition.yaml")
         demo_set = load_demos(run_demos(out, cfg))
         config = LearnerConfig.from_dict(cfg["learner"])
     else:
+        check_run_folder(out, overwrite=overwrite)
         spec = resolve_task(task) if isinstance(task, str) else task
         definition = skill if isinstance(skill, SkillDefinition) else load_skill(skill)
         demo_set = demos if isinstance(demos, DemoSet) else load_demos(demos)
+        _check_demos_task(demo_set, spec, demos)
         config = config or LearnerConfig()
-        out.mkdir(parents=True, exist_ok=True)
-        if isinstance(demos, DemoSet):
-            demos = demos.save(out / "demos.h5")
-        demos_path = _demos_into_run(demos, out)
-        save_skill(definition, out / "definition.yaml")
-        atomic_write_json(
-            out / "config.json",
-            {
-                "task": spec.key,
-                "skill": definition.name,
-                "demos": demos_path,
-                "demos_sha256": _sha256(out / demos_path),
-                "n_demos": len(demo_set),
-                "learner": config.to_dict(),
-            },
-        )
     learner = Learner(definition, demo_set, spec, config)
     if resume and has_checkpoint(out):
         load_checkpoint(learner, out)
+        before_s = checkpoint_wall_s(out)
         # a checkpoint written before skills carried their settings
         settings = task_settings(spec, config.practice.decision_period)
         for skill in (learner.skill, learner.lfd_skill):
             skill.settings = skill.settings or settings
     else:
+        # learned before anything is written: demonstrations the learner refuses leave no
+        # trace in the run folder
         learner.learn_from_demonstrations()
+        if not resume:
+            _start_run_folder(out, definition, demos, demo_set, spec, config, overwrite)
         learner.lfd_skill.save(out / "lfd_skill")
-        save_checkpoint(learner, out)
+        save_checkpoint(learner, out, wall_s=time.perf_counter() - t0)
 
     def after_batch(lr: Learner) -> None:
         atomic_write_text(out / "trials.jsonl", _jsonl([r.to_dict() for r in lr.records]))
-        save_checkpoint(lr, out)
+        save_checkpoint(lr, out, wall_s=before_s + time.perf_counter() - t0)
 
     learner.practise(progress=progress, human=human, after_batch=after_batch)
     learner.skill.meta.update({"trials": len(learner.records), "learned": learner.learned()})
     learner.skill.save(out / "skill")
     atomic_write_text(out / "trials.jsonl", _jsonl([r.to_dict() for r in learner.records]))
     summary = summarise(out)
-    summary["learn_wall_s"] = (
-        time.perf_counter() - t0 + (float(summary.get("learn_wall_s", 0.0)) if resume else 0.0)
-    )
+    # the time of the sessions before an interruption, up to their last checkpoint, counts too
+    summary["learn_wall_s"] = before_s + time.perf_counter() - t0
     summary["resumed"] = bool(resume)
     summary["wall_s"] = summary["learn_wall_s"] + float(summary.get("eval_wall_s", 0.0))
     atomic_write_json(out / "summary.json", summary)
@@ -273,7 +427,7 @@ def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
     """
     run = Path(run)
     old = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
-    cfg = json.loads((run / "config.json").read_text())
+    cfg = run_config(run)
     records = load_records(run)
     window = LearnerConfig.from_dict(cfg["learner"]).practice.window
     last = records[-window:]
@@ -339,7 +493,7 @@ def evaluate_run(
     run = Path(run)
     seeds = evaluation_seeds(seed, trials)
     skill = LearnedSkill.load(run / "skill")
-    cfg = json.loads((run / "config.json").read_text())
+    cfg = run_config(run)
     run_demos(run, cfg)
 
     def decision_period(sk: LearnedSkill) -> float | None:

@@ -22,9 +22,9 @@ Writes are atomic file by file; a reloaded skill runs identically with the same 
 
 from __future__ import annotations
 
-import json
 import os
 import warnings
+import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from compskill._io import atomic_write_json
+from compskill._io import atomic_write_json, read_json
 from compskill.evaluation import Critic
 from compskill.gp import GPPolicy, se_kernel
 from compskill.petri import SkillDefinition, load_skill, save_skill, skill_from_dict
@@ -341,37 +341,9 @@ class LearnedSkill:
         )
         return folder
 
-    @classmethod
-    def load(cls, folder: str | os.PathLike[str]) -> LearnedSkill:
-        """Load a skill written by :meth:`save`.
-
-        Raises
-        ------
-        FileNotFoundError
-            If the folder or one of its files is missing.
-        ValueError
-            If ``learned.json`` is not a compskill learned skill of this format version, or its
-            ``settings`` are malformed.
-        """
-        folder = Path(folder)
-        meta_path = folder / "learned.json"
-        if not meta_path.exists():
-            raise FileNotFoundError(f"{folder}: no learned skill here (missing learned.json)")
-        meta = json.loads(meta_path.read_text())
-        if meta.get("format") != "compskill-learned-skill":
-            raise ValueError(f"{meta_path}: not a compskill learned skill")
-        if meta.get("format_version") != SKILL_FORMAT_VERSION:
-            raise ValueError(
-                f"{meta_path}: format_version {meta.get('format_version')!r} is "
-                f"not supported (this compskill reads {SKILL_FORMAT_VERSION})"
-            )
-        definition = load_skill(folder / "skill.yaml")
-        settings = meta.get("settings")
-        if settings is not None:
-            try:
-                settings = RuntimeSettings.from_dict(settings)
-            except (TypeError, ValueError) as exc:
-                raise ValueError(f"{meta_path}: settings: {exc}") from exc
+    @staticmethod
+    def _load_parts(folder: Path, meta: dict[str, Any]) -> tuple[dict[str, PolicyModel], Critic]:
+        """The policies and the critic of a skill folder."""
         policies = {}
         for name, p in meta["policies"].items():
             policies[name] = PolicyModel(
@@ -384,11 +356,54 @@ class LearnedSkill:
                 subset_sources=np.array(p["subset_sources"], dtype=np.int64),
                 primitive=p.get("primitive"),
             )
+        return policies, Critic.load(folder / "critic")
+
+    @classmethod
+    def load(cls, folder: str | os.PathLike[str]) -> LearnedSkill:
+        """Load a skill written by :meth:`save`.
+
+        Raises
+        ------
+        FileNotFoundError
+            If the folder or one of its files is missing.
+        ValueError
+            If ``learned.json`` is not a compskill learned skill of this format version, its
+            ``settings`` are malformed, or a file is damaged (truncated, not what it should
+            hold); the message names the file or folder.
+        """
+        folder = Path(folder)
+        meta_path = folder / "learned.json"
+        if not meta_path.exists():
+            raise FileNotFoundError(f"{folder}: no learned skill here (missing learned.json)")
+        meta = read_json(meta_path)
+        if not isinstance(meta, dict) or meta.get("format") != "compskill-learned-skill":
+            raise ValueError(f"{meta_path}: not a compskill learned skill")
+        if meta.get("format_version") != SKILL_FORMAT_VERSION:
+            raise ValueError(
+                f"{meta_path}: format_version {meta.get('format_version')!r} is "
+                f"not supported (this compskill reads {SKILL_FORMAT_VERSION})"
+            )
+        missing = [k for k in ("task", "policies", "demo_weights", "demo_styles") if k not in meta]
+        if missing:
+            raise ValueError(f"{meta_path}: missing {', '.join(missing)}")
+        definition = load_skill(folder / "skill.yaml")
+        settings = meta.get("settings")
+        if settings is not None:
+            try:
+                settings = RuntimeSettings.from_dict(settings)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"{meta_path}: settings: {exc}") from exc
+        try:
+            policies, critic = cls._load_parts(folder, meta)
+        except FileNotFoundError as exc:
+            raise FileNotFoundError(f"{folder}: damaged skill: {exc}") from None
+        except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+            raise ValueError(f"{folder}: damaged skill ({type(exc).__name__}: {exc})") from None
         return cls(
             definition,
             meta["task"],
             policies,
-            Critic.load(folder / "critic"),
+            critic,
             np.array(meta["demo_weights"]),
             meta["demo_styles"],
             meta.get("meta"),

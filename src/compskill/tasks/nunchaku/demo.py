@@ -165,7 +165,7 @@ def run(args: argparse.Namespace) -> int:
     from compskill._io import atomic_write_json
     from compskill.data import load_demos
     from compskill.learning.report import summary_table
-    from compskill.learning.run import evaluate_run, learn_run
+    from compskill.learning.run import evaluate_run, learn_run, prepare_run_folder
     from compskill.tasks.nunchaku.mentor import record_demos
     from compskill.tasks.nunchaku.recipe import (
         MentorGrade,
@@ -194,7 +194,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f"[1/5] recording {args.demos} demonstrations of the nunchaku flip (the mentor)")
         recorded = record_demos(args.demos, args.seed, workers=args.workers, progress=True)
-    out.mkdir(parents=True, exist_ok=True)  # after the checks: bad input writes nothing
+    prepare_run_folder(out, overwrite=args.force)  # after the checks: bad input writes nothing
     recorded.save(out / "recorded_demos.h5")
     by_style = Counter(d.style for d in recorded)
     ok_style = Counter(d.style for d in recorded.successes)

@@ -31,7 +31,7 @@ def run(args: argparse.Namespace) -> int:
 
     from compskill.learning.config import LearnerConfig, PracticeConfig
     from compskill.learning.report import summary_table, write_report
-    from compskill.learning.run import evaluate_run, learn_run
+    from compskill.learning.run import evaluate_run, learn_run, prepare_run_folder
     from compskill.tasks.pendulum.mentor import record_demos
     from compskill.tasks.pendulum.spec import PENDULUM
 
@@ -45,8 +45,7 @@ def run(args: argparse.Namespace) -> int:
         print("compskill demo: --max-trials and --seed must be >= 0", file=sys.stderr)
         return 2
     t0 = time.perf_counter()
-    out = args.out
-    out.mkdir(parents=True, exist_ok=True)
+    out = prepare_run_folder(args.out, overwrite=args.force)
     print(f"[1/4] recording {args.demos} demonstrations of the pendulum swing-up")
     demos = record_demos(args.demos, args.seed, progress=True)
     demos.save(out / "demos.h5")
