@@ -11,7 +11,7 @@ def _argv(path, *extra, task="pendulum", demos="2"):
 
 def test_record_writes_a_loadable_file_and_prints_a_summary(tmp_path, capsys):
     path = tmp_path / "demos.h5"
-    assert main(_argv(path, "--workers", "1", "--no-progress")) == 0
+    assert main(_argv(path, "--workers", "1", "--no-progress", "--exact")) == 0
     ds = load_demos(path)
     assert ds.task == "pendulum" and len(ds) == 2
     out = capsys.readouterr().out
@@ -20,13 +20,31 @@ def test_record_writes_a_loadable_file_and_prints_a_summary(tmp_path, capsys):
         assert d.style in out
 
 
+def test_a_set_without_a_failure_is_recorded_larger_until_the_critic_has_both(tmp_path, capsys):
+    import numpy as np
+
+    exact = tmp_path / "exact.h5"
+    assert main(_argv(exact, "--workers", "1", "--no-progress", "--exact")) == 0
+    assert all(d.success for d in load_demos(exact))  # two successes: learn would refuse them
+    assert "warning: no failed demonstration among 2" in capsys.readouterr().err
+    path = tmp_path / "demos.h5"
+    assert main(_argv(path, "--workers", "1", "--no-progress")) == 0
+    assert "note: no failed demonstration among 2" in capsys.readouterr().err
+    ds = load_demos(path)
+    assert len(ds) == 4 and 0 < len(ds.successes) < 4
+    for a, b in zip(load_demos(exact), ds, strict=False):  # the larger set begins with them
+        np.testing.assert_array_equal(a.controls, b.controls)
+
+
 def test_existing_output_is_kept_unless_forced(tmp_path, capsys):
     path = tmp_path / "demos.h5"
     path.write_bytes(b"keep me")
-    assert main(_argv(path, "--workers", "1", "--no-progress")) == 1
+    assert main(_argv(path, "--workers", "1", "--no-progress")) == 2
     assert "exists (use --force to overwrite)" in capsys.readouterr().err
     assert path.read_bytes() == b"keep me"
-    assert main(_argv(path, "--workers", "1", "--no-progress", "--force", demos="1")) == 0
+    assert (
+        main(_argv(path, "--workers", "1", "--no-progress", "--force", "--exact", demos="1")) == 0
+    )
     assert len(load_demos(path)) == 1
 
 

@@ -91,11 +91,33 @@ def register(subparsers: Any) -> None:
     add_executor_args(p, workers_help="demonstrations recorded at once (default: every core)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.add_argument("--force", action="store_true", help="overwrite an existing output file")
+    p.add_argument(
+        "--exact",
+        action="store_true",
+        help="record exactly --demos demonstrations (by default more are recorded, up to "
+        f"{EXTEND_AT_MOST}x, while the set lacks a success or a failure: the critic needs both)",
+    )
     p.set_defaults(func=run)
 
 
+#: Without ``--exact``, a set that lacks a success or a failure is recorded again with twice as
+#: many demonstrations, up to this many times ``--demos``.
+EXTEND_AT_MOST = 4
+
+
+def _lacks(demos: DemoSet) -> str | None:
+    """Which label the set has none of (``"failed"``, ``"successful"``), or None."""
+    n_ok = len(demos.successes)
+    if n_ok == len(demos):
+        return "failed"
+    if n_ok == 0:
+        return "successful"
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
-    """Record, save and summarise; return the exit status (0 ok, 1 error)."""
+    """Record, save and summarise; return the exit status (0 ok, 2 bad input, 1 a task or
+    backend that is not available)."""
     from compskill.data.recording import format_summary, summarize
 
     out: Path = args.output
@@ -103,12 +125,12 @@ def run(args: argparse.Namespace) -> int:
     if task is None or (args.task is not None and args.task_option not in (None, args.task)):
         print("error: TASK: give the task once (TASK or --task)", file=sys.stderr)
         return 2
-    if out.exists() and not args.force:
-        print(f"error: --output: {out} exists (use --force to overwrite)", file=sys.stderr)
-        return 1
     if out.exists() and out.is_dir():
         print(f"error: --output: {out} is a directory", file=sys.stderr)
-        return 1
+        return 2
+    if out.exists() and not args.force:
+        print(f"error: --output: {out} exists (use --force to overwrite)", file=sys.stderr)
+        return 2
     try:
         record = load_recorder(task)
     except (ValueError, TypeError) as exc:
@@ -127,10 +149,28 @@ def run(args: argparse.Namespace) -> int:
         return 1
     start = time.perf_counter()
     # The recorder's batches go to ``executor`` (its worker count included).
+    n = args.demos
     with executor, use_executor(executor):
-        demos = record(args.demos, args.seed, workers=None, progress=not args.no_progress)
+        demos = record(n, args.seed, workers=None, progress=not args.no_progress)
+        # the seeds of a set are a prefix of a larger one's: a larger set keeps these
+        while not args.exact and _lacks(demos) and n < EXTEND_AT_MOST * args.demos:
+            missing = _lacks(demos)
+            n = min(2 * n, EXTEND_AT_MOST * args.demos)
+            print(
+                f"note: no {missing} demonstration among {len(demos)}; the critic needs both "
+                f"(compskill learn refuses a set without): recording {n} (--exact: as asked)",
+                file=sys.stderr,
+            )
+            demos = record(n, args.seed, workers=None, progress=not args.no_progress)
     elapsed = time.perf_counter() - start
     demos.save(out)
     print(format_summary(summarize(demos)))
     print(f"\n{len(demos)} demonstrations of {task!r} in {elapsed:.1f} s -> {out}")
+    missing = _lacks(demos)
+    if missing:
+        print(
+            f"warning: no {missing} demonstration among {len(demos)}: compskill learn needs "
+            "both for the critic; record more (--demos) or with another --seed",
+            file=sys.stderr,
+        )
     return 0
