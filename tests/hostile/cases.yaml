@@ -50,6 +50,33 @@ cases:
   - not UTF-8
   - UTF-16 byte-order mark
   output: out.pnml
+- id: skill/utf16_le_no_bom
+  input: skill/utf16_le_no_bom.yaml
+  argv:
+  - net
+  - validate
+  - '{input}'
+  exit: 2
+  message:
+  - 'unacceptable character #x0000'
+- id: skill/nul_byte
+  input: skill/nul_byte.yaml
+  argv:
+  - net
+  - validate
+  - '{input}'
+  exit: 2
+  message:
+  - 'unacceptable character #x0000'
+- id: skill/control_character
+  input: skill/control_character.yaml
+  argv:
+  - net
+  - validate
+  - '{input}'
+  exit: 2
+  message:
+  - 'unacceptable character #x0007'
 - id: skill/utf32
   input: skill/utf32.yaml
   argv:
@@ -353,6 +380,15 @@ cases:
   exit: 2
   message:
   - 'places.P0.tokens: expected an integer'
+- id: skill/tokens_5000_digits
+  input: skill/tokens_5000_digits.yaml
+  argv:
+  - net
+  - validate
+  - '{input}'
+  exit: 2
+  message:
+  - 'P0.tokens: an integer of 5,'
 - id: skill/tokens_30_digits
   input: skill/tokens_30_digits.yaml
   argv:
@@ -557,6 +593,15 @@ cases:
   message:
   - 't1.fire_prob: expected a finite'
   output: out.pnml
+- id: skill/fire_prob_400_digits
+  input: skill/fire_prob_400_digits.yaml
+  argv:
+  - net
+  - validate
+  - '{input}'
+  exit: 2
+  message:
+  - 'transitions.t1.fire_prob: an integer of 400 characters'
 - id: skill/fire_prob_text
   input: skill/fire_prob_text.yaml
   argv:
@@ -652,6 +697,26 @@ cases:
   exit: 2
   message:
   - t1.condition.kind
+- id: skill/condition_kind_list
+  input: skill/condition_kind_list.yaml
+  argv:
+  - net
+  - validate
+  - '{input}'
+  exit: 2
+  message:
+  - 'transitions.t1.condition.kind: must be one of'
+  - got ['above']
+- id: skill/termination_kind_mapping
+  input: skill/termination_kind_mapping.yaml
+  argv:
+  - net
+  - validate
+  - '{input}'
+  exit: 2
+  message:
+  - 'transitions.t1.termination.kind: must be one of'
+  - 'got {''a'': 1}'
 - id: skill/condition_no_kind
   input: skill/condition_no_kind.yaml
   argv:

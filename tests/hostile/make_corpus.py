@@ -206,6 +206,9 @@ def _skill_cases(c: Corpus) -> None:
     bad("comments_only", b"# a skill\n# to come\n", ["the file is empty"])
     bad("latin1", _sub(b, "start}", "d\xe9part}").encode("latin-1"), ["not UTF-8 text"], EXPORT_PNG)
     bad("utf16_bom", b.encode("utf-16"), ["not UTF-8", "UTF-16 byte-order mark"], EXPORT_PNML)
+    bad("utf16_le_no_bom", b.encode("utf-16-le"), ["unacceptable character #x0000"])
+    bad("nul_byte", _sub(b, "moving}", "mov\x00ing}"), ["unacceptable character #x0000"])
+    bad("control_character", _sub(b, "start}", "st\x07art}"), ["unacceptable character #x0007"])
     bad("utf32", b.encode("utf-32"), ["not UTF-8 text"])
     bad("binary", bytes(range(256)) * 2, ["not UTF-8 text", "byte 0x80 at offset 128"])
     bad("gzip", gzip.compress(b.encode(), mtime=0), ["not UTF-8 text"], SHOW)
@@ -248,6 +251,9 @@ def _skill_cases(c: Corpus) -> None:
     edit("tokens_float", "tokens: 1", "tokens: 1.5", ["places.P0.tokens: expected an integer"])
     edit("tokens_nan", "tokens: 1", "tokens: .nan", ["places.P0.tokens: expected an integer"])
     edit("tokens_bool", "tokens: 1", "tokens: true", ["places.P0.tokens: expected an integer"])
+    edit(
+        "tokens_5000_digits", "tokens: 1", "tokens: " + "7" * 5000, ["P0.tokens: an integer of 5,"]
+    )
     edit("tokens_30_digits", "tokens: 1", "tokens: " + "1" + "0" * 30, ["must be at most 1,000,"])
     edit("no_initial_token", "tokens: 1", "tokens: 0", ["no place holds an initial token"])
     edit("role_unknown", "role: failure", "role: doom", ["places.PF_fail.role: must be one of"])
@@ -295,6 +301,12 @@ def _skill_cases(c: Corpus) -> None:
         ["t1.fire_prob: expected a finite"],
         EXPORT_PNML,
     )
+    edit(
+        "fire_prob_400_digits",
+        "fire_prob: 0.5",
+        "fire_prob: " + "9" * 400,
+        ["transitions.t1.fire_prob: an integer of 400 characters"],
+    )
     edit("fire_prob_text", "fire_prob: 0.5", "fire_prob: high", ["t1.fire_prob: expected a numb"])
     edit("fire_prob_date", "fire_prob: 0.5", "fire_prob: 2001-12-14", ["datetime.date"])
     edit("fire_prob_binary", "fire_prob: 0.5", "fire_prob: !!binary aGk=", ["t1.fire_prob: exp"])
@@ -313,6 +325,18 @@ def _skill_cases(c: Corpus) -> None:
     cond = "condition: {kind: above, var: x, value: 0.9}"
     edit("condition_a_word", cond, "condition: always", ["t1.condition: expected a mapping"])
     edit("condition_kind_unknown", cond, "condition: {kind: sometimes}", ["t1.condition.kind"])
+    edit(
+        "condition_kind_list",
+        cond,
+        "condition: {kind: [above], var: x, value: 1}",
+        ["transitions.t1.condition.kind: must be one of", "got ['above']"],
+    )
+    edit(
+        "termination_kind_mapping",
+        "termination: {kind: below",
+        "termination: {kind: {a: 1}",
+        ["transitions.t1.termination.kind: must be one of", "got {'a': 1}"],
+    )
     edit("condition_no_kind", cond, "condition: {var: x, value: 0.9}", ["condition.kind: must"])
     edit("condition_missing_value", cond, "condition: {kind: above, var: x}", ["value: missing"])
     edit("condition_unknown_var", cond, "condition: {kind: above, var: y, value: 1}", ["'y'"])

@@ -55,9 +55,13 @@ def real(
     if isinstance(value, bool) or not isinstance(value, Real):
         errors.append(f"{path}: expected a number, got {value!r}")
         return None
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an integer beyond the float range
+        v = math.inf
     if not math.isfinite(v):
-        errors.append(f"{path}: expected a finite number, got {value!r}")
+        shown = _shown_int(int(value)) if isinstance(value, Integral) else repr(value)
+        errors.append(f"{path}: expected a finite number, got {shown}")
         return None
     if (low is not None and (v <= low if low_open else v < low)) or (high is not None and v > high):
         lo = "-inf" if low is None else f"{low:g}"
@@ -67,6 +71,15 @@ def real(
         errors.append(f"{path}: must be in {lb}{lo}, {hi}{rb}, got {value!r}")
         return None
     return v
+
+
+def _shown_int(v: int) -> str:
+    """``v`` for a message: its digits, or how many digits it has when that is over 24
+    (counted from its bits beyond Python's 4,300-digit limit on printing integers)."""
+    if v.bit_length() >= 14_000:
+        return f"an integer of {int(v.bit_length() * math.log10(2)) + 1} digits"
+    digits = str(abs(v))
+    return str(v) if len(digits) <= 24 else f"an integer of {len(digits)} digits"
 
 
 #: The largest token count, arc weight or priority a net holds (its arrays are int64).
@@ -85,8 +98,7 @@ def integer(
         errors.append(f"{path}: must be >= {low}, got {v}")
         return None
     if abs(v) > high:
-        shown = str(v) if len(str(v)) <= 24 else f"an integer of {len(str(abs(v)))} digits"
-        errors.append(f"{path}: must be at most {high:,} in size, got {shown}")
+        errors.append(f"{path}: must be at most {high:,} in size, got {_shown_int(v)}")
         return None
     return v
 
@@ -133,7 +145,7 @@ def parse_condition(
         return None
     kind = obj.get("kind")
     kinds = condition_kinds()
-    if kind not in kinds:
+    if not isinstance(kind, str) or kind not in kinds:
         errors.append(f"{path}.kind: must be one of {sorted(kinds)}, got {kind!r}")
         return None
     fields = _FIELDS[kind]

@@ -161,6 +161,9 @@ _QUOTED_OR_COMMENT = re.compile(r"\"(?:[^\"\\]|\\.)*\"|'[^']*'|#[^\n]*")
 MAX_YAML_NODES = 100_000
 #: ... and nest at most this deep.
 MAX_YAML_DEPTH = 64
+#: An integer scalar longer than this is refused unread (no count of a skill needs 10 digits).
+MAX_INT_DIGITS = 100
+_INT_TAG = "tag:yaml.org,2002:int"
 
 
 def _check_nodes(root: yaml.Node, errors: list[str]) -> None:
@@ -178,6 +181,12 @@ def _check_nodes(root: yaml.Node, errors: list[str]) -> None:
         if isinstance(node, yaml.ScalarNode):
             sizes[nid] = 1
             depth_of[nid] = 1
+            if node.tag == _INT_TAG and len(node.value) > MAX_INT_DIGITS:
+                # PyYAML would fail on it with a bare ValueError (Python's int-to-str limit)
+                errors.append(
+                    f"{path or '(top level)'}: an integer of {len(node.value):,} characters, "
+                    f"at most {MAX_INT_DIGITS} are read"
+                )
             continue
         pairs = node.value if isinstance(node, yaml.MappingNode) else None
         children: list[tuple[yaml.Node, str]] = []
@@ -270,8 +279,9 @@ def _parse_yaml(text: str, source: str) -> Any:
         raise SkillFileError(
             [f"(top level): brackets nested deeper than {MAX_YAML_DEPTH} levels"], source
         )
-    loader = yaml.SafeLoader(text)
+    loader = None
     try:
+        loader = yaml.SafeLoader(text)  # refuses control characters (a NUL: UTF-16 read as UTF-8)
         node = loader.get_single_node()
         if node is None:
             raise SkillFileError(["(top level): the file is empty"], source)
@@ -287,7 +297,8 @@ def _parse_yaml(text: str, source: str) -> Any:
             [f"(top level): nested too deeply to read (at most {MAX_YAML_DEPTH} levels)"], source
         ) from exc
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def loads_skill(text: str, source: str = "skill") -> SkillDefinition:
