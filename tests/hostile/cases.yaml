@@ -1373,6 +1373,30 @@ cases:
   message:
   - 'places: no place holds an initial token'
   output: out.yaml
+- id: pnml/place_without_id
+  input: pnml/place_without_id.pnml
+  argv:
+  - net
+  - import
+  - '{input}'
+  - -o
+  - out.yaml
+  exit: 2
+  message:
+  - 'places: a <place> without an id'
+  output: out.yaml
+- id: pnml/transition_without_id
+  input: pnml/transition_without_id.pnml
+  argv:
+  - net
+  - import
+  - '{input}'
+  - -o
+  - out.yaml
+  exit: 2
+  message:
+  - 'transitions: a <transition> without an id'
+  output: out.yaml
 - id: pnml/duplicate_place_id
   input: pnml/duplicate_place_id.pnml
   argv:
@@ -1483,6 +1507,54 @@ cases:
   output: out.yaml
 - id: pnml/tool_condition_not_json
   input: pnml/tool_condition_not_json.pnml
+  argv:
+  - net
+  - import
+  - '{input}'
+  - -o
+  - out.yaml
+  exit: 2
+  message:
+  - 'transitions.t1.condition: expected JSON'
+  output: out.yaml
+- id: pnml/tool_condition_nested_2000
+  input: pnml/tool_condition_nested_2000.pnml
+  argv:
+  - net
+  - import
+  - '{input}'
+  - -o
+  - out.yaml
+  exit: 2
+  message:
+  - 'transitions.t1.condition: JSON nested deeper than 60'
+  output: out.yaml
+- id: pnml/tool_condition_not_100_deep
+  input: pnml/tool_condition_not_100_deep.pnml
+  argv:
+  - net
+  - import
+  - '{input}'
+  - -o
+  - out.yaml
+  exit: 2
+  message:
+  - 'transitions.t1.condition: JSON nested deeper than 60'
+  output: out.yaml
+- id: pnml/tool_condition_kind_list
+  input: pnml/tool_condition_kind_list.pnml
+  argv:
+  - net
+  - import
+  - '{input}'
+  - -o
+  - out.yaml
+  exit: 2
+  message:
+  - 'transitions.t1.condition.kind: must be one of'
+  output: out.yaml
+- id: pnml/tool_condition_5000_digits
+  input: pnml/tool_condition_5000_digits.pnml
   argv:
   - net
   - import

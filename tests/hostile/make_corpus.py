@@ -558,6 +558,13 @@ def _pnml_cases(c: Corpus) -> None:
         ["initialMarking: must be at most 1,000,000,000"],
     )
     edit("no_marking", mark, "", ["places: no place holds an initial token"])
+    edit("place_without_id", '<place id="p1"/>', "<place/>", ["places: a <place> without an id"])
+    edit(
+        "transition_without_id",
+        '<transition id="t1"/>',
+        "<transition/>",
+        ["transitions: a <transition> without an id"],
+    )
     edit(
         "duplicate_place_id",
         '<place id="done"/>',
@@ -606,6 +613,28 @@ def _pnml_cases(c: Corpus) -> None:
     bad(
         "tool_condition_not_json",
         _with_tool("<condition>{kind: always}</condition>"),
+        ["transitions.t1.condition: expected JSON"],
+    )
+    bad(
+        "tool_condition_nested_2000",
+        _with_tool("<condition>" + "[" * 2000 + "]" * 2000 + "</condition>"),
+        ["transitions.t1.condition: JSON nested deeper than 60"],
+    )
+    bad(
+        "tool_condition_not_100_deep",
+        _with_tool(f"<condition>{_json_not_chain(100)}</condition>"),
+        ["transitions.t1.condition: JSON nested deeper than 60"],
+    )
+    bad(
+        "tool_condition_kind_list",
+        _with_tool('<condition>{"kind": ["above"]}</condition>'),
+        ["transitions.t1.condition.kind: must be one of"],
+    )
+    bad(
+        "tool_condition_5000_digits",
+        _with_tool(
+            f'<condition>{{"kind": "above", "var": "x", "value": {"9" * 5000}}}</condition>'
+        ),
         ["transitions.t1.condition: expected JSON"],
     )
     bad(

@@ -42,6 +42,7 @@ from compskill.petri._parse import MAX_COUNT
 from compskill.petri._schema import FORMAT_VERSION, MAX_NODES
 from compskill.petri.apn import AdaptivePetriNet
 from compskill.petri.definition import (
+    MAX_YAML_DEPTH,
     SkillDefinition,
     SkillFileError,
     dump_skill,
@@ -68,6 +69,11 @@ TOOL_VERSION = "1"
 
 _TEXT_FIELDS = ("policy", "form", "fire_prob", "initial_fire_prob", "duration", "priority")
 _JSON_FIELDS = ("condition", "termination")
+#: How deep each JSON field may nest, so that the skill file it goes into nests at most
+#: MAX_YAML_DEPTH levels: a condition sits under the file, ``transitions`` and its transition,
+#: the audit log under the file, and the values at the bottom are a level of their own.
+_JSON_DEPTH = {"condition": MAX_YAML_DEPTH - 4, "termination": MAX_YAML_DEPTH - 4}
+_JSON_DEPTH["audit"] = MAX_YAML_DEPTH - 2
 
 
 def _sub(parent: ET.Element, tag: str, text: str | None = None, **attrib: str) -> ET.Element:
@@ -205,6 +211,21 @@ def _int(text: str | None, path: str, errors: list[str], default: int) -> int:
     return value
 
 
+def _shorten(text: str, n: int = 80) -> str:
+    return text if len(text) <= n else f"{text[: n // 2]}...{text[-n // 4 :]}"
+
+
+def _json_depth(value: Any) -> int:
+    """How deep lists and objects nest in a JSON value (iteratively: no recursion limit)."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        v, depth = stack.pop()
+        if isinstance(v, (list, dict)):
+            deepest = max(deepest, depth)
+            stack += [(c, depth + 1) for c in (v.values() if isinstance(v, dict) else v)]
+    return deepest
+
+
 def _tool_value(tool: ET.Element, field: str, path: str, errors: list[str]) -> Any:
     el = _child(tool, field)
     if el is None:
@@ -215,10 +236,21 @@ def _tool_value(tool: ET.Element, field: str, path: str, errors: list[str]) -> A
     text = text.strip()
     if field in _JSON_FIELDS or field == "audit":
         try:
-            return json.loads(text)
-        except json.JSONDecodeError as exc:
-            errors.append(f"{path}.{field}: expected JSON, got {text!r} ({exc.msg})")
+            value = json.loads(text)
+            too_deep = _json_depth(value) > _JSON_DEPTH[field]
+        except ValueError as exc:  # not JSON, or an integer too long for Python to read
+            why = exc.msg if isinstance(exc, json.JSONDecodeError) else str(exc).split(":")[0]
+            errors.append(f"{path}.{field}: expected JSON, got {_shorten(text)!r} ({why})")
             return None
+        except RecursionError:  # nested beyond what the decoder reads
+            too_deep = True
+        if too_deep:
+            errors.append(
+                f"{path}.{field}: JSON nested deeper than {_JSON_DEPTH[field]} levels (the "
+                f"skill file it makes may nest {MAX_YAML_DEPTH})"
+            )
+            return None
+        return value
     if field in ("fire_prob", "initial_fire_prob", "duration"):
         try:
             return float(text)
@@ -302,6 +334,9 @@ def from_pnml(text: str, source: str = "pnml") -> tuple[SkillDefinition, list[st
                 limit = f"a skill net holds at most {MAX_NODES:,} {tag}s"
                 raise SkillFileError([f"{tag}s: {limit}; the document has more"], source)
             nid = el.get("id") or ""
+            if not nid:
+                errors.append(f"{tag}s: a <{tag}> without an id")
+                continue
             if nid in places or nid in trans:
                 errors.append(f"{tag}s.{nid}: duplicate id")
                 continue
