@@ -158,3 +158,14 @@ def test_a_diverging_filter_is_an_error_not_nan_rows(monkeypatch):
     y = np.sin(2 * np.pi * 0.7 * t) + np.random.default_rng(0).normal(0, 0.002, t.size)
     with pytest.raises(FloatingPointError, match="the filter diverged"):
         samples.filter_samples(t, y[:, None], rate_in=30, delay=1 / 30, rate_out=1000, order=15)
+
+
+def test_a_cell_over_the_csv_field_limit_is_an_error_naming_the_line(tmp_path, capsys):
+    # 140,000 characters in one cell: over the csv module's limit (was a _csv.Error traceback);
+    # made here rather than kept in tests/hostile/, which holds small files
+    src, dst = tmp_path / "cap.csv", tmp_path / "est.csv"
+    src.write_text("t,j1\n0.0,1.0\n0.1," + "7" * 140_000 + "\n")
+    assert main(["filter", str(src), "-o", str(dst), "--rate-in", "10", "--delay", "0"]) == 2
+    err = capsys.readouterr().err
+    assert f"{src}, line 3: not readable as CSV (field larger than field limit" in err
+    assert not dst.exists()

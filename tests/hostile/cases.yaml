@@ -2221,6 +2221,51 @@ cases:
   message:
   - 'line 5: expected 3 cells, got 4'
   output: out.csv
+- id: csv/binary
+  input: csv/binary.csv
+  argv:
+  - filter
+  - '{input}'
+  - -o
+  - out.csv
+  - --rate-in
+  - '30'
+  - --delay
+  - '0.033'
+  exit: 2
+  message:
+  - 'not UTF-8 text: byte 0x80 at offset 127'
+  output: out.csv
+- id: csv/latin1
+  input: csv/latin1.csv
+  argv:
+  - filter
+  - '{input}'
+  - -o
+  - out.csv
+  - --rate-in
+  - '30'
+  - --delay
+  - '0.033'
+  exit: 2
+  message:
+  - not UTF-8 text
+  output: out.csv
+- id: csv/utf16
+  input: csv/utf16.csv
+  argv:
+  - filter
+  - '{input}'
+  - -o
+  - out.csv
+  - --rate-in
+  - '30'
+  - --delay
+  - '0.033'
+  exit: 2
+  message:
+  - 'not UTF-8 text: byte 0xff at offset 0'
+  output: out.csv
 - id: csv/semicolons
   input: csv/semicolons.csv
   argv:

@@ -7,8 +7,9 @@ from the samples arrived by then, plus a ``<name>_d1`` velocity column per chann
 done by :func:`compskill.filtering.filter_csv`; see :mod:`compskill.filtering.samples` for the
 timing rules (any delay >= 0; arrivals may be irregular and off the output grid).
 
-Exit status 0 on success, 1 for a bad input file or unusable rates (the message names the
-line and column), 2 for bad command-line usage. Nothing is written on error.
+Exit status 0 on success, 2 for a bad input file (the message names the file, line and
+column), unusable rates or an output that exists without ``--force``. Nothing is written on
+error.
 """
 
 from __future__ import annotations

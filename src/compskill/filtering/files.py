@@ -10,6 +10,7 @@ first derivatives). The output is written atomically: on any error nothing is wr
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
 from pathlib import Path
@@ -45,13 +46,25 @@ def read_samples_csv(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarr
     OSError
         If the file cannot be read.
     ValueError
-        Naming the file, line and column: no header, no ``t`` column, no channel column,
-        duplicate or empty column names, a row with the wrong number of cells, an empty or
-        non-numeric or non-finite cell, or time stamps that do not increase.
+        Naming the file, line and column: not UTF-8 text, no header, no ``t`` column, no
+        channel column, duplicate or empty column names, a row with the wrong number of cells,
+        an empty or non-numeric or non-finite cell, or time stamps that do not increase.
     """
     where = str(path)
-    with open(path, newline="", encoding="utf-8-sig") as fh:
-        rows = list(csv.reader(fh))
+    data = Path(path).read_bytes()
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:  # its offsets count from after a byte-order mark
+        at = exc.start + len(data) - len(exc.object)
+        raise ValueError(
+            f"{where}: not UTF-8 text: byte 0x{data[at]:02x} at offset {at} "
+            "(save the file as UTF-8)"
+        ) from None
+    reader = csv.reader(io.StringIO(text, newline=""))
+    try:
+        rows = list(reader)
+    except csv.Error as exc:  # a cell over the csv module's size limit
+        raise ValueError(f"{where}, line {reader.line_num}: not readable as CSV ({exc})") from None
     if not rows:
         raise ValueError(f"{where}: empty file, expected a header row with a column 't'")
     header = [h.strip() for h in rows[0]]
