@@ -49,6 +49,7 @@ import yaml
 
 from compskill._io import atomic_write_text
 from compskill.petri._schema import FORMAT, FORMAT_VERSION, net_from_dict, net_to_dict
+from compskill.petri._yaml import BoundedLoader, YAMLLimitError
 from compskill.petri.apn import AdaptivePetriNet
 from compskill.petri.net import TransitionInfo
 
@@ -61,6 +62,7 @@ __all__ = [
     "dump_skill",
     "load_skill",
     "loads_skill",
+    "loads_yaml",
     "read_utf8",
     "save_skill",
     "skill_from_dict",
@@ -157,7 +159,8 @@ def skill_from_dict(obj: Any, source: str = "skill") -> SkillDefinition:
 
 
 _QUOTED_OR_COMMENT = re.compile(r"\"(?:[^\"\\]|\\.)*\"|'[^']*'|#[^\n]*")
-#: A skill file's YAML may expand to at most this many nodes through its aliases.
+#: A skill file's YAML may hold, and expand to through its aliases, at most this many nodes
+#: (composing stops at the first node over: compskill.petri._yaml).
 MAX_YAML_NODES = 100_000
 #: ... and nest at most this deep.
 MAX_YAML_DEPTH = 64
@@ -274,22 +277,27 @@ def _flow_depth(text: str) -> int:
     return int(np.cumsum(step).max(initial=0))
 
 
-def _parse_yaml(text: str, source: str) -> Any:
+def _parse_yaml(text: str, source: str, *, empty_ok: bool = False) -> Any:
     if _flow_depth(text) > MAX_YAML_DEPTH:
         raise SkillFileError(
             [f"(top level): brackets nested deeper than {MAX_YAML_DEPTH} levels"], source
         )
     loader = None
     try:
-        loader = yaml.SafeLoader(text)  # refuses control characters (a NUL: UTF-16 read as UTF-8)
+        # the reader refuses control characters (a NUL: UTF-16 read as UTF-8)
+        loader = BoundedLoader(text, max_nodes=MAX_YAML_NODES, max_depth=MAX_YAML_DEPTH)
         node = loader.get_single_node()
         if node is None:
+            if empty_ok:
+                return None
             raise SkillFileError(["(top level): the file is empty"], source)
         errors: list[str] = []
         _check_nodes(node, errors)
         if errors:
             raise SkillFileError(errors, source)
         return loader.construct_document(node)
+    except YAMLLimitError as exc:
+        raise SkillFileError([exc.problem], source) from None
     except yaml.YAMLError as exc:
         raise SkillFileError([f"(top level): not valid YAML: {exc}"], source) from exc
     except RecursionError as exc:
@@ -299,6 +307,21 @@ def _parse_yaml(text: str, source: str) -> Any:
     finally:
         if loader is not None:
             loader.dispose()
+
+
+def loads_yaml(text: str, source: str = "yaml") -> Any:
+    """Parse a YAML document within a skill file's limits; ``None`` if it holds nothing.
+
+    At most :data:`MAX_YAML_NODES` nodes as written and through its aliases, at most
+    :data:`MAX_YAML_DEPTH` levels deep, no mapping key twice. The learner's settings file
+    (:func:`compskill.learning.config.load_config`) is read with it too.
+
+    Raises
+    ------
+    SkillFileError
+        Listing every problem (YAML syntax, a limit, duplicate keys), named by ``source``.
+    """
+    return _parse_yaml(text, source, empty_ok=True)
 
 
 def loads_skill(text: str, source: str = "skill") -> SkillDefinition:
