@@ -1834,6 +1834,63 @@ cases:
   message:
   - unexpected group 'junk'
   output: run
+- id: hdf5/missing_times
+  input: hdf5/missing_times.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000: missing dataset ''times'''
+  output: run
+- id: hdf5/missing_success
+  input: hdf5/missing_success.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - missing attribute 'success'
+  output: run
+- id: hdf5/states_1d
+  input: hdf5/states_1d.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.states:'
+  output: run
 - id: hdf5/states_5_columns
   input: hdf5/states_5_columns.h5
   argv:
@@ -1853,6 +1910,139 @@ cases:
   message:
   - 'demos[0].states: expected 6 columns, got 5'
   output: run
+- id: hdf5/states_text
+  input: hdf5/states_text.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - states
+  output: run
+- id: hdf5/states_nan
+  input: hdf5/states_nan.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'states: expected'
+  output: run
+- id: hdf5/times_inf
+  input: hdf5/times_inf.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.times: expected finite values'
+  output: run
+- id: hdf5/times_not_increasing
+  input: hdf5/times_not_increasing.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.times: must be strictly increasing'
+  output: run
+- id: hdf5/times_empty
+  input: hdf5/times_empty.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - at least one step, got 0
+  output: run
+- id: hdf5/controls_short
+  input: hdf5/controls_short.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.controls: expected 6 rows (one per time), got 4'
+  output: run
+- id: hdf5/transition_float
+  input: hdf5/transition_float.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.transition: expected an integer array'
+  output: run
 - id: hdf5/transition_out_of_range
   input: hdf5/transition_out_of_range.h5
   argv:
@@ -1871,6 +2061,349 @@ cases:
   exit: 2
   message:
   - 'transition: index 9 is out of range for 6 transitions'
+  output: run
+- id: hdf5/transition_below_minus_1
+  input: hdf5/transition_below_minus_1.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.transition: indices must be >= -1, got -5'
+  output: run
+- id: hdf5/score_above_one
+  input: hdf5/score_above_one.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.score: must be in'
+  output: run
+- id: hdf5/metadata_not_json
+  input: hdf5/metadata_not_json.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.metadata: expected JSON'
+  output: run
+- id: hdf5/extras_wrong_length
+  input: hdf5/extras_wrong_length.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.extras.ctx: expected first axis of length 6'
+  output: run
+- id: hdf5/demo_is_a_dataset
+  input: hdf5/demo_is_a_dataset.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000: expected a group of datasets, got a Dataset'
+  output: run
+- id: hdf5/states_a_group
+  input: hdf5/states_a_group.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.states: expected a dataset, got a Group'
+  output: run
+- id: hdf5/extras_a_dataset
+  input: hdf5/extras_a_dataset.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.extras: expected a group of datasets'
+  output: run
+- id: hdf5/times_dangling_link
+  input: hdf5/times_dangling_link.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.times: a link to ''/nowhere'', which is not in the file'
+  output: run
+- id: hdf5/times_external_link
+  input: hdf5/times_external_link.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.times: a link to ''/etc/passwd'''
+  output: run
+- id: hdf5/demo_dangling_link
+  input: hdf5/demo_dangling_link.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00001: a link to ''/gone'', which is not in the file'
+  output: run
+- id: hdf5/states_declared_huge
+  input: hdf5/states_declared_huge.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.states: declares 48,000,000,000,000 bytes'
+  - more than the file
+  output: run
+- id: hdf5/transition_wraps_int16
+  input: hdf5/transition_wraps_int16.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.transition: indices must be <= 32767, got 4294967296'
+  output: run
+- id: hdf5/success_text
+  input: hdf5/success_text.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.success: expected true or false, got ''false'''
+  output: run
+- id: hdf5/score_text
+  input: hdf5/score_text.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.score: expected a real number, got ''high'''
+  output: run
+- id: hdf5/seed_text
+  input: hdf5/seed_text.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.seed: expected an integer'
+  output: run
+- id: hdf5/metadata_nested_2000
+  input: hdf5/metadata_nested_2000.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.metadata: expected JSON'
+  output: run
+- id: hdf5/format_version_array
+  input: hdf5/format_version_array.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - format_version array([1, 1]) is not supported
+  output: run
+- id: hdf5/task_not_text
+  input: hdf5/task_not_text.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - attribute 'task' must be text
   output: run
 - id: hdf5/empty_set
   input: hdf5/empty_set.h5

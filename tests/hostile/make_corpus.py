@@ -788,16 +788,128 @@ def _h5_cases(c: Corpus) -> None:
         ["unexpected group 'junk'"],
     )
     bad(
+        "missing_times",
+        lambda s: s["groups"][d0]["datasets"].pop("times"),
+        ["demo_00000: missing dataset 'times'"],
+    )
+    bad("missing_success", lambda s: attr(s, "success", None), ["missing attribute 'success'"])
+    bad("states_1d", lambda s: ds(s, "states", np.zeros(6)), ["demo_00000.states:"])
+    bad(
         "states_5_columns",
         lambda s: ds(s, "states", np.zeros((6, 5))),
         ["demos[0].states: expected 6 columns, got 5"],
+    )
+    bad("states_text", lambda s: ds(s, "states", np.array([[b"a"] * 6] * 6)), ["states"])
+    bad("states_nan", lambda s: ds(s, "states", np.full((6, 6), np.nan)), ["states: expected"])
+    bad(
+        "times_inf",
+        lambda s: ds(s, "times", np.array([0, 0.01, np.inf, 0.03, 0.04, 0.05])),
+        ["demo_00000.times: expected finite values"],
+    )
+    bad(
+        "times_not_increasing",
+        lambda s: ds(s, "times", np.array([0, 0.01, 0.01, 0.03, 0.04, 0.05])),
+        ["demo_00000.times: must be strictly increasing"],
+    )
+    bad("times_empty", lambda s: ds(s, "times", np.zeros(0)), ["at least one step, got 0"])
+    bad(
+        "controls_short",
+        lambda s: ds(s, "controls", np.zeros((4, 1))),
+        ["demo_00000.controls: expected 6 rows (one per time), got 4"],
+    )
+    bad(
+        "transition_float",
+        lambda s: ds(s, "transition", np.zeros(6)),
+        ["demo_00000.transition: expected an integer array"],
     )
     bad(
         "transition_out_of_range",
         lambda s: ds(s, "transition", np.full(6, 9, np.int16)),
         ["transition: index 9 is out of range for 6 transitions"],
     )
+    bad(
+        "transition_below_minus_1",
+        lambda s: ds(s, "transition", np.full(6, -5, np.int16)),
+        ["demo_00000.transition: indices must be >= -1, got -5"],
+    )
+    bad("score_above_one", lambda s: attr(s, "score", 1.5), ["demo_00000.score: must be in"])
+    bad(
+        "metadata_not_json",
+        lambda s: attr(s, "metadata", "{oops"),
+        ["demo_00000.metadata: expected JSON"],
+    )
+    bad(
+        "extras_wrong_length",
+        lambda s: ds(s, "extras", _group({"ctx": np.zeros((2, 1))})),
+        ["demo_00000.extras.ctx: expected first axis of length 6"],
+    )
     # a file's structure: links, groups where datasets belong, sizes it cannot hold
+    bad(
+        "demo_is_a_dataset",
+        lambda s: s["groups"].update({d0: _dataset(np.zeros(3))}),
+        ["demo_00000: expected a group of datasets, got a Dataset"],
+    )
+    bad(
+        "states_a_group",
+        lambda s: ds(s, "states", _group({"a": np.zeros(3)})),
+        ["demo_00000.states: expected a dataset, got a Group"],
+    )
+    bad(
+        "extras_a_dataset",
+        lambda s: ds(s, "extras", np.zeros(6)),
+        ["demo_00000.extras: expected a group of datasets"],
+    )
+    bad(
+        "times_dangling_link",
+        lambda s: ds(s, "times", _link(h5py.SoftLink("/nowhere"))),
+        ["demo_00000.times: a link to '/nowhere', which is not in the file"],
+    )
+    bad(
+        "times_external_link",
+        lambda s: ds(s, "times", _link(h5py.ExternalLink("/etc/passwd", "/x"))),
+        ["demo_00000.times: a link to '/etc/passwd'"],
+    )
+    bad(
+        "demo_dangling_link",
+        lambda s: s["groups"].update(demo_00001=_link(h5py.SoftLink("/gone"))),
+        ["demo_00001: a link to '/gone', which is not in the file"],
+    )
+    bad(
+        "states_declared_huge",
+        lambda s: ds(s, "states", _unwritten((10**12, 6))),
+        ["demo_00000.states: declares 48,000,000,000,000 bytes", "more than the file"],
+    )
+    bad(
+        "transition_wraps_int16",
+        lambda s: ds(s, "transition", np.full(6, 2**32, np.int64)),
+        ["demo_00000.transition: indices must be <= 32767, got 4294967296"],
+    )
+    bad(
+        "success_text",
+        lambda s: attr(s, "success", "false"),
+        ["demo_00000.success: expected true or false, got 'false'"],
+    )
+    bad(
+        "score_text",
+        lambda s: attr(s, "score", "high"),
+        ["demo_00000.score: expected a real number, got 'high'"],
+    )
+    bad("seed_text", lambda s: attr(s, "seed", "abc"), ["demo_00000.seed: expected an integer"])
+    bad(
+        "metadata_nested_2000",
+        lambda s: attr(s, "metadata", "[" * 2000 + "]" * 2000),
+        ["demo_00000.metadata: expected JSON"],
+    )
+    bad(
+        "format_version_array",
+        lambda s: attr(s, "format_version", np.array([1, 1]), None),
+        ["format_version array([1, 1]) is not supported"],
+    )
+    bad(
+        "task_not_text",
+        lambda s: attr(s, "task", np.arange(3), None),
+        ["attribute 'task' must be text"],
+    )
     # files that load but do not fit the skill or the task
     both, unnamed = (True, False), {"xfail": LEARN_UNNAMED}
     bad("empty_set", lambda s: s["groups"].clear(), ["successful demonstration"], **unnamed)

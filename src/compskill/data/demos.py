@@ -34,7 +34,7 @@ import h5py
 import numpy as np
 
 from compskill._io import atomic_path
-from compskill._validation import as_float_array, check_real
+from compskill._validation import as_float_array, check_int, check_real
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "DemoSet", "Demonstration", "concat_steps", "load_demos"]
 
@@ -104,6 +104,8 @@ class Demonstration:
             )
         if n and tr.min() < -1:
             raise ValueError(f"transition: indices must be >= -1, got {int(tr.min())}")
+        if n and tr.max() > np.iinfo(np.int16).max:  # int16 below would wrap it round
+            raise ValueError(f"transition: indices must be <= 32767, got {int(tr.max())}")
         self.transition = tr.astype(np.int16)
         self.success = bool(self.success)
         self.score = check_real(self.score, "score", low=0.0, high=1.0)
@@ -280,15 +282,103 @@ class DemoSet:
 
 
 def _json_attr(attrs: Mapping[str, Any], key: str, where: str, kind: type) -> Any:
+    """Attribute ``key`` of a group (``where``: its name; ``""`` for the file) as JSON."""
     if key not in attrs:
-        raise ValueError(f"{where}: missing attribute {key!r}")
+        raise ValueError(f"{where + ': ' if where else ''}missing attribute {key!r}")
+    field = f"{where}.{key}" if where else key
     try:
         value = json.loads(attrs[key])
-    except (TypeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"{where}.{key}: expected JSON, got {attrs[key]!r}") from exc
+    except (TypeError, ValueError, RecursionError) as exc:
+        raise ValueError(f"{field}: expected JSON, got {_short(attrs[key])}") from exc
     if not isinstance(value, kind):
-        raise ValueError(f"{where}.{key}: expected a JSON {kind.__name__}, got {value!r}")
+        raise ValueError(f"{field}: expected a JSON {kind.__name__}, got {_short(value)}")
     return value
+
+
+def _short(value: Any, n: int = 80) -> str:
+    text = repr(value)
+    return text if len(text) <= n else f"{text[: n // 2]}...{text[-n // 4 :]}"
+
+
+#: Deflate, the strongest filter a demonstration file is saved with, packs at most 1032 bytes
+#: into one: a file whose datasets declare more than this many times its size is refused
+#: before anything is read (a dataset declared huge and never written reads as its fill value).
+_MAX_RATIO = 1032
+
+
+class _DatasetReader:
+    """Reads the datasets of one file within the bytes the file can hold."""
+
+    def __init__(self, size: int) -> None:
+        self.left = _MAX_RATIO * size + (1 << 20)
+
+    @staticmethod
+    def member(group: h5py.Group, name: str, where: str) -> Any:
+        """``group[name]``; a ValueError naming ``where`` for a link out of the file (HDF5
+        would open the other file) or a link that leads nowhere."""
+        link = group.get(name, getlink=True)
+        if isinstance(link, h5py.ExternalLink):
+            raise ValueError(
+                f"{where}: a link to {link.filename!r}; a demonstration file holds its own data"
+            )
+        try:
+            return group[name]
+        except KeyError:
+            raise ValueError(
+                f"{where}: a link to {link.path!r}, which is not in the file"
+            ) from None
+
+    def read(self, group: h5py.Group, name: str, where: str) -> np.ndarray:
+        """The dataset ``group[name]``; a ValueError naming ``where.name`` for a bad link, a
+        group, or a size the file cannot hold."""
+        obj = self.member(group, name, f"{where}.{name}")
+        if not isinstance(obj, h5py.Dataset):
+            raise ValueError(f"{where}.{name}: expected a dataset, got a {type(obj).__name__}")
+        if obj.nbytes > self.left:
+            raise ValueError(
+                f"{where}.{name}: declares {obj.nbytes:,} bytes (shape {obj.shape}), more than "
+                "the file can hold"
+            )
+        self.left -= obj.nbytes
+        return obj[()]
+
+
+def _flag(value: Any, where: str) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{where}: expected true or false, got {_short(value)}")
+    return bool(value)
+
+
+def _load_demo(g: h5py.Group, key: str, reader: _DatasetReader) -> Demonstration:
+    """One ``demo_NNNNN`` group; a ValueError naming ``key`` and the field."""
+    if not isinstance(g, h5py.Group):
+        raise ValueError(f"{key}: expected a group of datasets, got a {type(g).__name__}")
+    for ds in ("times", "states", "controls", "transition"):
+        if ds not in g and g.get(ds, getlink=True) is None:
+            raise ValueError(f"{key}: missing dataset {ds!r}")
+    for attr in ("success", "score"):
+        if attr not in g.attrs:
+            raise ValueError(f"{key}: missing attribute {attr!r}")
+    arrays = {n: reader.read(g, n, key) for n in ("times", "states", "controls", "transition")}
+    extras = {}
+    if g.get("extras", getlink=True) is not None:
+        ex = reader.member(g, "extras", f"{key}.extras")
+        if not isinstance(ex, h5py.Group):
+            raise ValueError(f"{key}.extras: expected a group of datasets")
+        extras = {k: reader.read(ex, k, f"{key}.extras") for k in ex}
+    labels = {
+        "success": _flag(g.attrs["success"], f"{key}.success"),
+        "score": g.attrs["score"],
+        "style": str(g.attrs.get("style", "")),
+        "seed": g.attrs.get("seed", 0),
+    }
+    for name in ("transition_scores", "metadata"):
+        labels[name] = _json_attr(g.attrs, name, key, dict) if name in g.attrs else {}
+    try:
+        labels["seed"] = check_int(labels["seed"], "seed")
+        return Demonstration(**arrays, **labels, extras=extras)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{key}.{exc}") from exc
 
 
 def load_demos(path: str | os.PathLike[str]) -> DemoSet:
@@ -300,7 +390,7 @@ def load_demos(path: str | os.PathLike[str]) -> DemoSet:
         If ``path`` does not exist.
     ValueError
         If the file is not a compskill demonstration file, has another format version, or any
-        field is malformed; the message names the group and field.
+        field is malformed; the message names the file, the group and the field.
     """
     path = Path(path)
     if not path.exists():
@@ -311,54 +401,30 @@ def load_demos(path: str | os.PathLike[str]) -> DemoSet:
         raise ValueError(f"{path}: not an HDF5 file ({exc})") from exc
     with f:
         fmt = f.attrs.get("format")
-        if fmt != FORMAT:
-            raise ValueError(f"{path}: attribute 'format' must be {FORMAT!r}, got {fmt!r}")
+        if not isinstance(fmt, str) or fmt != FORMAT:
+            raise ValueError(f"{path}: attribute 'format' must be {FORMAT!r}, got {_short(fmt)}")
         version = f.attrs.get("format_version")
         version = version.item() if isinstance(version, np.generic) else version
-        if version != FORMAT_VERSION:
+        if not isinstance(version, int) or version != FORMAT_VERSION:
             raise ValueError(
-                f"{path}: format_version {version!r} is not supported (this compskill reads "
-                f"version {FORMAT_VERSION})"
+                f"{path}: format_version {_short(version)} is not supported (this compskill "
+                f"reads version {FORMAT_VERSION})"
             )
-        names = {
-            n: _json_attr(f.attrs, n, str(path), list)
-            for n in ("state_names", "control_names", "transition_names")
-        }
-        demos = []
-        for key in sorted(f.keys()):
-            if not key.startswith("demo_"):
-                raise ValueError(f"{path}: unexpected group {key!r} (expected demo_NNNNN)")
-            g = f[key]
-            for ds in ("times", "states", "controls", "transition"):
-                if ds not in g:
-                    raise ValueError(f"{key}: missing dataset {ds!r}")
-            for attr in ("success", "score"):
-                if attr not in g.attrs:
-                    raise ValueError(f"{key}: missing attribute {attr!r}")
-            extras = {k: g["extras"][k][()] for k in g["extras"]} if "extras" in g else {}
-            try:
-                demo = Demonstration(
-                    times=g["times"][()],
-                    states=g["states"][()],
-                    controls=g["controls"][()],
-                    transition=g["transition"][()],
-                    success=bool(g.attrs["success"]),
-                    score=float(g.attrs["score"]),
-                    style=str(g.attrs.get("style", "")),
-                    seed=int(g.attrs.get("seed", 0)),
-                    transition_scores=_json_attr(g.attrs, "transition_scores", key, dict)
-                    if "transition_scores" in g.attrs
-                    else {},
-                    extras=extras,
-                    metadata=_json_attr(g.attrs, "metadata", key, dict)
-                    if "metadata" in g.attrs
-                    else {},
-                )
-            except (TypeError, ValueError) as exc:
-                raise ValueError(f"{key}.{exc}") from exc
-            demos.append(demo)
+        task = f.attrs.get("task", "")
+        if not isinstance(task, str):
+            raise ValueError(f"{path}: attribute 'task' must be text, got {_short(task)}")
+        reader = _DatasetReader(path.stat().st_size)
         try:
-            return DemoSet(task=str(f.attrs.get("task", "")), demos=demos, **names)
+            names = {
+                n: _json_attr(f.attrs, n, "", list)
+                for n in ("state_names", "control_names", "transition_names")
+            }
+            demos = []
+            for key in sorted(f.keys()):
+                if not key.startswith("demo_"):
+                    raise ValueError(f"unexpected group {key!r} (expected demo_NNNNN)")
+                demos.append(_load_demo(reader.member(f, key, key), key, reader))
+            return DemoSet(task=task, demos=demos, **names)
         except (TypeError, ValueError) as exc:
             raise ValueError(f"{path}: {exc}") from exc
 
