@@ -984,6 +984,15 @@ cases:
   exit: 2
   message:
   - not valid YAML
+- id: skill/a_directory
+  input: skill/a_directory.yaml
+  argv:
+  - net
+  - validate
+  - '{input}'
+  exit: 2
+  message:
+  - is a directory
 - id: skill/learn_places_missing
   input: skill/learn_places_missing.yaml
   argv:
@@ -1624,6 +1633,18 @@ cases:
   exit: 2
   message:
   - not well-formed XML
+  output: out.yaml
+- id: pnml/a_directory
+  input: pnml/a_directory.pnml
+  argv:
+  - net
+  - import
+  - '{input}'
+  - -o
+  - out.yaml
+  exit: 2
+  message:
+  - is a directory
   output: out.yaml
 - id: hdf5/not_hdf5
   input: hdf5/not_hdf5.h5
@@ -2844,3 +2865,82 @@ cases:
   message:
   - directory
   output: out.csv
+- id: paths/net_export_through_a_file
+  input: paths/net_export_through_a_file
+  argv:
+  - net
+  - export
+  - pendulum_swingup
+  - -o
+  - '{input}/out.pnml'
+  exit: 2
+  message: []
+  output: '{input}/out.pnml'
+- id: paths/net_import_through_a_file
+  input: paths/net_import_through_a_file
+  argv:
+  - net
+  - import
+  - plain_net.pnml
+  - -o
+  - '{input}/out.yaml'
+  exit: 2
+  message: []
+  output: '{input}/out.yaml'
+  support:
+  - support/plain_net.pnml
+- id: paths/filter_through_a_file
+  input: paths/filter_through_a_file
+  argv:
+  - filter
+  - capture.csv
+  - -o
+  - '{input}/out.csv'
+  - --rate-in
+  - '30'
+  - --delay
+  - '0.033'
+  exit: 2
+  message: []
+  output: '{input}/out.csv'
+  support:
+  - support/capture.csv
+- id: paths/record_through_a_file
+  input: paths/record_through_a_file
+  argv:
+  - record
+  - pendulum
+  - --demos
+  - '1'
+  - --seed
+  - '0'
+  - -o
+  - '{input}/demos.h5'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message: []
+  output: '{input}/demos.h5'
+- id: paths/learn_through_a_file
+  input: paths/learn_through_a_file
+  argv:
+  - learn
+  - pendulum_swingup
+  - pendulum_demos.h5
+  - --task
+  - pendulum
+  - -o
+  - '{input}/run'
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message: []
+  output: '{input}/run'
+  support:
+  - support/pendulum_demos.h5
+  xfail: 'learn -o FILE/run: a NotADirectoryError traceback (learning.run.check_run_folder looks at the
+    folder, not its parents)'

@@ -403,6 +403,12 @@ def _skill_cases(c: Corpus) -> None:
     )
     bad("unhashable_key", "? [a, b]\n: 1\n" + b, ["not valid YAML", "unhashable key"])
     bad("merge_of_scalars", _sub(b, "P1: {desc", "P1: {<<: [1, 2], desc"), ["not valid YAML"])
+    c.add(
+        f"{s}a_directory.yaml",
+        _directory_writer("keep.txt", b"not a skill\n"),
+        VALIDATE,
+        ["is a directory"],
+    )
 
     # learn reads the skill file too, beside a valid demonstration file
     def learn(name: str, text: str | bytes, message: str) -> None:
@@ -665,6 +671,12 @@ def _pnml_cases(c: Corpus) -> None:
     many = "".join(f'<place id="q{i}"/>' for i in range(1001))
     edit("too_many_places", '<place id="p1"/>', many, ["places: a skill net holds at most 1,000"])
     bad("skill_yaml_given_as_pnml", BASE_SKILL, ["not well-formed XML"])
+    c.add(
+        f"{p}a_directory.pnml",
+        _directory_writer("keep.txt", b"not a net\n"),
+        IMPORT,
+        ["is a directory"],
+    )
 
 
 # -- HDF5 demonstration files ----------------------------------------------------------------
@@ -997,6 +1009,56 @@ def _csv_cases(c: Corpus) -> None:
     c.add(f"{v}a_directory.csv", _directory_writer("keep.txt", b"t,x\n"), FILTER, ["directory"])
 
 
+# -- output paths through a file ----------------------------------------------------------
+def _path_cases(c: Corpus) -> None:
+    """A file standing where a folder of the output path should be: the input is that file."""
+    blocker = b"a file, not a folder\n"
+    net = "support/plain_net.pnml"
+    capture = "support/capture.csv"
+    for name, argv, support in (
+        ("net_export", ["net", "export", "pendulum_swingup", "-o", "{input}/out.pnml"], ()),
+        ("net_import", ["net", "import", "plain_net.pnml", "-o", "{input}/out.yaml"], (net,)),
+        (
+            "filter",
+            [*FILTER[:1], "capture.csv", "-o", "{input}/out.csv", *FILTER[4:]],
+            (capture,),
+        ),
+        (
+            "record",
+            [
+                "record",
+                "pendulum",
+                "--demos",
+                "1",
+                "--seed",
+                "0",
+                "-o",
+                "{input}/demos.h5",
+                "--workers",
+                "1",
+                "--no-progress",
+            ],
+            (),
+        ),
+        (
+            "learn",
+            [
+                *LEARN_DEMOS[:2],
+                "pendulum_demos.h5",
+                *LEARN_DEMOS[3:5],
+                "-o",
+                "{input}/run",
+                *LEARN_DEMOS[7:],
+            ],
+            (SUPPORT_DEMOS,),
+        ),
+    ):
+        xfail = LEARN_THROUGH_A_FILE if name == "learn" else None
+        c.add(f"paths/{name}_through_a_file", blocker, argv, [], support=support, xfail=xfail)
+    c.support(net, _pnml_doc().encode())
+    c.support(capture, _capture().encode())
+
+
 def build() -> Corpus:
     """Every case of the corpus (nothing written yet)."""
     c = Corpus()
@@ -1004,6 +1066,7 @@ def build() -> Corpus:
     _pnml_cases(c)
     _h5_cases(c)
     _csv_cases(c)
+    _path_cases(c)
     return c
 
 

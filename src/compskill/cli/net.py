@@ -23,6 +23,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from compskill.cli._paths import blocked_by_file
+
 __all__ = ["format_table", "register", "resolve_skill"]
 
 FORMATS = ("pnml", "dot", "png")
@@ -51,6 +53,8 @@ def resolve_skill(text: str) -> Path:
     path = Path(text)
     if path.is_file():
         return path
+    if path.is_dir():
+        raise FileNotFoundError(f"skill file not found: {text} is a directory")
     if text in skill_names():
         return skill_file(text)
     raise FileNotFoundError(
@@ -77,6 +81,13 @@ def _refuse_existing(out: Path, force: bool) -> bool:
         print(f"error: --output: {out} {why}", file=sys.stderr)
         return True
     return False
+
+
+def _unwritable(out: Path, exc: OSError) -> int:
+    blocked = blocked_by_file(out)
+    why = f"{blocked} is a file, not a folder" if blocked else exc.strerror or str(exc)
+    print(f"error: --output: cannot write {out}: {why}", file=sys.stderr)
+    return 2
 
 
 def register(subparsers: Any) -> None:
@@ -191,6 +202,8 @@ def run_export(args: argparse.Namespace) -> int:
     except SkillFileError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a file where a folder of the path should be, no permission
+        return _unwritable(args.output, exc)
     print(f"wrote {fmt.upper()} of {skill.name} -> {args.output}")
     return 0
 
@@ -207,9 +220,15 @@ def run_import(args: argparse.Namespace) -> int:
         return 2
     if _refuse_existing(args.output, args.force):
         return 1
+    try:
+        save_skill(skill, args.output)
+    except SkillFileError as exc:  # a net that imports but would not load back as a file
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        return _unwritable(args.output, exc)
     for msg in defaults:
         print(f"default: {msg}")
-    save_skill(skill, args.output)
     print(
         f"imported {skill.name}: {skill.net.n_places} places, {skill.net.n_transitions} "
         f"transitions, {len(defaults)} defaults applied -> {args.output}"

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from compskill.cli._executor import add_executor_args, executor_from_args, positive_int
+from compskill.cli._paths import blocked_by_file
 from compskill.data import DemoSet
 from compskill.parallel import use_executor
 
@@ -130,6 +131,13 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if out.exists() and not args.force:
         print(f"error: --output: {out} exists (use --force to overwrite)", file=sys.stderr)
+        return 2
+    blocked = blocked_by_file(out)
+    if blocked is not None:  # found before the demonstrations are recorded, not after
+        print(
+            f"error: --output: cannot write {out}: {blocked} is a file, not a folder",
+            file=sys.stderr,
+        )
         return 2
     try:
         record = load_recorder(task)

@@ -356,7 +356,7 @@ def load_skill(path: str | os.PathLike[str]) -> SkillDefinition:
     """
     p = Path(path)
     if not p.is_file():
-        raise FileNotFoundError(f"skill file not found: {p}")
+        raise FileNotFoundError(f"skill file not found: {p}{' is a directory' * p.is_dir()}")
     return loads_skill(read_utf8(p), str(p))
 
 

@@ -405,7 +405,7 @@ def read_pnml(path: str | os.PathLike[str]) -> tuple[SkillDefinition, list[str]]
     """
     p = Path(path)
     if not p.is_file():
-        raise FileNotFoundError(f"PNML file not found: {p}")
+        raise FileNotFoundError(f"PNML file not found: {p}{' is a directory' * p.is_dir()}")
     return from_pnml(read_utf8(p), str(p))
 
 
