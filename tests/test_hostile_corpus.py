@@ -103,6 +103,7 @@ def test_the_manifest_and_the_files_agree():
 
 def test_the_committed_corpus_is_what_the_generator_writes(tmp_path):
     gen = _load_generator()
+    shutil.copyfile(CORPUS / "cases.yaml", tmp_path / "cases.yaml")  # its hand-added entries
     gen.write(tmp_path)
     made = {p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file()}
     assert made, "the generator wrote nothing"

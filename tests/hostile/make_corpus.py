@@ -18,6 +18,7 @@ script makes are replaced.
 from __future__ import annotations
 
 import gzip
+import io
 import json
 import math
 import sys
@@ -721,8 +722,8 @@ def _demo_spec(outcomes: tuple[bool, ...] = (True,)) -> dict[str, Any]:
     }
 
 
-def _write_h5(spec: dict[str, Any]) -> Callable[[Path], None]:
-    def write(path: Path) -> None:
+def _write_h5(spec: dict[str, Any]) -> Callable[[Path | io.BytesIO], None]:
+    def write(path: Path | io.BytesIO) -> None:
         with h5py.File(path, "w", libver="latest") as f:
             for k, v in spec["attrs"].items():
                 f.attrs[k] = v
@@ -775,11 +776,9 @@ def _h5_cases(c: Corpus) -> None:
         else:
             target[name] = value
 
-    valid = _demo_spec((True, False))
-    tmp = HERE / ".valid.h5"
-    _write_h5(valid)(tmp)
-    whole = tmp.read_bytes()
-    tmp.unlink()
+    whole = io.BytesIO()  # a valid file's bytes, for the cases that cut or garble them
+    _write_h5(_demo_spec((True, False)))(whole)
+    whole = whole.getvalue()
     bad("not_hdf5", b"times,states\n0,1\n", ["not an HDF5 file"])
     bad("empty_file", b"", ["not an HDF5 file"])
     bad("truncated", whole[: len(whole) // 2], ["not an HDF5 file"])
