@@ -432,18 +432,17 @@ def load_config(
     FileNotFoundError
         If ``path`` does not exist.
     ValueError
-        If the file is not a YAML mapping, or names an unknown setting (the error names the
-        file, the key and the allowed ones) or an invalid value.
+        If the file is not UTF-8 YAML within a skill file's limits
+        (:func:`compskill.petri.loads_yaml`), not a mapping, or names an unknown setting (the
+        error names the file, the key and the allowed ones) or an invalid value.
     """
-    import yaml
+    from compskill.petri.definition import loads_yaml, read_utf8
 
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such learner config file")
-    try:
-        settings = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path}: not valid YAML ({exc})") from exc
+    # within a skill file's limits: a YAML bomb would otherwise reach the error messages
+    settings = loads_yaml(read_utf8(path), str(path)) or {}
     if not isinstance(settings, Mapping):
         raise ValueError(f"{path}: expected a mapping of settings, got {type(settings).__name__}")
     try:
