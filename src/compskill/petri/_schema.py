@@ -33,6 +33,9 @@ PLACE_FIELDS = ("tokens", "role", "description")
 #: A skill net holds at most this many places, and as many transitions: its matrices are
 #: dense (places x transitions), and a robot skill's net has tens of nodes.
 MAX_NODES = 1_000
+#: ... and names at most this many state variables, and as many control variables (a robot's
+#: state vector has tens; every condition looks its variables up among them).
+MAX_VARIABLES = 1_000
 TRANSITION_FIELDS = (
     "inputs",
     "outputs",
@@ -55,14 +58,16 @@ def _names_list(value: Any, path: str, errors: list[str]) -> list[str]:
         errors.append(f"{path}: expected a list of names, got {value!r}")
         return []
     out: list[str] = []
+    seen: set[str] = set()
     for i, v in enumerate(value):
         name = check_name(v, f"{path}[{i}]", errors)
         if name is None:
             continue
-        if name in out:
+        if name in seen:
             errors.append(f"{path}[{i}]: duplicate name {name!r}")
             continue
         out.append(name)
+        seen.add(name)
     return out
 
 
@@ -192,6 +197,14 @@ def net_from_dict(obj: Any, errors: list[str]) -> tuple[dict[str, Any], Adaptive
     else:
         head["name"] = check_name(obj["name"], "name", errors) or ""
     head["description"] = _text(obj.get("description"), "description", errors)
+    for what in ("state", "control"):
+        names = obj.get(what)
+        if isinstance(names, list) and len(names) > MAX_VARIABLES:
+            errors.append(
+                f"{what}: a skill names at most {MAX_VARIABLES:,} {what} variables, "
+                f"got {len(names):,}"
+            )
+            return head, None
     state = _names_list(obj.get("state"), "state", errors)
     head["control"] = _names_list(obj.get("control"), "control", errors)
 
