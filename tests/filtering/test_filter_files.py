@@ -92,3 +92,17 @@ def test_derivative_name_clash(tmp_path):
     with pytest.raises(ValueError, match=r"output column names would repeat: \['a_d1'\]"):
         filter_csv(src, tmp_path / "o.csv", rate_in=10, delay=0, rate_out=10)
     assert not (tmp_path / "o.csv").exists()
+
+
+def test_a_wide_capture_reads_and_writes_every_channel(tmp_path):
+    # 20,000 columns: the header checks are linear (they once compared every pair of names)
+    names = [f"c{j}" for j in range(20_000)]
+    src = _write(tmp_path / "wide.csv", "t," + ",".join(names) + "\n0.0," + "1," * 19_999 + "1\n")
+    out = filter_csv(src, tmp_path / "o.csv", rate_in=10, delay=0, rate_out=10, order=1)
+    assert out.x.shape == (1, 20_000, 2)
+    with open(tmp_path / "o.csv", newline="") as fh:
+        header = next(csv.reader(fh))
+    assert header == ["t", *names, *(f"{n}_d1" for n in names)]
+    _write(src, "t," + ",".join(names) + ",c19998\n0.0," + "1," * 20_000 + "1\n")
+    with pytest.raises(ValueError, match="line 1: column name 'c19998' appears twice"):
+        read_samples_csv(src)

@@ -13,6 +13,7 @@ import csv
 import io
 import math
 import os
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -70,11 +71,13 @@ def read_samples_csv(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarr
     header = [h.strip() for h in rows[0]]
     if "t" not in header:
         raise ValueError(f"{where}, line 1: no column 't' (the arrival times), got {header}")
+    seen: set[str] = set()  # (header.index per column took minutes for 10^5 columns)
     for j, name in enumerate(header):
         if not name:
             raise ValueError(f"{where}, line 1: column {j + 1} has an empty name")
-        if header.index(name) != j:
+        if name in seen:
             raise ValueError(f"{where}, line 1: column name {name!r} appears twice")
+        seen.add(name)
     if len(header) < 2:
         raise ValueError(f"{where}, line 1: expected at least one channel column besides 't'")
     values: list[list[float]] = []
@@ -141,7 +144,7 @@ def write_estimates_csv(path: str | os.PathLike[str], out: FilterOutput, names: 
     if out.x.shape[2] < 2:
         raise ValueError("order: must be >= 1 to write the derivative columns, got 0")
     header = ["t", *names, *(f"{n}_d1" for n in names)]
-    clash = sorted({h for h in header if header.count(h) > 1})
+    clash = sorted(h for h, n in Counter(header).items() if n > 1)
     if clash:
         raise ValueError(f"names: output column names would repeat: {clash}")
     table = np.column_stack([out.t, out.x[:, :, 0], out.x[:, :, 1]])
