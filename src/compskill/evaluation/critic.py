@@ -30,6 +30,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from compskill._io import atomic_path, atomic_write_json
+from compskill._npz import check_npz
 from compskill._validation import as_float_array, check_real
 from compskill.evaluation.features import segment_features, trial_features
 
@@ -317,7 +318,8 @@ class Critic:
         Raises
         ------
         ValueError
-            If the metadata is not a compskill critic of this format version.
+            If the metadata is not a compskill critic of this format version, or the arrays
+            are not what their headers declare (:func:`compskill._npz.check_npz`).
         """
         path = Path(path).with_suffix(".npz")
         meta = json.loads(path.with_suffix(".json").read_text())
@@ -331,7 +333,8 @@ class Critic:
         critic = cls(
             meta["state_names"], meta["control_names"], meta["transition_names"], **meta["params"]
         )
-        with np.load(path) as z:
+        check_npz(path)  # every array's header before numpy allocates it
+        with np.load(path, allow_pickle=False) as z:
 
             def model(key: str) -> _Linear:
                 return _Linear(

@@ -19,6 +19,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from compskill import __version__
 from compskill._io import atomic_path
+from compskill._npz import check_npz
 from compskill.gp.conditioning import SubsetResult
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "load_policy", "save_policy"]
@@ -111,7 +112,8 @@ def load_policy(path: str | os.PathLike[str]) -> Any:
     FileNotFoundError
         If ``path`` does not exist.
     ValueError
-        If the file is not a GP policy file or has another format version.
+        If the file is not a GP policy file or has another format version, or its arrays are
+        not what their headers declare or hold more than :data:`compskill._npz.MAX_NPZ_BYTES`.
     """
     from compskill.gp.gpr import GPPolicy
 
@@ -119,10 +121,11 @@ def load_policy(path: str | os.PathLike[str]) -> Any:
     if not p.is_file():
         raise FileNotFoundError(f"path: no such file {str(p)!r}")
     try:
-        npz = np.load(p, allow_pickle=False)
+        npz = np.load(p, allow_pickle=False)  # reads no array yet
     except Exception as exc:  # numpy raises several types for a non-NPZ file
         raise ValueError(f"path: {str(p)!r} is not an NPZ file ({exc})") from exc
     with npz:
+        check_npz(p)  # every array's header, before numpy allocates what it declares
         if "meta" not in npz.files:
             raise ValueError(f"path: {str(p)!r} has no 'meta' entry; not a {FORMAT} file")
         meta = json.loads(str(npz["meta"]))
