@@ -61,7 +61,7 @@ def test_export_each_format(tmp_path, capsys, fmt, magic):
     out = tmp_path / f"net.{fmt}"
     assert main(["net", "export", "nunchaku_flip", "--format", fmt, "-o", str(out)]) == 0
     assert out.read_bytes().startswith(magic)
-    assert main(["net", "export", "nunchaku_flip", "-o", str(out)]) == 1  # exists, no --force
+    assert main(["net", "export", "nunchaku_flip", "-o", str(out)]) == 2  # exists, no --force
     assert "exists (use --force to overwrite)" in capsys.readouterr().err
     assert main(["net", "export", "nunchaku_flip", "-o", str(out), "--force"]) == 0
 

@@ -2445,8 +2445,6 @@ cases:
   message:
   - successful demonstration
   output: run
-  xfail: 'learn: the learner''s refusal of the demonstrations (no success or failure, other names) does
-    not name the file (learning.run.learn_run)'
 - id: hdf5/no_failure
   input: hdf5/no_failure.h5
   argv:
@@ -2466,8 +2464,6 @@ cases:
   message:
   - no failed one among 2
   output: run
-  xfail: 'learn: the learner''s refusal of the demonstrations (no success or failure, other names) does
-    not name the file (learning.run.learn_run)'
 - id: hdf5/no_success
   input: hdf5/no_success.h5
   argv:
@@ -2487,8 +2483,6 @@ cases:
   message:
   - successful
   output: run
-  xfail: 'learn: the learner''s refusal of the demonstrations (no success or failure, other names) does
-    not name the file (learning.run.learn_run)'
 - id: hdf5/another_task
   input: hdf5/another_task.h5
   argv:
@@ -2527,8 +2521,6 @@ cases:
   message:
   - state_names
   output: run
-  xfail: 'learn: the learner''s refusal of the demonstrations (no success or failure, other names) does
-    not name the file (learning.run.learn_run)'
 - id: hdf5/transition_names_of_another_skill
   input: hdf5/transition_names_of_another_skill.h5
   argv:
@@ -2548,8 +2540,6 @@ cases:
   message:
   - transition_names
   output: run
-  xfail: 'learn: the learner''s refusal of the demonstrations (no success or failure, other names) does
-    not name the file (learning.run.learn_run)'
 - id: csv/empty
   input: csv/empty.csv
   argv:
@@ -2942,5 +2932,3 @@ cases:
   output: '{input}/run'
   support:
   - support/pendulum_demos.h5
-  xfail: 'learn -o FILE/run: a NotADirectoryError traceback (learning.run.check_run_folder looks at the
-    folder, not its parents)'

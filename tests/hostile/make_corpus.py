@@ -96,18 +96,7 @@ LEARN_DEMOS = [
 ]
 #: A valid demonstration file, beside the skill files that ``learn`` is given.
 SUPPORT_DEMOS = "support/pendulum_demos.h5"
-#: Why the ``learn`` case of an output path through a file fails today.
-LEARN_THROUGH_A_FILE = (
-    "learn -o FILE/run: a NotADirectoryError traceback (learning.run.check_run_folder looks at "
-    "the folder, not its parents)"
-)
-#: Why ``learn``'s refusal of demonstrations that load but do not fit the skill fails today.
-LEARN_UNNAMED = (
-    "learn: the learner's refusal of the demonstrations (no success or failure, other names) "
-    "does not name the file (learning.run.learn_run)"
-)
 LEARN_SKILL = [*LEARN_DEMOS[:1], "{input}", "pendulum_demos.h5", *LEARN_DEMOS[3:]]
-
 
 class Corpus:
     """The cases and their files, collected before anything is written."""
@@ -922,17 +911,17 @@ def _h5_cases(c: Corpus) -> None:
         ["attribute 'task' must be text"],
     )
     # files that load but do not fit the skill or the task
-    both, unnamed = (True, False), {"xfail": LEARN_UNNAMED}
-    bad("empty_set", lambda s: s["groups"].clear(), ["successful demonstration"], **unnamed)
-    bad("no_failure", lambda s: None, ["no failed one among 2"], outcomes=(True, True), **unnamed)
-    bad("no_success", lambda s: attr(s, "success", False), ["successful"], **unnamed)
+    both = (True, False)
+    bad("empty_set", lambda s: s["groups"].clear(), ["successful demonstration"])
+    bad("no_failure", lambda s: None, ["no failed one among 2"], outcomes=(True, True))
+    bad("no_success", lambda s: attr(s, "success", False), ["successful"])
     bad("another_task", lambda s: attr(s, "task", "nunchaku", None), ["nunchaku"], outcomes=both)
     other_state = json.dumps(["a", "b", "c", "d", "e", "f"])
     bad("state_names_of_another_skill", lambda s: attr(s, "state_names", other_state, None),
-        ["state_names"], outcomes=both, **unnamed)  # fmt: skip
+        ["state_names"], outcomes=both)  # fmt: skip
     other_transitions = json.dumps(["u0", "u1", "u2", "u3", "u4", "u5"])
     bad("transition_names_of_another_skill", lambda s: attr(s, "transition_names",
-        other_transitions, None), ["transition_names"], outcomes=both, **unnamed)  # fmt: skip
+        other_transitions, None), ["transition_names"], outcomes=both)  # fmt: skip
 
 
 def _dataset(data: np.ndarray) -> Callable[[h5py.Group, str], None]:
@@ -1052,8 +1041,7 @@ def _path_cases(c: Corpus) -> None:
             (SUPPORT_DEMOS,),
         ),
     ):
-        xfail = LEARN_THROUGH_A_FILE if name == "learn" else None
-        c.add(f"paths/{name}_through_a_file", blocker, argv, [], support=support, xfail=xfail)
+        c.add(f"paths/{name}_through_a_file", blocker, argv, [], support=support)
     c.support(net, _pnml_doc().encode())
     c.support(capture, _capture().encode())
 

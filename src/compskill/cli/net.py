@@ -11,8 +11,8 @@ SKILL is a skill file (YAML) or the name of a built-in skill (``nunchaku_flip``,
 * ``net import NET.pnml -o SKILL.yaml``: read a PNML P/T net, print the defaults applied, write
   the skill file.
 
-Exit status: 0 success, 1 refused (an output exists and ``--force`` is not given), 2 invalid
-input.
+Exit status: 0 success, 2 invalid input or a refused output (it exists and ``--force`` is not
+given), as the other commands.
 """
 
 from __future__ import annotations
@@ -195,7 +195,7 @@ def run_export(args: argparse.Namespace) -> int:
     if skill is None:
         return 2
     if _refuse_existing(args.output, args.force):
-        return 1
+        return 2
     writer = {"pnml": write_pnml, "dot": write_dot, "png": write_png}[fmt]
     try:
         writer(skill, args.output)
@@ -219,7 +219,7 @@ def run_import(args: argparse.Namespace) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     if _refuse_existing(args.output, args.force):
-        return 1
+        return 2
     try:
         save_skill(skill, args.output)
     except SkillFileError as exc:  # a net that imports but would not load back as a file

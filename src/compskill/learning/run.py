@@ -178,14 +178,18 @@ def check_run_folder(out: str | os.PathLike[str], *, overwrite: bool = False) ->
     Raises
     ------
     FileExistsError
-        If ``out`` is a file, holds a run (:func:`is_run_folder`) and ``overwrite`` is False,
-        or holds files of a run without its ``config.json`` (a folder compskill cannot tell
-        from the user's own: it is never removed).
+        If ``out`` (or the nearest of its parents that exists) is a file, holds a run
+        (:func:`is_run_folder`) and ``overwrite`` is False, or holds files of a run without its
+        ``config.json`` (a folder compskill cannot tell from the user's own: it is never
+        removed).
     """
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise FileExistsError(f"output: {out} is a file, expected a run folder")
     if not out.is_dir():
+        parent = next((p for p in out.parents if p.exists()), None)
+        if parent is not None and not parent.is_dir():
+            raise FileExistsError(f"output: cannot make {out}: {parent} is a file, not a folder")
         return
     if is_run_folder(out):
         if not overwrite:
@@ -365,16 +369,22 @@ def learn_run(
         cfg = run_config(out)
         spec = resolve_task(cfg["task"])
         definition = load_skill(out / "definition.yaml")
-        demo_set = load_demos(run_demos(out, cfg))
+        demos_file = run_demos(out, cfg)
+        demo_set = load_demos(demos_file)
         config = LearnerConfig.from_dict(cfg["learner"])
     else:
         check_run_folder(out, overwrite=overwrite)
         spec = resolve_task(task) if isinstance(task, str) else task
         definition = skill if isinstance(skill, SkillDefinition) else load_skill(skill)
+        demos_file = None if isinstance(demos, DemoSet) else demos
         demo_set = demos if isinstance(demos, DemoSet) else load_demos(demos)
         _check_demos_task(demo_set, spec, demos)
         config = config or LearnerConfig()
-    learner = Learner(definition, demo_set, spec, config)
+    where = "" if demos_file is None else f"{demos_file}: "
+    try:
+        learner = Learner(definition, demo_set, spec, config)
+    except ValueError as exc:  # the demonstrations do not fit the skill or the task
+        raise ValueError(f"{where}{exc}") from exc
     if resume and has_checkpoint(out):
         load_checkpoint(learner, out)
         before_s = checkpoint_wall_s(out)
@@ -385,7 +395,10 @@ def learn_run(
     else:
         # learned before anything is written: demonstrations the learner refuses leave no
         # trace in the run folder
-        learner.learn_from_demonstrations()
+        try:
+            learner.learn_from_demonstrations()
+        except ValueError as exc:  # e.g. no failed demonstration for the critic
+            raise ValueError(f"{where}{exc}") from exc
         if not resume:
             _start_run_folder(out, definition, demos, demo_set, spec, config, overwrite)
         learner.lfd_skill.save(out / "lfd_skill")

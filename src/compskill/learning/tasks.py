@@ -13,6 +13,7 @@ edit of compskill. This module knows no task; the built-in ones live in :mod:`co
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -255,7 +256,10 @@ def register_task(spec: TaskSpec) -> None:
     _TASKS[spec.name] = spec
 
 
+@functools.cache
 def _entry_points() -> dict[str, Any]:
+    # read once per process: scanning the installed distributions costs milliseconds, and
+    # building the CLI's parser asks several times
     from importlib.metadata import entry_points
 
     return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
