@@ -98,6 +98,7 @@ LEARN_DEMOS = [
 SUPPORT_DEMOS = "support/pendulum_demos.h5"
 LEARN_SKILL = [*LEARN_DEMOS[:1], "{input}", "pendulum_demos.h5", *LEARN_DEMOS[3:]]
 
+
 class Corpus:
     """The cases and their files, collected before anything is written."""
 
