@@ -36,7 +36,15 @@ import numpy as np
 from compskill._io import atomic_path
 from compskill._validation import as_float_array, check_int, check_real
 
-__all__ = ["FORMAT", "FORMAT_VERSION", "DemoSet", "Demonstration", "concat_steps", "load_demos"]
+__all__ = [
+    "FORMAT",
+    "FORMAT_VERSION",
+    "MAX_DEMO_BYTES",
+    "DemoSet",
+    "Demonstration",
+    "concat_steps",
+    "load_demos",
+]
 
 FORMAT = "compskill-demos"
 FORMAT_VERSION = 1
@@ -304,13 +312,21 @@ def _short(value: Any, n: int = 80) -> str:
 #: into one: a file whose datasets declare more than this many times its size is refused
 #: before anything is read (a dataset declared huge and never written reads as its fill value).
 _MAX_RATIO = 1032
+#: The most bytes the datasets of one demonstration file may hold once read (decompressed):
+#: about 4 million steps of a 6-dimensional state with its time, control and transition
+#: (70 minutes at 1 kHz). Within _MAX_RATIO, a 10 MB file of deflated zeros would still
+#: declare 10 GB; learning from 256 MiB of such data took 12 s and 0.5 GB
+#: (docs/benchmarks/hostile_input.md).
+MAX_DEMO_BYTES = 256 * 2**20
 
 
 class _DatasetReader:
-    """Reads the datasets of one file within the bytes the file can hold."""
+    """Reads the datasets of one file within the bytes the file can hold and the bytes
+    compskill reads (:data:`MAX_DEMO_BYTES`)."""
 
     def __init__(self, size: int) -> None:
         self.left = _MAX_RATIO * size + (1 << 20)
+        self.room = MAX_DEMO_BYTES
 
     @staticmethod
     def member(group: h5py.Group, name: str, where: str) -> Any:
@@ -330,7 +346,7 @@ class _DatasetReader:
 
     def read(self, group: h5py.Group, name: str, where: str) -> np.ndarray:
         """The dataset ``group[name]``; a ValueError naming ``where.name`` for a bad link, a
-        group, or a size the file cannot hold."""
+        group, or a size the file cannot hold or compskill does not read."""
         obj = self.member(group, name, f"{where}.{name}")
         if not isinstance(obj, h5py.Dataset):
             raise ValueError(f"{where}.{name}: expected a dataset, got a {type(obj).__name__}")
@@ -339,7 +355,14 @@ class _DatasetReader:
                 f"{where}.{name}: declares {obj.nbytes:,} bytes (shape {obj.shape}), more than "
                 "the file can hold"
             )
+        if obj.nbytes > self.room:
+            raise ValueError(
+                f"{where}.{name}: declares {obj.nbytes:,} bytes (shape {obj.shape}), which "
+                f"takes the file's datasets past the {MAX_DEMO_BYTES:,} bytes compskill reads "
+                "from one demonstration file once decompressed (MAX_DEMO_BYTES)"
+            )
         self.left -= obj.nbytes
+        self.room -= obj.nbytes
         return obj[()]
 
 
@@ -390,7 +413,9 @@ def load_demos(path: str | os.PathLike[str]) -> DemoSet:
         If ``path`` does not exist.
     ValueError
         If the file is not a compskill demonstration file, has another format version, or any
-        field is malformed; the message names the file, the group and the field.
+        field is malformed, or its datasets hold more than :data:`MAX_DEMO_BYTES` once
+        decompressed (checked from their shapes before reading); the message names the file,
+        the group and the field.
     """
     path = Path(path)
     if not path.exists():
