@@ -112,3 +112,10 @@ def test_critic_knows_which_transitions_the_mentor_labelled(tmp_path):
     assert set(critic.evaluate(records[1]).transition_scores) == {"t1", "t2"}
     critic.save(tmp_path / "critic")
     assert Critic.load(tmp_path / "critic").labelled_transitions_ == ("t2",)
+
+
+def test_load_names_a_metadata_file_nested_past_the_json_reader(tmp_path):
+    Critic(STATES, CONTROLS, TRANSITIONS).fit(_records(0)).save(tmp_path / "critic")
+    (tmp_path / "critic.json").write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(ValueError, match=r"critic\.json: JSON nested too deeply"):
+        Critic.load(tmp_path / "critic")

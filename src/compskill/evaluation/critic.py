@@ -20,7 +20,6 @@ them; prediction is a dot product.
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -29,7 +28,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from compskill._io import atomic_path, atomic_write_json
+from compskill._io import atomic_path, atomic_write_json, read_json
 from compskill._npz import check_npz
 from compskill._validation import as_float_array, check_real
 from compskill.evaluation.features import segment_features, trial_features
@@ -318,11 +317,12 @@ class Critic:
         Raises
         ------
         ValueError
-            If the metadata is not a compskill critic of this format version, or the arrays
-            are not what their headers declare (:func:`compskill._npz.check_npz`).
+            If the metadata is not JSON (or nested past the JSON reader) or not a compskill
+            critic of this format version, or the arrays are not what their headers declare
+            (:func:`compskill._npz.check_npz`).
         """
         path = Path(path).with_suffix(".npz")
-        meta = json.loads(path.with_suffix(".json").read_text())
+        meta = read_json(path.with_suffix(".json"))  # a ValueError naming the file
         if meta.get("format") != "compskill-critic":
             raise ValueError(f"{path}: not a compskill critic (format={meta.get('format')!r})")
         if meta.get("format_version") != CRITIC_FORMAT_VERSION:
