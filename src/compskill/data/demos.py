@@ -313,11 +313,12 @@ def _short(value: Any, n: int = 80) -> str:
 #: before anything is read (a dataset declared huge and never written reads as its fill value).
 _MAX_RATIO = 1032
 #: The most bytes the datasets of one demonstration file may hold once read (decompressed):
-#: about 4 million steps of a 6-dimensional state with its time, control and transition
-#: (70 minutes at 1 kHz). Within _MAX_RATIO, a 10 MB file of deflated zeros would still
-#: declare 10 GB; learning from 256 MiB of such data took 12 s and 0.5 GB
-#: (docs/benchmarks/hostile_input.md).
-MAX_DEMO_BYTES = 256 * 2**20
+#: 2 million steps of a 6-dimensional state with its time, control and transition (35 minutes
+#: at 1 kHz), or 4.5 times the 32 nunchaku demonstrations of the project's demo (28 MiB).
+#: Within _MAX_RATIO, a 10 MB file of deflated zeros would still declare 10 GB; learning from
+#: 125 MiB of valid data took 8.4 s and 0.3 GB, from 256 MiB 10.7 s and 0.5 GB, on a busy
+#: 2-core machine (docs/benchmarks/hostile_input.md).
+MAX_DEMO_BYTES = 128 * 2**20
 
 
 class _DatasetReader:
