@@ -105,3 +105,40 @@ def test_load_recorder_resolves_the_pendulum_and_rejects_unknown_tasks():
     assert record_cli.load_recorder("pendulum") is record_demos
     with pytest.raises(ValueError, match=r"task: unknown task .juggling.; known:"):
         record_cli.load_recorder("juggling")
+
+
+def test_more_demonstrations_than_a_file_holds_are_refused_before_recording(
+    tmp_path, capsys, monkeypatch
+):
+    def never(*args, **kwargs):
+        raise AssertionError("recorded")
+
+    monkeypatch.setattr(record_cli, "load_recorder", lambda task: never)
+    monkeypatch.setattr(record_cli, "MAX_DEMOS", 5)
+    path = tmp_path / "demos.h5"
+    assert main(_argv(path, "--no-progress", demos="6")) == 2
+    assert "--demos: a demonstration file holds at most 5 (MAX_DEMOS), got 6" in (
+        capsys.readouterr().err
+    )
+    assert not path.exists()
+
+
+def test_recording_more_for_the_critic_stops_at_the_limit(tmp_path, capsys, monkeypatch):
+    import numpy as np
+
+    from compskill.data import Demonstration, DemoSet
+
+    asked = []
+
+    def all_succeed(n, seed, **kwargs):  # a set the critic cannot learn from: no failure
+        asked.append(n)
+        one = Demonstration(
+            np.arange(3.0), np.zeros((3, 1)), np.zeros((3, 1)), [0, 0, 0], True, 1.0
+        )
+        return DemoSet("toy", ["x"], ["u"], ["t0"], [one] * n)
+
+    monkeypatch.setattr(record_cli, "load_recorder", lambda task: all_succeed)
+    monkeypatch.setattr(record_cli, "MAX_DEMOS", 5)
+    assert main(_argv(tmp_path / "d.h5", "--no-progress", demos="2")) == 0
+    assert asked == [2, 4, 5]  # without the limit: 2, 4, 8
+    assert len(load_demos(tmp_path / "d.h5")) == 5

@@ -60,3 +60,17 @@ def test_deflated_zeros_within_the_ratio_are_refused_unread(tmp_path, monkeypatc
     with pytest.raises(ValueError, match=r"demo_00000\.states: declares 2,400,000 bytes"):
         load_demos(path)
     assert "/demo_00000/states" not in read
+
+
+def test_more_demonstrations_than_the_limit_are_neither_saved_nor_read(tmp_path, monkeypatch):
+    three = DemoSet("toy", ["a", "b", "c"], ["u"], ["t0"], [_demo(4, k) for k in range(3)])
+    three.save(tmp_path / "three.h5")
+    monkeypatch.setattr(demos, "MAX_DEMOS", 2)
+    with pytest.raises(ValueError, match=r"at most 2 demonstrations \(MAX_DEMOS\), got 3"):
+        three.save(tmp_path / "again.h5")
+    assert not (tmp_path / "again.h5").exists()
+    read = []
+    monkeypatch.setattr(h5py.Dataset, "__getitem__", lambda ds, key: read.append(ds.name))
+    with pytest.raises(ValueError, match=r"three\.h5: holds 3 groups; .* at most 2 demonstrations"):
+        load_demos(tmp_path / "three.h5")
+    assert read == []

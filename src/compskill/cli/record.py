@@ -21,6 +21,7 @@ from typing import Any
 from compskill.cli._executor import add_executor_args, executor_from_args, positive_int
 from compskill.cli._paths import blocked_by_file
 from compskill.data import DemoSet
+from compskill.data.demos import MAX_DEMOS
 from compskill.parallel import use_executor
 
 __all__ = ["load_recorder", "register", "run"]
@@ -155,15 +156,22 @@ def run(args: argparse.Namespace) -> int:
     except ImportError as exc:
         print(f"error: --executor: {exc}", file=sys.stderr)
         return 1
+    if args.demos > MAX_DEMOS:  # before recording: the file could not be written
+        print(
+            f"error: --demos: a demonstration file holds at most {MAX_DEMOS} (MAX_DEMOS), "
+            f"got {args.demos}",
+            file=sys.stderr,
+        )
+        return 2
     start = time.perf_counter()
     # The recorder's batches go to ``executor`` (its worker count included).
     n = args.demos
     with executor, use_executor(executor):
         demos = record(n, args.seed, workers=None, progress=not args.no_progress)
         # the seeds of a set are a prefix of a larger one's: a larger set keeps these
-        while not args.exact and _lacks(demos) and n < EXTEND_AT_MOST * args.demos:
+        while not args.exact and _lacks(demos) and n < min(EXTEND_AT_MOST * args.demos, MAX_DEMOS):
             missing = _lacks(demos)
-            n = min(2 * n, EXTEND_AT_MOST * args.demos)
+            n = min(2 * n, EXTEND_AT_MOST * args.demos, MAX_DEMOS)
             print(
                 f"note: no {missing} demonstration among {len(demos)}; the critic needs both "
                 f"(compskill learn refuses a set without): recording {n} (--exact: as asked)",

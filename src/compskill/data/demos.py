@@ -39,6 +39,7 @@ from compskill._validation import as_float_array, check_int, check_real
 __all__ = [
     "FORMAT",
     "FORMAT_VERSION",
+    "MAX_DEMOS",
     "MAX_DEMO_BYTES",
     "DemoSet",
     "Demonstration",
@@ -48,6 +49,11 @@ __all__ = [
 
 FORMAT = "compskill-demos"
 FORMAT_VERSION = 1
+#: The most demonstrations one file holds. The paper learns from tens (the project's largest
+#: set is 48); h5py takes 5-8 ms to read one and the learner about as long again (measured on
+#: a busy 2-core machine), so that 256 are read and learned from within 10 s, where 10 MB of
+#: tiny ones make a thousand (docs/benchmarks/hostile_input.md).
+MAX_DEMOS = 256
 
 
 @dataclass
@@ -260,7 +266,19 @@ class DemoSet:
         return [d for d in self.demos if d.success]
 
     def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write the set to ``path`` (HDF5) atomically and return the path."""
+        """Write the set to ``path`` (HDF5) atomically and return the path.
+
+        Raises
+        ------
+        ValueError
+            If the set holds more than :data:`MAX_DEMOS` demonstrations (nothing is written:
+            :func:`load_demos` would refuse the file).
+        """
+        if len(self.demos) > MAX_DEMOS:
+            raise ValueError(
+                f"demos: a demonstration file holds at most {MAX_DEMOS} demonstrations "
+                f"(MAX_DEMOS), got {len(self.demos)}"
+            )
         path = Path(path)
         with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
             f.attrs["format"] = FORMAT
@@ -414,9 +432,9 @@ def load_demos(path: str | os.PathLike[str]) -> DemoSet:
         If ``path`` does not exist.
     ValueError
         If the file is not a compskill demonstration file, has another format version, or any
-        field is malformed, or its datasets hold more than :data:`MAX_DEMO_BYTES` once
-        decompressed (checked from their shapes before reading); the message names the file,
-        the group and the field.
+        field is malformed, or it holds more than :data:`MAX_DEMOS` demonstrations or
+        datasets of more than :data:`MAX_DEMO_BYTES` once decompressed (both checked before
+        reading); the message names the file, the group and the field.
     """
     path = Path(path)
     if not path.exists():
@@ -445,8 +463,14 @@ def load_demos(path: str | os.PathLike[str]) -> DemoSet:
                 n: _json_attr(f.attrs, n, "", list)
                 for n in ("state_names", "control_names", "transition_names")
             }
+            keys = sorted(f.keys())
+            if len(keys) > MAX_DEMOS:
+                raise ValueError(
+                    f"holds {len(keys):,} groups; compskill reads at most {MAX_DEMOS} "
+                    "demonstrations from one file (MAX_DEMOS)"
+                )
             demos = []
-            for key in sorted(f.keys()):
+            for key in keys:
                 if not key.startswith("demo_"):
                     raise ValueError(f"unexpected group {key!r} (expected demo_NNNNN)")
                 demos.append(_load_demo(reader.member(f, key, key), key, reader))
