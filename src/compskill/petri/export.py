@@ -262,6 +262,42 @@ def _tool_value(tool: ET.Element, field: str, path: str, errors: list[str]) -> A
     return text
 
 
+#: A PNML document holds at most this many XML elements: a chain of MAX_NODES places and
+#: MAX_NODES - 1 transitions with conditions, as compskill writes it, has 19,002 (labels, arcs,
+#: graphics and compskill's data included). The document is parsed as a stream and refused
+#: at the first element over, so that 10 MB of 2.6 million empty elements is not built into a
+#: tree first (4 s and 300 MB).
+MAX_XML_ELEMENTS = 200_000
+
+
+def _parse_xml(text: str, source: str) -> ET.Element:
+    """The document's root element; a SkillFileError for XML that is not well-formed or holds
+    more than :data:`MAX_XML_ELEMENTS` elements."""
+    parser = ET.XMLPullParser(events=("start",))
+    root, n, step = None, 0, 1 << 16
+    try:
+        for i in range(0, len(text) + 1, step):
+            parser.feed(text[i : i + step])
+            for _, el in parser.read_events():
+                root = el if root is None else root
+                n += 1
+            if n > MAX_XML_ELEMENTS:
+                raise SkillFileError(
+                    [
+                        f"(document): more than {MAX_XML_ELEMENTS:,} XML elements (a net of "
+                        f"{MAX_NODES:,} places and transitions as compskill writes it has "
+                        "about 20,000)"
+                    ],
+                    source,
+                )
+        parser.close()
+    except ET.ParseError as exc:
+        raise SkillFileError([f"(document): not well-formed XML: {exc}"], source) from exc
+    if root is None:  # close() raises first for a document without an element
+        raise SkillFileError(["(document): not well-formed XML: no element found"], source)
+    return root
+
+
 def from_pnml(text: str, source: str = "pnml") -> tuple[SkillDefinition, list[str]]:
     """Import a PNML P/T net as a skill; return it and the defaults applied.
 
@@ -286,10 +322,7 @@ def from_pnml(text: str, source: str = "pnml") -> tuple[SkillDefinition, list[st
     """
     errors: list[str] = []
     defaults: list[str] = []
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as exc:
-        raise SkillFileError([f"(document): not well-formed XML: {exc}"], source) from exc
+    root = _parse_xml(text, source)
     nets = _children(root, "net") if _local(root.tag) == "pnml" else []
     if not nets:
         raise SkillFileError(["(document): expected <pnml> with a <net> element"], source)
