@@ -20,14 +20,13 @@ matplotlib is imported here only, so the rest of compskill does not need it.
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from compskill._io import atomic_path
+from compskill._io import atomic_path, read_json
 
 __all__ = ["format_table", "summary_rows", "summary_table", "write_plots", "write_report"]
 
@@ -233,7 +232,18 @@ def write_report(run: str | os.PathLike[str], *, video: bool = True) -> list[Pat
 
 def summary_table(run: str | os.PathLike[str]) -> str:
     """The summary table of the run folder ``run`` (its ``summary.json``), as printed by the
-    commands."""
+    commands.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no ``summary.json``.
+    ValueError
+        If it is not a JSON object (not UTF-8, not JSON, nested past the JSON reader); the
+        message names the file.
+    """
     run = Path(run)
-    summary = json.loads((run / "summary.json").read_text())
+    summary = read_json(run / "summary.json")
+    if not isinstance(summary, dict):
+        raise ValueError(f"{run / 'summary.json'}: expected a JSON object")
     return format_table(summary_rows(summary), title=f"summary of {run}")
