@@ -24,8 +24,10 @@ demo: $(STAMP)
 demo-pendulum: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/compskill demo --task pendulum --out runs/demo-pendulum --force
 
+# The suite on every core (at most 4 workers; the nunchaku tests that share recorded
+# demonstrations on one of them): `.venv/bin/python -m pytest` runs it in one process.
 test: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n auto --maxprocesses 4 --dist loadgroup
 
 # The nunchaku studies' quick modes (experiments/README.md), left out of `make test`.
 test-experiments: $(STAMP)

@@ -15,6 +15,9 @@ from compskill.tasks.nunchaku.demo import README_END, README_START
 from compskill.tasks.nunchaku.env import ACTION_NAMES, OBSERVATION_NAMES
 from compskill.tasks.nunchaku.mentor import TRANSITION_NAMES
 
+# with pytest-xdist, on the worker that holds the shared recordings (tests/nunchaku_demos.py)
+pytestmark = pytest.mark.xdist_group("nunchaku_demos")
+
 
 @pytest.fixture(scope="module")
 def demos_file(tmp_path_factory):

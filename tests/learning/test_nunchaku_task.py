@@ -17,6 +17,9 @@ from compskill.tasks.nunchaku.env import ACTION_NAMES, OBSERVATION_NAMES
 from compskill.tasks.nunchaku.mentor import TRANSITION_NAMES
 from compskill.tasks.nunchaku.spec import NUNCHAKU, NunchakuJudge, align_demos
 
+# with pytest-xdist, on the worker that holds the shared recordings (tests/nunchaku_demos.py)
+pytestmark = pytest.mark.xdist_group("nunchaku_demos")
+
 
 @pytest.fixture(scope="module")
 def skill():

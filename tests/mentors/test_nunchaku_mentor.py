@@ -15,6 +15,9 @@ from compskill.tasks.nunchaku._search import search_plan
 from compskill.tasks.nunchaku._swing import SwingParams, SwingUp
 from compskill.tasks.nunchaku.env import ACTION_NAMES, OBSERVATION_NAMES, NunchakuFlipEnv
 
+# with pytest-xdist, on the worker that holds the shared recordings (tests/nunchaku_demos.py)
+pytestmark = pytest.mark.xdist_group("nunchaku_demos")
+
 
 def _triggered(speed_scale=3.0, seed=0, jerk=False):
     env = NunchakuFlipEnv(speed_scale=speed_scale)
