@@ -92,3 +92,15 @@ def test_not_a_policy_file(tmp_path, fitted):
 def test_saving_an_unfitted_policy_fails(tmp_path):
     with pytest.raises(NotFittedError):
         GPPolicy().save(tmp_path / "p.npz")
+
+
+def test_a_meta_entry_nested_past_the_json_reader_is_a_value_error(tmp_path, fitted):
+    pol, _ = fitted
+    path = tmp_path / "policy.npz"
+    pol.save(path)
+    with np.load(path) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["meta"] = np.array("[" * 100_000 + "]" * 100_000)
+    np.savez(path, **arrays)
+    with pytest.raises(ValueError, match=r"policy\.npz': its 'meta' entry is not readable JSON"):
+        GPPolicy.load(path)

@@ -128,7 +128,12 @@ def load_policy(path: str | os.PathLike[str]) -> Any:
         check_npz(p)  # every array's header, before numpy allocates what it declares
         if "meta" not in npz.files:
             raise ValueError(f"path: {str(p)!r} has no 'meta' entry; not a {FORMAT} file")
-        meta = json.loads(str(npz["meta"]))
+        try:
+            meta = json.loads(str(npz["meta"]))
+        except (ValueError, RecursionError) as exc:  # not JSON, or nested past the reader
+            raise ValueError(f"path: {str(p)!r}: its 'meta' entry is not readable JSON") from exc
+        if not isinstance(meta, dict):
+            raise ValueError(f"path: {str(p)!r}: its 'meta' entry is not a JSON object")
         if meta.get("format") != FORMAT:
             raise ValueError(
                 f"path: expected format {FORMAT!r}, got {meta.get('format')!r} in {str(p)!r}"
