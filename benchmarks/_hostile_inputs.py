@@ -218,7 +218,7 @@ def pnml_chain_20000(inp: Inputs) -> Case:
 
 
 def pnml_chain_full(inp: Inputs) -> Case:
-    n = int(20_000 * inp.size / len(_chain(20_000)))
+    n = int(0.98 * 20_000 * inp.size / len(_chain(20_000)))
     return _import(inp, "pnml_chain_full", _chain(n), f"the same chain, {n:,} places")
 
 
@@ -390,8 +390,9 @@ def h5_gzip_bomb(inp: Inputs) -> Case:
     """A demonstration whose datasets are gzip'd zeros: ~size bytes on disk, ~1,000x that read."""
     path = inp.path("h5_gzip_bomb.h5")
     chunk_rows = 1 << 16  # 3 MiB of states a chunk, ~3 KiB compressed
-    per_chunk = len(zlib.compress(bytes(chunk_rows * 6 * 8), 9))
-    rows = chunk_rows * max(1, int(0.95 * inp.size / (per_chunk * 1.02)))
+    # the bytes of one chunk of each dataset (times, states, controls, transition), deflated
+    per_chunk = sum(len(zlib.compress(bytes(chunk_rows * w), 9)) for w in (8, 48, 8, 2))
+    rows = chunk_rows * max(1, int(0.9 * inp.size / per_chunk))
     with h5py.File(path, "w") as f:
         _demo_file_head(f)
         g = f.create_group("demo_00000")
@@ -469,9 +470,11 @@ def h5_huge_json_attr(inp: Inputs) -> Case:
     path = inp.path("h5_huge_json_attr.h5")
     ds = DemoSet(src.task, src.state_names, src.control_names, src.transition_names, src.demos)
     ds.save(path)
+    pad = (inp.size - path.stat().st_size) // 2 - 4096  # the file stays within the size
     with h5py.File(path, "a", libver="latest") as f:
-        f["demo_00000"].attrs["metadata"] = '{"x": [' + "0," * (inp.size // 2 - 64) + "0]}"
-    return _learn(inp, "h5_huge_json_attr", path, "a 10 MB metadata attribute", "either")
+        f["demo_00000"].attrs["metadata"] = '{"x": [' + "0," * pad + "0]}"
+    note = f"a metadata attribute of {2 * pad / 2**20:.1f} MiB"
+    return _learn(inp, "h5_huge_json_attr", path, note, "either")
 
 
 def h5_random_bytes(inp: Inputs) -> Case:

@@ -130,14 +130,18 @@ def run_once(case: Case, cwd: Path, timeout: float, kill_mib: float) -> dict[str
             start_new_session=True,
         )
         tree_peak, killed = 0.0, ""
-        while proc.poll() is None:
-            pages = sum(n for pid, n in _session(proc.pid) if pid != proc.pid)
-            tree_peak = max(tree_peak, pages * _PAGE_MIB)
-            elapsed = time.perf_counter() - t0
-            if not killed and (elapsed > timeout or tree_peak > kill_mib):
-                killed = "timeout" if elapsed > timeout else "memory"
-                _kill_session(proc.pid)
-            time.sleep(0.02)
+        try:
+            while proc.poll() is None:
+                pages = sum(n for pid, n in _session(proc.pid) if pid != proc.pid)
+                tree_peak = max(tree_peak, pages * _PAGE_MIB)
+                elapsed = time.perf_counter() - t0
+                if not killed and (elapsed > timeout or tree_peak > kill_mib):
+                    killed = "timeout" if elapsed > timeout else "memory"
+                    _kill_session(proc.pid)
+                time.sleep(0.02)
+        except BaseException:  # interrupted: leave no case running
+            _kill_session(proc.pid)
+            raise
         seconds = time.perf_counter() - t0
     left = _kill_session(proc.pid)
     if usage_path.exists():
