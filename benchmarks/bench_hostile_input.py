@@ -36,6 +36,7 @@ Run: ``python benchmarks/bench_hostile_input.py [--quick] [--out OUT] [--cases S
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import shutil
@@ -105,10 +106,11 @@ def _kill_session(sid: int) -> int:
 
 def run_once(case: Case, cwd: Path, timeout: float, kill_mib: float) -> dict[str, Any]:
     """Run ``case`` once in a fresh subprocess; return its measurements."""
-    for out in case.writes:
+    for out in case.writes:  # what an earlier repeat wrote
         if Path(out).is_dir():
             shutil.rmtree(out)
-        Path(out).unlink(missing_ok=True)
+        with contextlib.suppress(NotADirectoryError):  # an output through a file (corpus)
+            Path(out).unlink(missing_ok=True)
     env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
     # beside the case's folder, not in it (a corpus case checks that nothing is written there)
     stem = Path(tempfile.gettempdir()) / "compskill_hostile_{}".format(
