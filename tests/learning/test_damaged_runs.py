@@ -215,3 +215,29 @@ def test_the_time_before_an_interruption_counts_in_learn_wall_s(tmp_path, interr
     learn_run(None, None, None, run, resume=True)
     summary = json.loads((run / "summary.json").read_text())
     assert summary["resumed"] and summary["learn_wall_s"] > before
+
+
+def _finished(inputs: Path, tmp_path: Path) -> Path:
+    out = tmp_path / "run"
+    assert _learn_cli(inputs, out) == 0
+    return out
+
+
+DEEP = "[" * 5000 + "]" * 5000
+
+
+def test_deeply_nested_run_files_are_named_not_tracebacks(tmp_path, inputs, capsys):
+    out = _finished(inputs, tmp_path)
+    (out / "summary.json").write_text(DEEP)
+    capsys.readouterr()
+    # refused before any evaluation trial runs: nothing is written
+    assert main(["run", str(out), "--trials", "2", "--workers", "1", "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "summary.json: JSON nested too deeply" in err and "Traceback" not in err
+    assert not (out / "evaluation.jsonl").exists()
+    assert main(["report", str(out), "--no-video"]) == 2
+    assert "summary.json: JSON nested too deeply" in capsys.readouterr().err
+    (out / "summary.json").unlink()
+    (out / "trials.jsonl").write_text('{"trial": 0}\n' + DEEP + "\n")
+    assert main(["report", str(out), "--no-video"]) == 2
+    assert "trials.jsonl: line 2: not valid JSON" in capsys.readouterr().err

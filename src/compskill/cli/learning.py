@@ -214,9 +214,10 @@ def run_report(args: argparse.Namespace) -> int:
 
     try:
         paths = write_report(args.run, video=not args.no_video)
+        table = summary_table(args.run)
     except (FileNotFoundError, ValueError, ImportError) as exc:
         print(f"compskill report: {exc}", file=sys.stderr)
         return 2
-    print(summary_table(args.run))
+    print(table)
     print("plots: " + ", ".join(str(p) for p in paths))
     return 0

@@ -36,6 +36,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from compskill._io import atomic_path, atomic_write_json, read_json
+from compskill._npz import check_npz
 from compskill.learning.skill import LearnedSkill
 from compskill.learning.state import PracticeState
 from compskill.petri.trace import FiringTrace
@@ -88,11 +89,20 @@ def _load_trial(path: Path) -> tuple[TrialResult, float]:
         return _read_trial(path)
     except FileNotFoundError:
         raise ValueError(f"{path}: missing: the checkpoint's trial data is gone") from None
-    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+    except (
+        OSError,
+        ValueError,
+        KeyError,
+        TypeError,
+        EOFError,
+        RecursionError,
+        zipfile.BadZipFile,
+    ) as exc:
         raise ValueError(f"{path}: damaged trial file ({type(exc).__name__}: {exc})") from None
 
 
 def _read_trial(path: Path) -> tuple[TrialResult, float]:
+    check_npz(path)  # array headers checked before numpy allocates
     with np.load(path) as z:
         meta = json.loads(str(z["meta"]))
         trial = TrialResult(

@@ -167,7 +167,7 @@ def is_run_folder(path: str | os.PathLike[str]) -> bool:
         return False
     try:
         cfg = json.loads(config.read_text())
-    except (OSError, UnicodeDecodeError, ValueError):
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError):
         return False
     return isinstance(cfg, dict) and "task" in cfg and "learner" in cfg
 
@@ -426,7 +426,15 @@ def load_records(run: str | os.PathLike[str], name: str = "trials.jsonl") -> lis
     path = Path(run) / name
     if not path.exists():
         return []
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    rows = []
+    for number, line in enumerate(path.read_text().splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            rows.append(json.loads(line))
+        except (ValueError, RecursionError) as exc:
+            raise ValueError(f"{path}: line {number}: not valid JSON ({exc})") from None
+    return rows
 
 
 def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
@@ -439,7 +447,9 @@ def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
     ``lfd_only_success_rate``, ``critic_accuracy``).
     """
     run = Path(run)
-    old = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+    old = read_json(run / "summary.json") if (run / "summary.json").exists() else {}
+    if not isinstance(old, dict):
+        raise ValueError(f"{run / 'summary.json'}: expected a JSON object")
     cfg = run_config(run)
     records = load_records(run)
     window = LearnerConfig.from_dict(cfg["learner"]).practice.window
@@ -505,6 +515,7 @@ def evaluate_run(
     t0 = time.perf_counter()
     run = Path(run)
     seeds = evaluation_seeds(seed, trials)
+    summarise(run)  # a damaged run folder is refused before the trials, not after them
     skill = LearnedSkill.load(run / "skill")
     cfg = run_config(run)
     run_demos(run, cfg)
