@@ -131,8 +131,24 @@ def test_an_unbounded_output_rate_is_refused_before_any_work(tmp_path, capsys):
     src, dst = _sine_capture(tmp_path / "cap.csv"), tmp_path / "est.csv"
     argv = ["filter", str(src), "-o", str(dst), "--rate-in", "30", "--delay", "0.0333"]
     assert main([*argv, "--rate-out", "1e9"]) == 2
+    assert "numbers; at most 1,000,000 are written unless asked" in capsys.readouterr().err
+    assert main([*argv, "--rate-out", "1e9", "--large"]) == 2
     assert "output rows, at most 10,000,000" in capsys.readouterr().err
     assert not dst.exists()
+
+
+def test_a_large_output_is_written_only_with_large(tmp_path, capsys, monkeypatch):
+    import compskill.cli.filter as filter_cli
+
+    monkeypatch.setattr(filter_cli, "MAX_CSV_VALUES", 1000)
+    src, dst = _sine_capture(tmp_path / "cap.csv"), tmp_path / "est.csv"
+    argv = ["filter", str(src), "-o", str(dst), "--rate-in", "30", "--delay", "0.0333"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "at most 1,000 are written unless asked (compskill filter --large" in err
+    assert not dst.exists()
+    assert main([*argv, "--large"]) == 0
+    assert dst.exists()
 
 
 def test_the_output_never_overwrites_the_input_or_an_existing_file_without_force(tmp_path, capsys):

@@ -7,6 +7,11 @@ from the samples arrived by then, plus a ``<name>_d1`` velocity column per chann
 done by :func:`compskill.filtering.filter_csv`; see :mod:`compskill.filtering.samples` for the
 timing rules (any delay >= 0; arrivals may be irregular and off the output grid).
 
+An output of more than :data:`~compskill.filtering.files.MAX_CSV_VALUES` numbers (1 M: e.g. one
+minute of 8 channels at 1 kHz) is refused unless ``--large`` is given: writing numbers as text
+is the slow part (about 3 s a million on the development machine), and a small input must not
+start a long job unasked.
+
 Exit status 0 on success, 2 for a bad input file (the message names the file, line and
 column), unusable rates or an output that exists without ``--force``. Nothing is written on
 error.
@@ -19,6 +24,7 @@ import sys
 from pathlib import Path
 
 from compskill.filtering import filter_csv
+from compskill.filtering.files import MAX_CSV_VALUES
 
 __all__ = ["register", "run"]
 
@@ -65,6 +71,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--force", action="store_true", help="overwrite an existing output file")
     p.add_argument(
+        "--large",
+        action="store_true",
+        help=f"write an output of more than {MAX_CSV_VALUES:,} numbers (refused by default: "
+        "about 3 s a million numbers on a slow machine)",
+    )
+    p.add_argument(
         "--smooth",
         action="store_true",
         help="offline RTS smoothing (each row uses all samples, not only those arrived by then)",
@@ -101,6 +113,7 @@ def run(args: argparse.Namespace) -> int:
             q_max=args.q_max,
             adaptive=not args.fixed_q,
             smooth=args.smooth,
+            max_values=None if args.large else MAX_CSV_VALUES,
         )
     except (OSError, ValueError, TypeError, FloatingPointError) as exc:
         print(f"compskill filter: error: {exc}", file=sys.stderr)

@@ -36,7 +36,7 @@ from compskill.filtering.kalman import DualRateKalmanFilter
 from compskill.filtering.smoother import rts_smooth
 from compskill.filtering.taylor import TaylorModel
 
-__all__ = ["FilterOutput", "filter_samples"]
+__all__ = ["MAX_ORDER", "MAX_ROWS", "MAX_VALUES", "FilterOutput", "filter_samples"]
 
 _STEP_TOL = 1e-9
 #: The highest Taylor order the filter takes. The paper's model uses low orders; higher ones
@@ -45,6 +45,10 @@ _STEP_TOL = 1e-9
 MAX_ORDER = 8
 #: At most this many output rows (``rate_out`` times the capture's length).
 MAX_ROWS = 10_000_000
+#: At most this many numbers held for the estimates: ``rows x channels x (r + 1)``, and with
+#: ``smooth`` the forward pass's states and covariances too, ``rows x channels x (r + 1)(2r + 5)``
+#: (512 MiB of float64).
+MAX_VALUES = 64 * 2**20
 _RATE_TOL = 0.2
 
 
@@ -192,6 +196,14 @@ def filter_samples(
             f"rate_out: {rate_out:g} Hz over the capture's {t[-1] - t[0]:g} s gives "
             f"{n_rows:,.0f} output rows, at most {MAX_ROWS:,} are allowed (lower --rate-out)"
         )
+    n_states = order + 1
+    held = n_rows * Y.shape[1] * n_states * ((2 * n_states + 3) if smooth else 1)
+    if held > MAX_VALUES:
+        raise ValueError(
+            f"rate_out: {n_rows:,.0f} output rows of {Y.shape[1]:,} channels at order {order}"
+            f"{' smoothed' if smooth else ''} hold {held:,.0f} numbers, at most {MAX_VALUES:,} "
+            "are allowed (lower --rate-out or the order, or split the capture)"
+        )
     L = math.floor(delay * rate_out + _STEP_TOL)
     steps = arrival_steps(t, rate_in, rate_out)
     # How long before the lagged time t_out[step] - L T each sample was measured (>= 0).
@@ -217,10 +229,7 @@ def filter_samples(
     sample_at = np.full(n_out + (L if smooth else 0), -1, dtype=np.int64)
     sample_at[steps] = np.arange(t.size)
     if not smooth:
-        x = np.empty((n_out, n_channels, model.n_states))
-        for k in range(n_out):
-            i = sample_at[k]
-            x[k] = kf.step(Y[i], offsets[i]) if i >= 0 else kf.step()
+        x = _causal(kf, Y, steps, offsets, sample_at, n_out)
     else:
         x = _smoothed(kf, Y, offsets, sample_at, n_out)
     bad = ~np.isfinite(x).all(axis=(1, 2))
@@ -231,6 +240,29 @@ def filter_samples(
             "or a larger meas_std"
         )
     return FilterOutput(t_out, x, kf.q.copy())
+
+
+def _causal(
+    kf: DualRateKalmanFilter,
+    Y: np.ndarray,
+    steps: np.ndarray,
+    offsets: np.ndarray,
+    sample_at: np.ndarray,
+    n_out: int,
+) -> np.ndarray:
+    """The causal estimates: the reference filter step by step until it is initialised (the
+    first ``r + 1`` samples), then the compiled pass over the remaining samples."""
+    x = np.empty((n_out, kf.n_channels, kf.model.n_states))
+    first = kf.model.order  # the sample that completes the initialisation
+    stop = int(steps[first]) + 1 if first < steps.size else n_out
+    for k in range(stop):
+        i = sample_at[k]
+        x[k] = kf.step(Y[i], offsets[i]) if i >= 0 else kf.step()
+    if stop < n_out:
+        from compskill.filtering._compiled import causal_pass  # imports Numba
+
+        causal_pass(kf, Y, steps, offsets, first, x)
+    return x
 
 
 def _smoothed(
