@@ -1,5 +1,5 @@
-"""Atomic file writes (write to a temporary file beside the target, then rename) and JSON reads
-that name the file they fail on.
+"""Atomic file writes (write to a temporary file beside the target, then rename) and reads of
+text, JSON and JSON Lines that name the file (and the line) they fail on.
 
 An interrupted run (``kill -9`` included) therefore leaves either the old file or the new one,
 never a half-written file.
@@ -20,7 +20,10 @@ __all__ = [
     "atomic_write_bytes",
     "atomic_write_json",
     "atomic_write_text",
+    "json_lines",
     "read_json",
+    "read_jsonl",
+    "read_text",
 ]
 
 
@@ -94,7 +97,7 @@ def read_json(path: str | os.PathLike[str], keys: tuple[str, ...] = ()) -> Any:
         raise FileNotFoundError(f"{path}: no such file") from None
     except UnicodeDecodeError as exc:
         raise ValueError(f"{path}: not UTF-8 (byte {exc.start})") from None
-    except json.JSONDecodeError as exc:
+    except ValueError as exc:  # not JSON, or an integer too long for Python to read
         raise ValueError(f"{path}: not valid JSON ({exc})") from None
     except RecursionError:
         raise ValueError(f"{path}: JSON nested too deeply") from None
@@ -105,3 +108,96 @@ def read_json(path: str | os.PathLike[str], keys: tuple[str, ...] = ()) -> Any:
         if missing:
             raise ValueError(f"{path}: missing {', '.join(missing)}")
     return data
+
+
+def read_text(path: str | os.PathLike[str]) -> str:
+    """The UTF-8 text of the file ``path``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no such file.
+    ValueError
+        If the file is not UTF-8 (the message names the file, the line and the byte).
+    """
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such file") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ValueError(f"{path}: line {line}: not UTF-8 (byte {exc.start})") from None
+
+
+def json_lines(text: str, source: str) -> list[tuple[int, Any]]:
+    """The JSON value of each non-blank line of ``text`` (JSON Lines), with its line number.
+
+    Lines end at ``"\\n"`` only (a line's JSON may hold other line separators, such as
+    U+2028, inside its strings); numbers count from 1 and include the blank lines.
+
+    Parameters
+    ----------
+    text : str
+        The document.
+    source : str
+        What ``text`` is (a file name), used in error messages.
+
+    Raises
+    ------
+    TypeError
+        If ``text`` is not a string.
+    ValueError
+        If a line is not JSON or is nested past the JSON reader (the message names ``source``
+        and the line).
+    """
+    if not isinstance(text, str):
+        raise TypeError(f"{source}: expected text, got {type(text).__name__}")
+    rows = []
+    for number, line in enumerate(text.split("\n"), start=1):
+        if not line.strip():
+            continue
+        try:
+            rows.append((number, json.loads(line)))
+        except ValueError as exc:  # not JSON, or an integer too long for Python to read
+            raise ValueError(f"{source}: line {number}: not valid JSON ({exc})") from None
+        except RecursionError:
+            raise ValueError(
+                f"{source}: line {number}: not valid JSON (nested too deeply)"
+            ) from None
+    return rows
+
+
+def read_jsonl(path: str | os.PathLike[str], keys: tuple[str, ...] | None = None) -> list[Any]:
+    """The JSON value of each non-blank line of the JSON Lines file ``path``.
+
+    With ``keys`` (a tuple, possibly empty), each line must be a JSON object holding at least
+    those keys.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no such file.
+    ValueError
+        If the file is not UTF-8, a line is not JSON (or is nested past the JSON reader), or,
+        with ``keys``, a line is not an object holding them; the message names the file and
+        the line.
+    """
+    if keys is not None and (
+        not isinstance(keys, tuple) or not all(isinstance(k, str) for k in keys)
+    ):
+        raise TypeError(f"keys: expected a tuple of names, got {keys!r}")
+    path = Path(path)
+    rows = json_lines(read_text(path), str(path))
+    if keys is not None:
+        for number, row in rows:
+            if not isinstance(row, dict):
+                raise ValueError(
+                    f"{path}: line {number}: expected a JSON object, got {type(row).__name__}"
+                )
+            missing = [k for k in keys if k not in row]
+            if missing:
+                raise ValueError(f"{path}: line {number}: missing {', '.join(missing)}")
+    return [row for _, row in rows]

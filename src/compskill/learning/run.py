@@ -33,7 +33,13 @@ from typing import Any
 
 import numpy as np
 
-from compskill._io import atomic_path, atomic_write_json, atomic_write_text, read_json
+from compskill._io import (
+    atomic_path,
+    atomic_write_json,
+    atomic_write_text,
+    read_json,
+    read_jsonl,
+)
 from compskill._validation import check_int
 from compskill.data import DemoSet, load_demos
 from compskill.learning.config import LearnerConfig
@@ -422,19 +428,19 @@ def learn_run(
 
 
 def load_records(run: str | os.PathLike[str], name: str = "trials.jsonl") -> list[dict[str, Any]]:
-    """The lines of a run's JSONL file (empty if it does not exist)."""
+    """The records of a run's JSONL file ``name``, one JSON object a line (empty if the file
+    does not exist).
+
+    Raises
+    ------
+    ValueError
+        If the file is not UTF-8, or a line is not JSON, is nested past the JSON reader or is
+        not an object (the message names the file and the line).
+    """
     path = Path(run) / name
     if not path.exists():
         return []
-    rows = []
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            rows.append(json.loads(line))
-        except (ValueError, RecursionError) as exc:
-            raise ValueError(f"{path}: line {number}: not valid JSON ({exc})") from None
-    return rows
+    return read_jsonl(path, keys=())
 
 
 def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
