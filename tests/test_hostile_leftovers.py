@@ -4,12 +4,25 @@ traceback, nothing written."""
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+from types import SimpleNamespace
+
 import pytest
 
 from compskill._io import json_lines, read_json, read_jsonl
+from compskill.cli import main
 
 #: JSON nested five million deep (10 MB): past the JSON reader, which raised RecursionError.
 DEEP = "[" * 5_000_000 + "]" * 5_000_000
+
+
+def _tree(root: Path) -> dict[str, bytes | None]:
+    """Every path under ``root`` and its bytes (None for a folder)."""
+    return {
+        p.relative_to(root).as_posix(): None if p.is_dir() else p.read_bytes()
+        for p in sorted(root.rglob("*"))
+    }
 
 
 # -- the JSON and JSON Lines readers ---------------------------------------------------------
@@ -61,3 +74,84 @@ def test_a_run_record_that_is_not_utf8_is_named_with_its_line(tmp_path):
     (tmp_path / "trials.jsonl").write_text('{"trial": 0}\n7\n')
     with pytest.raises(ValueError, match=r"trials\.jsonl: line 2: expected a JSON object, got int"):
         load_records(tmp_path)
+
+
+# -- the tasks' report hooks and main jobs ---------------------------------------------------
+def _run_folder(root: Path, task: str = "pendulum") -> Path:
+    """The files of a run folder that the report reads first (no skill is ever loaded)."""
+    run = root / "run"
+    (run / "skill").mkdir(parents=True)
+    (run / "skill" / "learned.json").write_text("{}")
+    (run / "config.json").write_text(json.dumps({"task": task, "demos": "d.h5", "learner": {}}))
+    (run / "summary.json").write_text(json.dumps({"task": task, "trials": 0}))
+    (run / "trials.jsonl").write_text("")
+    return run
+
+
+def test_the_nunchaku_report_names_a_damaged_config_or_summary_and_writes_nothing(tmp_path):
+    from compskill.tasks.nunchaku.report import write_nunchaku_media, write_report_markdown
+
+    run = _run_folder(tmp_path, "nunchaku")
+    (run / "config.json").write_text(DEEP)
+    before = _tree(run)
+    with pytest.raises(ValueError, match=r"config\.json: JSON nested too deeply"):
+        write_nunchaku_media(run, video=False)
+    (run / "summary.json").write_bytes(b'{"task": "nunchaku\xff"}')
+    with pytest.raises(ValueError, match=r"summary\.json: not UTF-8"):
+        write_report_markdown(run)
+    (run / "summary.json").write_text('{"task": "nunchaku"}')  # not evaluated by the main job
+    with pytest.raises(ValueError, match=r"summary\.json: missing eval_trials"):
+        write_report_markdown(run)
+    assert set(_tree(run)) == set(before)  # no report.md, no plots
+
+
+@pytest.mark.parametrize(
+    ("line", "message"),
+    [
+        (DEEP, r"evaluation\.jsonl: line 2: not valid JSON \(nested too deeply\)"),
+        ('{"skill": "learned", "success": true}', r"evaluation\.jsonl: line 2: missing seed"),
+    ],
+    ids=["nested", "no-seed"],
+)
+def test_the_pendulum_report_names_a_damaged_evaluation_not_a_rendering_failure(
+    tmp_path, capsys, line, message
+):
+    from compskill.tasks.pendulum.report import write_pendulum_media
+
+    run = _run_folder(tmp_path)
+    ok = '{"skill": "learned", "success": true, "seed": 3}'
+    (run / "evaluation.jsonl").write_text(ok + "\n" + line + "\n")
+    with pytest.raises(ValueError, match=message):
+        write_pendulum_media(run, video=True)
+    assert "videos skipped" not in capsys.readouterr().err
+    assert not (run / "videos").exists()
+
+
+def test_compskill_demo_names_a_damaged_summary_and_exits_2(tmp_path, capsys, monkeypatch):
+    """The pendulum's main job, its recording, learning, evaluation and plots replaced by
+    stand-ins: the summary it reads back is damaged."""
+    import compskill.learning.report as report
+    import compskill.learning.run as run_module
+    import compskill.tasks.pendulum.mentor as mentor
+
+    class Demos(list):
+        successes = ()
+
+        def save(self, path):
+            Path(path).write_bytes(b"")
+
+    def evaluate(out, *args, **kwargs):
+        (Path(out) / "summary.json").write_text(DEEP)
+
+    learner = SimpleNamespace(records=[], learned=lambda: False)
+    monkeypatch.setattr(mentor, "record_demos", lambda *a, **k: Demos())
+    monkeypatch.setattr(run_module, "learn_run", lambda *a, **k: learner)
+    monkeypatch.setattr(run_module, "evaluate_run", evaluate)
+    monkeypatch.setattr(report, "write_report", lambda *a, **k: [])
+    out = tmp_path / "demo"
+    argv = ["demo", "--task", "pendulum", "--out", str(out), "--workers", "1", "--no-video"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert f"compskill demo: {out / 'summary.json'}: JSON nested too deeply" in err
+    assert "Traceback" not in err
+    assert (out / "summary.json").read_text() == DEEP  # not rewritten

@@ -134,5 +134,9 @@ def run(args: argparse.Namespace) -> int:
     except (ValueError, TypeError, ImportError, FileExistsError) as exc:
         print(f"compskill demo: {exc}", file=sys.stderr)
         return 2
-    with executor, use_executor(executor):
-        return int(module.run(args) or 0)
+    try:
+        with executor, use_executor(executor):
+            return int(module.run(args) or 0)
+    except (ValueError, FileNotFoundError) as exc:  # a damaged file of the run folder
+        print(f"compskill demo: {exc}", file=sys.stderr)
+        return 2

@@ -8,7 +8,6 @@ a learned flip and a typical failure from the evaluation seeds, and writes ``rep
 
 from __future__ import annotations
 
-import json
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -20,6 +19,8 @@ __all__ = ["write_nunchaku_media", "write_report_markdown"]
 #: Simulation steps per video frame: 25 frames per second of video show 0.5 s of the 1 kHz
 #: simulation (half speed: the flip and the catch take about 0.3 s).
 RENDER_EVERY = 20
+#: The figures of ``summary.json`` that ``report.md`` needs (the main job's evaluation).
+SUMMARY_KEYS = ("eval_trials", "eval_success_rate", "lfd_only_success_rate", "replay_success_rate")
 
 
 def _t2_plot(out: Path, records: list[dict], audit: list[dict]) -> Path:
@@ -231,14 +232,24 @@ def _practice_audit(out: Path) -> list[dict]:
 def write_nunchaku_media(out: str | Path, *, video: bool = True) -> list[Path]:
     """The nunchaku's report hook (:attr:`~compskill.learning.tasks.TaskSpec.report`): t2's
     condition against trial and videos of a run folder's skills; returns the paths. The
-    generic plots are :func:`compskill.learning.report.write_plots`'."""
+    generic plots are :func:`compskill.learning.report.write_plots`'.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``out`` has no ``config.json``.
+    ValueError
+        If ``config.json`` or ``trials.jsonl`` is damaged (not UTF-8, not JSON, nested past
+        the JSON reader, or without the fields read); the message names the file (and the
+        line).
+    """
     import sys
 
     from compskill.learning.config import LearnerConfig
-    from compskill.learning.run import load_records
+    from compskill.learning.run import load_records, run_config
 
     out = Path(out)
-    cfg = json.loads((out / "config.json").read_text())
+    cfg = run_config(out)
     records = load_records(out)
     paths: list[Path] = []
     if records:
@@ -256,12 +267,22 @@ def write_nunchaku_media(out: str | Path, *, video: bool = True) -> list[Path]:
 
 
 def write_report_markdown(out: str | Path) -> Path:
-    """(Re)write ``report.md`` from the run folder's files (summary, trials, the net's audit)."""
-    from compskill._io import atomic_write_text
+    """(Re)write ``report.md`` from the run folder's files (summary, trials, the net's audit).
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``out`` has no ``summary.json``.
+    ValueError
+        If ``summary.json`` or ``trials.jsonl`` is damaged (not UTF-8, not JSON, nested past
+        the JSON reader) or the summary lacks the main job's figures (:data:`SUMMARY_KEYS`);
+        the message names the file (and the line). Nothing is written then.
+    """
+    from compskill._io import atomic_write_text, read_json
     from compskill.learning.run import load_records
 
     out = Path(out)
-    summary = json.loads((out / "summary.json").read_text())
+    summary = read_json(out / "summary.json", keys=SUMMARY_KEYS)
     report = out / "report.md"
     atomic_write_text(report, _markdown(summary, load_records(out), _practice_audit(out)))
     return report

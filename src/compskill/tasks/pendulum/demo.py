@@ -9,7 +9,6 @@ failure, and print the results table. Everything goes into one run folder.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from typing import Any
@@ -26,7 +25,16 @@ def add_arguments(group: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Record, learn, evaluate, report; print the results table."""
+    """Record, learn, evaluate, report; print the results table. Returns the exit status (2
+    for options out of range).
+
+    Raises
+    ------
+    ValueError
+        If a file of the run folder is damaged while the job runs (``summary.json`` not a JSON
+        object, for instance); the message names the file. ``compskill demo`` reports it and
+        exits 2.
+    """
     from tqdm import tqdm
 
     from compskill.learning.config import LearnerConfig, PracticeConfig
@@ -85,9 +93,10 @@ def run(args: argparse.Namespace) -> int:
 
     print("[4/4] report")
     paths = write_report(out, video=not args.no_video)
-    summary = json.loads((out / "summary.json").read_text())
+    from compskill._io import atomic_write_json, read_json
+
+    summary = read_json(out / "summary.json", keys=("task",))  # a ValueError naming the file
     summary["demo_wall_s"] = time.perf_counter() - t0
-    from compskill._io import atomic_write_json
 
     atomic_write_json(out / "summary.json", summary)
     print(summary_table(out))
