@@ -127,6 +127,43 @@ def test_the_pendulum_report_names_a_damaged_evaluation_not_a_rendering_failure(
     assert not (run / "videos").exists()
 
 
+@pytest.mark.parametrize(
+    ("damage", "message"),
+    [
+        (lambda r: (r / "summary.json").write_text(DEEP), r"summary\.json: JSON nested too deep"),
+        (
+            lambda r: (r / "evaluation.jsonl").write_text('{"skill": 1}\n' + DEEP + "\n"),
+            r"evaluation\.jsonl: line 2: not valid JSON",
+        ),
+        (
+            lambda r: (r / "trials.jsonl").write_bytes(b'{"trial": "\xff"}\n'),
+            r"trials\.jsonl: line 1: not UTF-8",
+        ),
+        (lambda r: (r / "config.json").write_text(DEEP), r"config\.json: JSON nested too deeply"),
+    ],
+    ids=["summary", "evaluation", "trials", "config"],
+)
+def test_compskill_report_refuses_a_damaged_run_file_before_writing_a_plot(
+    tmp_path, capsys, damage, message
+):
+    import re
+
+    run = _run_folder(tmp_path)
+    damage(run)
+    before = _tree(run)
+    assert main(["report", str(run)]) == 2
+    err = capsys.readouterr().err
+    assert re.search(f"compskill report: .*{message}", err), err
+    assert "Traceback" not in err
+    assert _tree(run) == before  # no plots folder, nothing changed
+
+
+def test_compskill_report_on_a_folder_without_a_skill_says_it_is_not_a_run(tmp_path, capsys):
+    assert main(["report", str(tmp_path)]) == 2
+    assert "not a run folder (no skill/learned.json)" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_compskill_demo_names_a_damaged_summary_and_exits_2(tmp_path, capsys, monkeypatch):
     """The pendulum's main job, its recording, learning, evaluation and plots replaced by
     stand-ins: the summary it reads back is damaged."""

@@ -237,7 +237,7 @@ def test_deeply_nested_run_files_are_named_not_tracebacks(tmp_path, inputs, caps
     assert not (out / "evaluation.jsonl").exists()
     assert main(["report", str(out), "--no-video"]) == 2
     assert "summary.json: JSON nested too deeply" in capsys.readouterr().err
-    (out / "summary.json").unlink()
+    (out / "summary.json").write_text("{}")  # report reads the summary first
     (out / "trials.jsonl").write_text('{"trial": 0}\n' + DEEP + "\n")
     assert main(["report", str(out), "--no-video"]) == 2
     assert "trials.jsonl: line 2: not valid JSON" in capsys.readouterr().err

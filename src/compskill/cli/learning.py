@@ -212,9 +212,17 @@ def run_report(args: argparse.Namespace) -> int:
     """``compskill report``."""
     from compskill.learning.report import write_report
 
+    if not (Path(args.run) / "skill" / "learned.json").is_file():
+        print(
+            f"compskill report: {args.run}: not a run folder (no skill/learned.json)",
+            file=sys.stderr,
+        )
+        return 2
     try:
-        paths = write_report(args.run, video=not args.no_video)
+        # the run folder's files are read before any plot is written: a damaged one (the
+        # summary included) leaves the folder as it was
         table = summary_table(args.run)
+        paths = write_report(args.run, video=not args.no_video)
     except (FileNotFoundError, ValueError, ImportError) as exc:
         print(f"compskill report: {exc}", file=sys.stderr)
         return 2

@@ -48,7 +48,16 @@ def _save(fig: Any, path: Path) -> Path:
 
 
 def write_plots(run: str | os.PathLike[str]) -> list[Path]:
-    """Write the run's plots (see the module docstring) and return their paths."""
+    """Write the run's plots (see the module docstring) and return their paths.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``run`` has no ``config.json``.
+    ValueError
+        If ``config.json``, ``trials.jsonl`` or ``evaluation.jsonl`` is damaged (the message
+        names the file and the line); they are read before anything is written.
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -60,11 +69,12 @@ def write_plots(run: str | os.PathLike[str]) -> list[Path]:
     from compskill.petri import write_png
 
     run = Path(run)
-    plots = run / "plots"
-    plots.mkdir(parents=True, exist_ok=True)
     records = load_records(run)
+    evaluation = load_records(run, "evaluation.jsonl")
     cfg = run_config(run)
     practice = LearnerConfig.from_dict(cfg["learner"]).practice
+    plots = run / "plots"
+    plots.mkdir(parents=True, exist_ok=True)
     window = practice.window
     written: list[Path] = []
     if records:
@@ -128,11 +138,7 @@ def write_plots(run: str | os.PathLike[str]) -> list[Path]:
         # critic is shown on the practice trials it graded, else on the learned skill's
         # evaluation trials
         by_critic = [r for r in records if r.get("graded_by", "critic") != "human"]
-        rows = [
-            r
-            for r in load_records(run, "evaluation.jsonl")
-            if r.get("skill") == "learned" and "critic_prob" in r
-        ]
+        rows = [r for r in evaluation if r.get("skill") == "learned" and "critic_prob" in r]
         if by_critic or not rows:
             said_truth = np.array([r["truth_success"] for r in by_critic], float)
             prob = np.array([r["success_prob"] for r in by_critic])
@@ -214,7 +220,8 @@ def write_report(run: str | os.PathLike[str], *, video: bool = True) -> list[Pat
     FileNotFoundError
         If ``run`` is not a run folder (no ``skill/learned.json``).
     ValueError, ImportError
-        If the run's task is unknown or its hook does not import.
+        If the run's task is unknown or its hook does not import, or a file of the run folder
+        is damaged (:func:`write_plots`; the message names the file).
     """
     from compskill.learning.run import resolve_task, run_config
 
