@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from compskill._io import json_lines, read_json, read_jsonl
@@ -192,3 +193,51 @@ def test_compskill_demo_names_a_damaged_summary_and_exits_2(tmp_path, capsys, mo
     assert f"compskill demo: {out / 'summary.json'}: JSON nested too deeply" in err
     assert "Traceback" not in err
     assert (out / "summary.json").read_text() == DEEP  # not rewritten
+
+
+# -- firing traces ---------------------------------------------------------------------------
+def _trace_text() -> str:
+    from compskill.petri.trace import FiringTrace
+
+    trace = FiringTrace(["A", "B"], ["t"], ["x"])
+    trace.record(0.0, "start", "t", [0, 0], [0.5])
+    trace.record(1.0, "complete", "t", [0, 1], [np.nan])
+    return trace.to_jsonl()
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (lambda t: DEEP + "\n" + t, r"trace: line 1: not valid JSON \(nested too deeply\)"),
+        (lambda t: t + DEEP + "\n", r"trace: line 4: not valid JSON \(nested too deeply\)"),
+        (lambda t: t + '{"time": 2.0, "event": "start"\n', r"trace: line 4: not valid JSON"),
+        (lambda t: t.replace("\n", "\n\n", 1) + "[1]\n", r"trace: line 5: expected a JSON obj"),
+        (lambda t: t + '{"time": 2.0}\n', r"trace: line 4: missing 'state'"),
+        (lambda t: t.replace('"places": ["A", "B"]', '"places": 7'), r"line 1: places: exp"),
+        (lambda t: t.replace(', "state_names": ["x"]', ""), r"line 1: state_names: expected"),
+        (lambda t: "", r"trace: empty, expected a header line"),
+    ],
+    ids=["deep-header", "deep-event", "truncated", "list", "no-state", "places", "names", "empty"],
+)
+def test_a_damaged_trace_names_its_line(text, message):
+    from compskill.petri.trace import FiringTrace
+
+    with pytest.raises(ValueError, match=message):
+        FiringTrace.from_jsonl(text(_trace_text()))
+
+
+def test_a_trace_file_that_is_not_utf8_names_the_file_and_the_line(tmp_path):
+    from compskill.petri.trace import FiringTrace
+
+    path = tmp_path / "episode.jsonl"
+    path.write_bytes(_trace_text().encode() + b'{"event": "\xff"}\n')
+    with pytest.raises(ValueError, match=r"episode\.jsonl: line 4: not UTF-8"):
+        FiringTrace.load(path)
+    path.write_text(_trace_text() + DEEP + "\n")
+    with pytest.raises(ValueError, match=r"episode\.jsonl: line 4: not valid JSON"):
+        FiringTrace.load(path)
+    with pytest.raises(FileNotFoundError, match=r"absent\.jsonl: no such file"):
+        FiringTrace.load(tmp_path / "absent.jsonl")
+    with pytest.raises(TypeError, match="trace: expected text, got bytes"):
+        FiringTrace.from_jsonl(b"{}")
+    assert FiringTrace.from_jsonl(_trace_text()).to_jsonl() == _trace_text()  # NaN included

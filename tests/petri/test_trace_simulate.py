@@ -98,7 +98,7 @@ def test_trace_rejects_bad_events():
         trace.record(2.0, "fire", "t", [0, 1], [0.0])
     with pytest.raises(ValueError, match=r"state: expected shape \(1\)"):
         trace.record(2.0, "complete", "t", [0, 1], [0.0, 1.0])
-    with pytest.raises(ValueError, match="trace line 3"):
+    with pytest.raises(ValueError, match="trace: line 3"):
         FiringTrace.from_jsonl(trace.to_jsonl() + '{"time": 0}\n')
     assert trace.states_at("t", "complete").shape == (0, 1)
 

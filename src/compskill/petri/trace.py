@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from compskill._io import atomic_write_text
+from compskill._io import atomic_write_text, json_lines, read_text
 from compskill._validation import as_float_array, check_choice, check_real
 
 __all__ = ["EVENTS", "FiringTrace", "TraceEvent"]
@@ -212,34 +212,61 @@ class FiringTrace:
         return Path(path)
 
     @classmethod
-    def from_jsonl(cls, text: str) -> FiringTrace:
+    def from_jsonl(cls, text: str, *, source: str = "trace") -> FiringTrace:
         """Parse `to_jsonl` output.
+
+        Parameters
+        ----------
+        text : str
+            The JSON Lines: a header line, then one line per event.
+        source : str, default "trace"
+            What ``text`` is (a file name), named in error messages.
 
         Raises
         ------
+        TypeError
+            If ``text`` is not a string.
         ValueError
-            Naming the line of a malformed header or event.
+            Naming ``source`` and the line of a malformed header or event (not JSON, nested
+            past the JSON reader, or without the fields of a trace).
         """
-        lines = [ln for ln in text.splitlines() if ln.strip()]
-        if not lines:
-            raise ValueError("trace: empty, expected a header line")
-        try:
-            head = json.loads(lines[0])
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"trace line 1: not JSON ({exc})") from exc
+        rows = json_lines(text, source)
+        if not rows:
+            raise ValueError(f"{source}: empty, expected a header line")
+        number, head = rows[0]
         if not isinstance(head, dict) or head.get("format") != TRACE_FORMAT:
-            raise ValueError(f"trace line 1: expected a header with format {TRACE_FORMAT!r}")
+            raise ValueError(
+                f"{source}: line {number}: expected a header with format {TRACE_FORMAT!r}"
+            )
+        for key in ("places", "transitions", "state_names"):
+            names = head.get(key)
+            if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+                raise ValueError(f"{source}: line {number}: {key}: expected a list of names")
         trace = cls(head["places"], head["transitions"], head["state_names"])
-        for n, ln in enumerate(lines[1:], start=2):
+        for number, e in rows[1:]:
+            if not isinstance(e, dict):
+                raise ValueError(
+                    f"{source}: line {number}: expected a JSON object, got {type(e).__name__}"
+                )
             try:
-                e = json.loads(ln)
                 state = [np.nan if v is None else v for v in e["state"]]
                 trace.record(e["time"], e["event"], e["transition"], e["marking"], state)
-            except (KeyError, TypeError, ValueError) as exc:
-                raise ValueError(f"trace line {n}: {exc}") from exc
+            except KeyError as exc:
+                raise ValueError(f"{source}: line {number}: missing {exc}") from None
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"{source}: line {number}: {exc}") from exc
         return trace
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> FiringTrace:
-        """Read a trace written by `save`."""
-        return cls.from_jsonl(Path(path).read_text(encoding="utf-8"))
+        """Read a trace written by `save`.
+
+        Raises
+        ------
+        FileNotFoundError
+            If there is no such file.
+        ValueError
+            If the file is not UTF-8 or not a trace (:meth:`from_jsonl`); the message names
+            the file and the line.
+        """
+        return cls.from_jsonl(read_text(path), source=str(path))
