@@ -507,9 +507,26 @@ def _capture(size: int, channels: int, rate: float, seed: int) -> tuple[str, int
 
 
 def csv_capture(inp: Inputs) -> Case:
+    """A valid capture; its output of 17 columns is refused by default above 1 M numbers."""
     text, n = _capture(inp.size, 8, 100.0, 21)
     note = f"{n:,} samples of 8 channels at 100 Hz, out at 100 Hz"
-    return _filter(inp, "csv_capture", text, ("100", "100"), note, "accept")
+    return _filter(inp, "csv_capture", text, ("100", "100"), note, "either")
+
+
+def csv_capture_small(inp: Inputs) -> Case:
+    """A valid capture whose output is just within ``compskill filter``'s default bound."""
+    text, n = _capture(min(inp.size, 5 * 2**20), 8, 100.0, 23)
+    note = f"{n:,} samples of 8 channels at 100 Hz, out at 100 Hz"
+    return _filter(inp, "csv_capture_small", text, ("100", "100"), note, "accept")
+
+
+def csv_narrow_large(inp: Inputs) -> Case:
+    """``csv_narrow`` with ``--large``: the user asks for its 1.6 M numbers."""
+    text, n = _capture(inp.size, 1, 1000.0, 22)
+    note = f"{n:,} samples of 1 channel, --large"
+    case = _filter(inp, "csv_narrow_large", text, ("1000", "1000"), note, "accept")
+    case.argv.append("--large")
+    return case
 
 
 def csv_capture_1khz(inp: Inputs) -> Case:
@@ -707,8 +724,10 @@ GENERATORS: list[Callable[[Inputs], Case]] = [
     h5_huge_json_attr,
     h5_random_bytes,
     csv_capture,
+    csv_capture_small,
     csv_capture_1khz,
     csv_narrow,
+    csv_narrow_large,
     csv_wide,
     csv_long_cell,
     csv_random_bytes,

@@ -18,6 +18,14 @@ from compskill.filtering import files as files_mod
 from compskill.filtering.samples import MAX_VALUES, arrival_steps
 
 
+@pytest.fixture(autouse=True)
+def _always_compiled(monkeypatch):
+    """Short captures run through the reference alone; here the compiled pass must run."""
+    import compskill.filtering.samples as samples
+
+    monkeypatch.setattr(samples, "COMPILED_FROM_STEPS", 0)
+
+
 def _reference(t, Y, *, rate_in, delay, rate_out, order, adaptive=True, q=None):
     """Every output step through ``DualRateKalmanFilter.step``, as the docs describe."""
     Y = np.asarray(Y, float).reshape(len(t), -1)
@@ -66,12 +74,18 @@ def test_the_compiled_pass_gives_what_the_reference_filter_gives(
     np.testing.assert_allclose(got.q, want_q, rtol=1e-9)
 
 
-def test_a_long_gap_between_samples_is_one_prediction():
+def test_a_long_gap_between_samples_is_one_prediction(monkeypatch):
     """A dropped stretch of 200 samples (2 s at 1 kHz out) is bridged as the reference does."""
+    import compskill.filtering._compiled as compiled
+
+    calls = []
+    real = compiled.causal_pass
+    monkeypatch.setattr(compiled, "causal_pass", lambda *a: calls.append(1) or real(*a))
     t = np.r_[np.arange(50), np.arange(250, 300)] / 100.0
     Y = np.sin(2 * np.pi * 0.5 * t)
     kw = dict(rate_in=100.0, delay=0.01, rate_out=1000.0, order=2)
     got = filter_samples(t, Y, meas_std=1e-3, **kw)
+    assert calls == [1]  # the compiled pass ran
     want_x, _ = _reference(t, Y, **kw)
     np.testing.assert_allclose(got.x, want_x, rtol=1e-9, atol=1e-9)
 

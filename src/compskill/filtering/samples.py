@@ -50,6 +50,10 @@ MAX_ROWS = 10_000_000
 #: (512 MiB of float64).
 MAX_VALUES = 64 * 2**20
 _RATE_TOL = 0.2
+#: Captures of fewer output steps run all through the reference filter: importing Numba and
+#: loading the compiled pass take 2-3 s on the development machine, as long as the reference
+#: takes for 10,000-50,000 steps (50-265 us a step, 1-8 channels).
+COMPILED_FROM_STEPS = 10_000
 
 
 @dataclass(frozen=True)
@@ -251,10 +255,13 @@ def _causal(
     n_out: int,
 ) -> np.ndarray:
     """The causal estimates: the reference filter step by step until it is initialised (the
-    first ``r + 1`` samples), then the compiled pass over the remaining samples."""
+    first ``r + 1`` samples), then the compiled pass over the remaining samples; a short
+    capture all by the reference (loading the compiled code costs more)."""
     x = np.empty((n_out, kf.n_channels, kf.model.n_states))
     first = kf.model.order  # the sample that completes the initialisation
     stop = int(steps[first]) + 1 if first < steps.size else n_out
+    if n_out - stop < COMPILED_FROM_STEPS:
+        stop = n_out
     for k in range(stop):
         i = sample_at[k]
         x[k] = kf.step(Y[i], offsets[i]) if i >= 0 else kf.step()
