@@ -5,6 +5,7 @@ traceback, nothing written."""
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -241,3 +242,75 @@ def test_a_trace_file_that_is_not_utf8_names_the_file_and_the_line(tmp_path):
     with pytest.raises(TypeError, match="trace: expected text, got bytes"):
         FiringTrace.from_jsonl(b"{}")
     assert FiringTrace.from_jsonl(_trace_text()).to_jsonl() == _trace_text()  # NaN included
+
+
+# -- outputs that cannot be written ----------------------------------------------------------
+def _record_argv(out: Path) -> list[str]:
+    return ["record", "pendulum", "--demos", "2", "--seed", "0", "-o", str(out), "--no-progress"]
+
+
+def _toy_recorder(calls: list[int]):
+    """A recorder of tiny demonstrations (one success, one failure), counting its calls."""
+    from compskill.data import Demonstration, DemoSet
+
+    def record(n, seed, **kwargs):
+        calls.append(n)
+        demos = [
+            Demonstration(np.arange(3.0), np.zeros((3, 1)), np.zeros((3, 1)), [0, 0, 0], ok, 1.0)
+            for ok in (True, False)
+        ]
+        return DemoSet("toy", ["x"], ["u"], ["t0"], demos[:n])
+
+    return record
+
+
+@pytest.mark.skipif(
+    not Path("/proc/self").is_dir() or os.access("/proc/self", os.W_OK),
+    reason="needs a folder no user may create files in (Linux's /proc/self)",
+)
+def test_record_refuses_a_folder_it_may_not_write_in_before_recording(capsys, monkeypatch):
+    from compskill.cli import record as record_cli
+
+    calls: list[int] = []
+    monkeypatch.setattr(record_cli, "load_recorder", lambda task: _toy_recorder(calls))
+    out = Path("/proc/self/demos.h5")
+    assert main(_record_argv(out)) == 2
+    err = capsys.readouterr().err
+    assert f"error: --output: cannot write {out}: /proc/self is not a folder this user" in err
+    assert calls == [] and "Traceback" not in err
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="permissions do not bind root")
+def test_record_refuses_a_read_only_folder_before_recording(tmp_path, capsys, monkeypatch):
+    from compskill.cli import record as record_cli
+
+    calls: list[int] = []
+    monkeypatch.setattr(record_cli, "load_recorder", lambda task: _toy_recorder(calls))
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o555)
+    try:
+        assert main(_record_argv(locked / "sub" / "demos.h5")) == 2
+        assert f"{locked} is not a folder this user may write in" in capsys.readouterr().err
+        assert calls == [] and list(locked.iterdir()) == []
+    finally:
+        locked.chmod(0o755)
+
+
+def test_record_names_a_save_that_fails_and_leaves_nothing(tmp_path, capsys, monkeypatch):
+    import errno
+
+    import compskill.data.demos as demos_module
+    from compskill.cli import record as record_cli
+
+    def full_disk(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    calls: list[int] = []
+    monkeypatch.setattr(record_cli, "load_recorder", lambda task: _toy_recorder(calls))
+    monkeypatch.setattr(demos_module.h5py, "File", full_disk)
+    out = tmp_path / "new" / "sub" / "demos.h5"
+    assert main(_record_argv(out)) == 2
+    err = capsys.readouterr().err
+    assert f"error: --output: cannot write {out}: No space left on device" in err
+    assert "the 2 demonstrations recorded are not saved" in err and "Traceback" not in err
+    assert calls == [2] and list(tmp_path.iterdir()) == []  # no file, no temporary, no folder

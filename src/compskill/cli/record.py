@@ -12,6 +12,7 @@ seed, *, workers, progress, env_kwargs) -> DemoSet``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import time
 from collections.abc import Callable
@@ -19,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from compskill.cli._executor import add_executor_args, executor_from_args, positive_int
-from compskill.cli._paths import blocked_by_file
+from compskill.cli._paths import blocked_by_file, missing_folders, unwritable_folder
 from compskill.data import DemoSet
 from compskill.data.demos import MAX_DEMOS
 from compskill.parallel import use_executor
@@ -119,7 +120,12 @@ def _lacks(demos: DemoSet) -> str | None:
 
 def run(args: argparse.Namespace) -> int:
     """Record, save and summarise; return the exit status (0 ok, 2 bad input, 1 a task or
-    backend that is not available)."""
+    backend that is not available).
+
+    Bad input includes an output that cannot be written: an existing file without
+    ``--force``, a folder, a path through a file or into a folder this user may not write in
+    (all refused before recording), and a save that fails (an ``OSError``: nothing is left,
+    neither the file nor the folders made for it)."""
     from compskill.data.recording import format_summary, summarize
 
     out: Path = args.output
@@ -133,10 +139,18 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not args.force:
         print(f"error: --output: {out} exists (use --force to overwrite)", file=sys.stderr)
         return 2
+    # found before the demonstrations are recorded, not after
     blocked = blocked_by_file(out)
-    if blocked is not None:  # found before the demonstrations are recorded, not after
+    if blocked is not None:
         print(
             f"error: --output: cannot write {out}: {blocked} is a file, not a folder",
+            file=sys.stderr,
+        )
+        return 2
+    locked = unwritable_folder(out)
+    if locked is not None:
+        print(
+            f"error: --output: cannot write {out}: {locked} is not a folder this user may write in",
             file=sys.stderr,
         )
         return 2
@@ -179,7 +193,19 @@ def run(args: argparse.Namespace) -> int:
             )
             demos = record(n, args.seed, workers=None, progress=not args.no_progress)
     elapsed = time.perf_counter() - start
-    demos.save(out)
+    new_folders = missing_folders(out)
+    try:
+        demos.save(out)
+    except OSError as exc:  # a full disk, a folder that refuses the write after all
+        for folder in new_folders:  # the file is not written (atomic); nor are its folders
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        print(
+            f"error: --output: cannot write {out}: {exc.strerror or exc} (the "
+            f"{len(demos)} demonstrations recorded are not saved)",
+            file=sys.stderr,
+        )
+        return 2
     print(format_summary(summarize(demos)))
     print(f"\n{len(demos)} demonstrations of {task!r} in {elapsed:.1f} s -> {out}")
     missing = _lacks(demos)
