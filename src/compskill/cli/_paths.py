@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["blocked_by_file", "missing_folders", "unwritable_folder"]
+__all__ = ["blocked_by_file", "missing_folders", "output_problem", "unwritable_folder"]
 
 
 def _nearest(path: Path) -> Path | None:
@@ -33,6 +33,19 @@ def unwritable_folder(path: Path) -> Path | None:
     if parent is None or not parent.is_dir():
         return None
     return None if os.access(parent, os.W_OK | os.X_OK) else parent
+
+
+def output_problem(path: Path) -> str | None:
+    """Why ``path`` cannot be written, checked before the work that makes it: an existing
+    folder of it is a file (:func:`blocked_by_file`) or one this user may not write in
+    (:func:`unwritable_folder`); None when nothing is seen in the way."""
+    blocked = blocked_by_file(path)
+    if blocked is not None:
+        return f"cannot write {path}: {blocked} is a file, not a folder"
+    locked = unwritable_folder(path)
+    if locked is not None:
+        return f"cannot write {path}: {locked} is not a folder this user may write in"
+    return None
 
 
 def missing_folders(path: Path) -> list[Path]:

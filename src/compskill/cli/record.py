@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from compskill.cli._executor import add_executor_args, executor_from_args, positive_int
-from compskill.cli._paths import blocked_by_file, missing_folders, unwritable_folder
+from compskill.cli._paths import missing_folders, output_problem
 from compskill.data import DemoSet
 from compskill.data.demos import MAX_DEMOS
 from compskill.parallel import use_executor
@@ -139,20 +139,9 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not args.force:
         print(f"error: --output: {out} exists (use --force to overwrite)", file=sys.stderr)
         return 2
-    # found before the demonstrations are recorded, not after
-    blocked = blocked_by_file(out)
-    if blocked is not None:
-        print(
-            f"error: --output: cannot write {out}: {blocked} is a file, not a folder",
-            file=sys.stderr,
-        )
-        return 2
-    locked = unwritable_folder(out)
-    if locked is not None:
-        print(
-            f"error: --output: cannot write {out}: {locked} is not a folder this user may write in",
-            file=sys.stderr,
-        )
+    problem = output_problem(out)
+    if problem is not None:  # found before the demonstrations are recorded, not after
+        print(f"error: --output: {problem}", file=sys.stderr)
         return 2
     try:
         record = load_recorder(task)
