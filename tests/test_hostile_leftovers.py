@@ -314,3 +314,19 @@ def test_record_names_a_save_that_fails_and_leaves_nothing(tmp_path, capsys, mon
     assert f"error: --output: cannot write {out}: No space left on device" in err
     assert "the 2 demonstrations recorded are not saved" in err and "Traceback" not in err
     assert calls == [2] and list(tmp_path.iterdir()) == []  # no file, no temporary, no folder
+
+
+@pytest.mark.parametrize("under", ["x.csv", "deeper/x.csv"])
+def test_filter_refuses_an_output_under_a_file_naming_output_and_the_file(tmp_path, capsys, under):
+    capture = tmp_path / "capture.csv"
+    capture.write_text("t,a\n" + "".join(f"{i / 30:.4f},{i * 0.1:.2f}\n" for i in range(12)))
+    (tmp_path / "blocker").write_text("a file\n")
+    before = _tree(tmp_path)
+    out = tmp_path / "blocker" / under
+    argv = ["filter", str(capture), "-o", str(out), "--rate-in", "30", "--delay", "0.033"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    expected = f"compskill filter: error: --output: cannot write {out}: {tmp_path / 'blocker'}"
+    assert f"{expected} is a file, not a folder" in err
+    assert "Errno" not in err and "Traceback" not in err
+    assert _tree(tmp_path) == before

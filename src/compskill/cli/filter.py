@@ -13,7 +13,8 @@ is the slow part (about 3 s a million on the development machine), and a small i
 start a long job unasked.
 
 Exit status 0 on success, 2 for a bad input file (the message names the file, line and
-column), unusable rates or an output that exists without ``--force``. Nothing is written on
+column), unusable rates, an output that exists without ``--force`` or one that cannot be
+written (a file or a folder this user may not write in on its path). Nothing is written on
 error.
 """
 
@@ -23,6 +24,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from compskill.cli._paths import output_problem
 from compskill.filtering import filter_csv
 from compskill.filtering.files import MAX_CSV_VALUES
 
@@ -98,6 +100,10 @@ def run(args: argparse.Namespace) -> int:
             f"compskill filter: error: --output: {out_path} exists (use --force to overwrite)",
             file=sys.stderr,
         )
+        return 2
+    problem = output_problem(out_path)
+    if problem is not None:  # a file or a locked folder on the path: refused before filtering
+        print(f"compskill filter: error: --output: {problem}", file=sys.stderr)
         return 2
     try:
         out = filter_csv(
