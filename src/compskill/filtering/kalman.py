@@ -295,13 +295,15 @@ class DualRateKalmanFilter:
         self._init_z: list[np.ndarray] = []
         self._e2 = np.zeros((self.window, c))
         self._S = np.zeros((self.window, c))
+        self._power_cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._table: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
     def initialized(self) -> bool:
         """Whether ``r + 1`` measurements have been fused (``P`` is defined)."""
         return self.n_measurements > self.model.order
 
-    def step(self, z: object = None, offset: float = 0.0) -> np.ndarray:
+    def step(self, z: object = None, offset: float = 0.0, mask: object = None) -> np.ndarray:
         """Advance one algorithm period and fuse the measurement that arrived in it.
 
         Parameters
@@ -314,6 +316,11 @@ class DualRateKalmanFilter:
             for arrival times and delays that are not whole steps. The measurement is then
             ``y = H F(-offset) x(i - L) + v``, the Taylor model run backwards by ``offset``
             (exact for polynomials of degree ``<= r``).
+        mask : array-like of bool, shape (n_channels,), optional
+            Which channels ``z`` measured (e.g. a point the camera lost is not); the others
+            only predict (their covariance grows) and their ``z`` entries are ignored (NaN
+            allowed). Until the filter is initialised, a measurement that misses a channel is
+            not used at all (the initial fit needs every channel at the same times).
 
         Returns
         -------
@@ -323,34 +330,124 @@ class DualRateKalmanFilter:
         Raises
         ------
         ValueError
-            If ``z`` has the wrong shape or non-finite values, or ``offset`` is negative.
+            If ``z`` or ``mask`` has the wrong shape, a measured entry of ``z`` is not finite,
+            or ``offset`` is negative.
         """
+        self.advance(1, z, offset, mask)
+        return self.x_present
+
+    def advance(
+        self, steps: int, z: object = None, offset: float = 0.0, mask: object = None
+    ) -> None:
+        """Advance ``steps`` algorithm periods at once, then fuse ``z`` (if any) at the last.
+
+        The same as ``steps - 1`` calls of :meth:`step` without a measurement and one with
+        ``z`` (to rounding), done as one prediction of ``steps`` periods, ``x <- F^k x``,
+        ``P <- F^k P F^kT + q W_k`` (Eq. (12); ``q`` changes only at an update): for a control
+        loop that reads the estimate between measurements from :meth:`present_table`.
+
+        Parameters
+        ----------
+        steps : int
+            Periods to advance, ``>= 1``.
+        z, offset, mask
+            As in :meth:`step`.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`step`, or if ``steps < 1``.
+        """
+        k = check_int(steps, "steps", low=1)
         if z is not None:
-            z = as_float_array(z, "z", shape=(self.n_channels,))
+            z, mask = self._check_measurement(z, mask)
             offset = check_real(offset, "offset", low=0.0)
             if not math.isfinite(offset):
                 raise ValueError(f"offset: expected a finite number, got {offset!r}")
-        self.steps += 1
+        self.steps += k
         if self.initialized:
-            Q = self.q[:, None, None] * self._GGt
-            self.x, self.P = _predict(self.x, self.P, self._F, Q)
+            F, W = self._powers(k)
+            P = F @ self.P @ F.T + self.q[:, None, None] * W
+            self.x, self.P = self.x @ F.T, 0.5 * (P + np.swapaxes(P, -1, -2))
         elif self.n_measurements:
-            self.x = self.x @ self._F.T
+            self.x = self.x @ self._powers(k)[0].T
         self.x_prior, self.P_prior = self.x, self.P
         if z is not None:
-            self._fuse(z, offset)
-        return self.x_present
+            self._fuse(z, offset, mask)
 
-    def _fuse(self, z: np.ndarray, offset: float) -> None:
+    def _check_measurement(self, z: object, mask: object) -> tuple[np.ndarray, np.ndarray | None]:
+        if mask is None:
+            return as_float_array(z, "z", shape=(self.n_channels,)), None
+        m = np.asarray(mask)
+        if m.dtype != bool or m.shape != (self.n_channels,):
+            raise ValueError(
+                f"mask: expected {self.n_channels} booleans, got dtype {m.dtype} shape {m.shape}"
+            )
+        zz = as_float_array(z, "z", shape=(self.n_channels,), finite=False)
+        if not np.isfinite(zz[m]).all():
+            raise ValueError("z: expected finite values in the measured (masked) channels")
+        return zz, (None if m.all() else m.copy())
+
+    def _powers(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """``F^k`` and ``W_k`` (cached: a loop asks for a few values of ``k`` again and again)."""
+        hit = self._power_cache.get(k)
+        if hit is None:
+            hit = (self.model.transition(k), self.model.noise_gramian(k))
+            if len(self._power_cache) < 4096:
+                self._power_cache[k] = hit
+        return hit
+
+    def present_table(self, n_ahead: int) -> tuple[np.ndarray, np.ndarray]:
+        """The estimate of the present and its variances for each of the next steps without
+        a measurement: entry ``i`` is what :attr:`x_present` and the diagonal of
+        :attr:`P_present` would be after ``i`` more calls of :meth:`step` without ``z``.
+
+        Parameters
+        ----------
+        n_ahead : int
+            Number of entries, ``>= 1`` (entry 0 is the present now).
+
+        Returns
+        -------
+        X : numpy.ndarray of shape (n_ahead, n_channels, r + 1)
+            ``F^(L + i) x``.
+        V : numpy.ndarray of shape (n_ahead, n_channels, r + 1)
+            The diagonals of ``F^(L + i) P F^(L + i)T + q W_(L + i)``; NaN until
+            :attr:`initialized`.
+        """
+        n = check_int(n_ahead, "n_ahead", low=1)
+        if self._table is None or self._table[0].shape[0] != n:
+            L = self.model.delay_steps
+            Fs = np.stack([self.model.transition(L + i) for i in range(n)])  # (n, s, s)
+            Ws = np.stack([np.diagonal(self.model.noise_gramian(L + i)) for i in range(n)])
+            self._table = (Fs, Ws)
+        Fs, Ws = self._table
+        X = np.einsum("iab,cb->ica", Fs, self.x)
+        V = np.einsum("iab,cbd,iad->ica", Fs, self.P, Fs) + self.q[None, :, None] * Ws[:, None]
+        return X, V
+
+    def _fuse(self, z: np.ndarray, offset: float, mask: np.ndarray | None = None) -> None:
+        if mask is not None and not self.initialized:
+            return  # the initial fit needs every channel (see step)
         self.n_measurements += 1
         if self.n_measurements <= self.model.order + 1:
             self._interpolate(z, offset)
-        else:
-            H = self._H if offset == 0.0 else self._output_row(-offset)[None, :]
+            return
+        H = self._H if offset == 0.0 else self._output_row(-offset)[None, :]
+        if mask is None:
             x, P, e, S = _update(self.x, self.P, z[:, None], H, self.R[:, None, None])
             if self.adaptive:
                 self._adapt(e[:, 0], S[:, 0, 0])
             self.x, self.P = x, P
+            return
+        idx = np.flatnonzero(mask)
+        if idx.size == 0:
+            return
+        x, P, e, S = _update(self.x[idx], self.P[idx], z[idx, None], H, self.R[idx, None, None])
+        if self.adaptive:
+            self._adapt(e[:, 0], S[:, 0, 0], idx)
+        self.x, self.P = self.x.copy(), self.P.copy()
+        self.x[idx], self.P[idx] = x, P
 
     def _output_row(self, dt: float) -> np.ndarray:
         """``H F(dt)``: the position ``dt`` seconds from the filtered time, as a row."""
@@ -375,12 +472,20 @@ class DualRateKalmanFilter:
             self.P = 0.5 * (P + np.swapaxes(P, -1, -2))
             self._init_times, self._init_z = [], []
 
-    def _adapt(self, e: np.ndarray, S: np.ndarray) -> None:
+    def _adapt(self, e: np.ndarray, S: np.ndarray, idx: np.ndarray | None = None) -> None:
+        """Innovation matching (module docstring); with ``idx``, for those channels only
+        (the others keep their window, ``q`` and their old entry in this slot)."""
         slot = (self.n_measurements - self.model.order - 2) % self.window
-        self._e2[slot] = e**2
-        self._S[slot] = S
-        rho = self._e2.sum(axis=0) / self._S.sum(axis=0)
-        self.q = np.clip(self.q * rho**self.gain, self.q_min, self.q_max)
+        cols = slice(None) if idx is None else idx
+        self._e2[slot, cols] = e**2
+        self._S[slot, cols] = S
+        rho = self._e2[:, cols].sum(axis=0) / self._S[:, cols].sum(axis=0)
+        q = np.clip(self.q[cols] * rho**self.gain, self.q_min[cols], self.q_max[cols])
+        if idx is None:
+            self.q = q
+        else:
+            self.q = self.q.copy()
+            self.q[idx] = q
 
     @property
     def x_present(self) -> np.ndarray:
