@@ -330,3 +330,45 @@ def test_filter_refuses_an_output_under_a_file_naming_output_and_the_file(tmp_pa
     assert f"{expected} is a file, not a folder" in err
     assert "Errno" not in err and "Traceback" not in err
     assert _tree(tmp_path) == before
+
+
+# -- complex numbers given as real ones ------------------------------------------------------
+@pytest.mark.parametrize(
+    "value",
+    [
+        np.array([1.0 + 2.0j]),
+        np.array([1.0 + 0.0j, 2.0]),  # a zero imaginary part is refused too
+        [1.0, 2.0j],
+        [[1.0, 2.0], [3.0, 4.0j]],
+        np.complex64(1.0),
+        1j,
+        np.array([1.0, 1j], dtype=object),
+    ],
+    ids=["array", "zero-imaginary", "list", "nested-list", "numpy-scalar", "scalar", "objects"],
+)
+def test_as_float_array_refuses_complex_numbers_naming_the_field(value):
+    import warnings
+
+    from compskill._validation import as_float_array
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no ComplexWarning: refused before numpy casts
+        with pytest.raises(TypeError, match=r"^x: expected real numbers, got complex$"):
+            as_float_array(value, "x")
+
+
+def test_as_float_array_still_takes_real_numbers_and_names_other_junk():
+    from compskill._validation import as_float_array
+
+    assert as_float_array([1, 2.5], "x").tolist() == [1.0, 2.5]
+    assert as_float_array(np.float32(3.0), "x", ndim=0) == 3.0
+    with pytest.raises(TypeError, match="x: expected an array of numbers, got list"):
+        as_float_array(["a"], "x")
+
+
+def test_a_demonstration_with_complex_states_names_the_field():
+    from compskill.data import Demonstration
+
+    states = np.zeros((3, 1), dtype=complex)
+    with pytest.raises(TypeError, match="states: expected real numbers, got complex"):
+        Demonstration(np.arange(3.0), states, np.zeros((3, 1)), [0, 0, 0], True, 1.0)

@@ -60,10 +60,13 @@ def as_float_array(
     Raises
     ------
     TypeError
-        If ``value`` cannot be converted to a float array.
+        If ``value`` cannot be converted to a float array, or holds complex numbers (even with
+        a zero imaginary part: ``"x: expected real numbers, got complex"``).
     ValueError
         If the dimensions, the shape or the values are not as expected.
     """
+    if _is_complex(value):  # numpy would drop the imaginary part with only a warning
+        raise TypeError(f"{name}: expected real numbers, got complex")
     try:
         arr = (
             np.array(value, dtype=np.float64, copy=True)
@@ -71,6 +74,8 @@ def as_float_array(
             else np.asarray(value, dtype=np.float64)
         )
     except (TypeError, ValueError) as exc:
+        if _holds_complex(value):
+            raise TypeError(f"{name}: expected real numbers, got complex") from None
         raise TypeError(
             f"{name}: expected an array of numbers, got {type(value).__name__}"
         ) from exc
@@ -90,6 +95,30 @@ def as_float_array(
     if finite:
         check_finite(arr, name)
     return arr
+
+
+def _is_complex(value: Any) -> bool:
+    """Whether ``value`` is a complex number or has a complex dtype (an array, a numpy
+    scalar, an HDF5 dataset)."""
+    if isinstance(value, complex):
+        return True
+    dtype = getattr(value, "dtype", None)
+    try:
+        return dtype is not None and np.issubdtype(np.dtype(dtype), np.complexfloating)
+    except TypeError:  # a dtype attribute that is not a numpy dtype
+        return False
+
+
+def _holds_complex(value: Any) -> bool:
+    """Whether ``value``, which did not convert to float, holds complex numbers (a list of
+    them, an object array): what the error then says."""
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        return False
+    if np.iscomplexobj(arr):
+        return True
+    return arr.dtype == object and any(isinstance(v, complex) for v in arr.ravel().tolist())
 
 
 def check_finite(arr: np.ndarray, name: str) -> None:
