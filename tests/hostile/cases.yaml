@@ -1969,6 +1969,25 @@ cases:
   message:
   - 'states: expected'
   output: run
+- id: hdf5/states_complex
+  input: hdf5/states_complex.h5
+  argv:
+  - learn
+  - pendulum_swingup
+  - '{input}'
+  - --task
+  - pendulum
+  - -o
+  - run
+  - --max-trials
+  - '1'
+  - --workers
+  - '1'
+  - --no-progress
+  exit: 2
+  message:
+  - 'demo_00000.states: expected real numbers, got complex'
+  output: run
 - id: hdf5/times_inf
   input: hdf5/times_inf.h5
   argv:
@@ -2891,8 +2910,28 @@ cases:
   - --delay
   - '0.033'
   exit: 2
-  message: []
+  message:
+  - '--output: cannot write'
+  - is a file, not a folder
   output: '{input}/out.csv'
+  support:
+  - support/capture.csv
+- id: paths/filter_deeper_through_a_file
+  input: paths/filter_deeper_through_a_file
+  argv:
+  - filter
+  - capture.csv
+  - -o
+  - '{input}/sub/out.csv'
+  - --rate-in
+  - '30'
+  - --delay
+  - '0.033'
+  exit: 2
+  message:
+  - '--output: cannot write'
+  - is a file, not a folder
+  output: '{input}/sub/out.csv'
   support:
   - support/capture.csv
 - id: paths/record_through_a_file
@@ -2910,7 +2949,9 @@ cases:
   - '1'
   - --no-progress
   exit: 2
-  message: []
+  message:
+  - '--output: cannot write'
+  - is a file, not a folder
   output: '{input}/demos.h5'
 - id: paths/learn_through_a_file
   input: paths/learn_through_a_file
@@ -2932,3 +2973,59 @@ cases:
   output: '{input}/run'
   support:
   - support/pendulum_demos.h5
+- id: run/report_summary_nested
+  input: run/report_summary_nested
+  argv:
+  - report
+  - '{input}'
+  exit: 2
+  message:
+  - 'summary.json: JSON nested too deeply'
+- id: run/report_summary_not_utf8
+  input: run/report_summary_not_utf8
+  argv:
+  - report
+  - '{input}'
+  exit: 2
+  message:
+  - 'summary.json: not UTF-8'
+- id: run/report_config_nested
+  input: run/report_config_nested
+  argv:
+  - report
+  - '{input}'
+  exit: 2
+  message:
+  - 'config.json: JSON nested too deeply'
+- id: run/report_trials_nested
+  input: run/report_trials_nested
+  argv:
+  - report
+  - '{input}'
+  exit: 2
+  message:
+  - 'trials.jsonl: line 2: not valid JSON (nested too deeply)'
+- id: run/report_trials_not_an_object
+  input: run/report_trials_not_an_object
+  argv:
+  - report
+  - '{input}'
+  exit: 2
+  message:
+  - 'trials.jsonl: line 2: expected a JSON object, got list'
+- id: run/report_evaluation_nested
+  input: run/report_evaluation_nested
+  argv:
+  - report
+  - '{input}'
+  exit: 2
+  message:
+  - 'evaluation.jsonl: line 2: not valid JSON (nested too deeply)'
+- id: run/report_evaluation_not_utf8
+  input: run/report_evaluation_not_utf8
+  argv:
+  - report
+  - '{input}'
+  exit: 2
+  message:
+  - 'evaluation.jsonl: line 2: not UTF-8'

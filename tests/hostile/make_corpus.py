@@ -803,6 +803,11 @@ def _h5_cases(c: Corpus) -> None:
     bad("states_text", lambda s: ds(s, "states", np.array([[b"a"] * 6] * 6)), ["states"])
     bad("states_nan", lambda s: ds(s, "states", np.full((6, 6), np.nan)), ["states: expected"])
     bad(
+        "states_complex",
+        lambda s: ds(s, "states", np.zeros((6, 6), dtype=np.complex128)),
+        ["demo_00000.states: expected real numbers, got complex"],
+    )
+    bad(
         "times_inf",
         lambda s: ds(s, "times", np.array([0, 0.01, np.inf, 0.03, 0.04, 0.05])),
         ["demo_00000.times: expected finite values"],
@@ -1004,13 +1009,21 @@ def _path_cases(c: Corpus) -> None:
     blocker = b"a file, not a folder\n"
     net = "support/plain_net.pnml"
     capture = "support/capture.csv"
-    for name, argv, support in (
-        ("net_export", ["net", "export", "pendulum_swingup", "-o", "{input}/out.pnml"], ()),
-        ("net_import", ["net", "import", "plain_net.pnml", "-o", "{input}/out.yaml"], (net,)),
+    in_the_way = ["--output: cannot write", "is a file, not a folder"]
+    for name, argv, support, message in (
+        ("net_export", ["net", "export", "pendulum_swingup", "-o", "{input}/out.pnml"], (), []),
+        ("net_import", ["net", "import", "plain_net.pnml", "-o", "{input}/out.yaml"], (net,), []),
         (
             "filter",
             [*FILTER[:1], "capture.csv", "-o", "{input}/out.csv", *FILTER[4:]],
             (capture,),
+            in_the_way,
+        ),
+        (
+            "filter_deeper",
+            [*FILTER[:1], "capture.csv", "-o", "{input}/sub/out.csv", *FILTER[4:]],
+            (capture,),
+            in_the_way,
         ),
         (
             "record",
@@ -1028,6 +1041,7 @@ def _path_cases(c: Corpus) -> None:
                 "--no-progress",
             ],
             (),
+            in_the_way,
         ),
         (
             "learn",
@@ -1040,11 +1054,77 @@ def _path_cases(c: Corpus) -> None:
                 *LEARN_DEMOS[7:],
             ],
             (SUPPORT_DEMOS,),
+            [],
         ),
     ):
-        c.add(f"paths/{name}_through_a_file", blocker, argv, [], support=support)
+        c.add(f"paths/{name}_through_a_file", blocker, argv, message, support=support)
     c.support(net, _pnml_doc().encode())
     c.support(capture, _capture().encode())
+
+
+# -- run folders (compskill report) --------------------------------------------------------
+#: JSON nested past the JSON reader (a RecursionError where read bare).
+DEEP_JSON = "[" * 5000 + "]" * 5000
+
+
+def _run_folder(damage: dict[str, bytes]) -> Callable[[Path], None]:
+    """A run folder with the files ``compskill report`` reads before it draws (a skill it
+    never loads), ``damage`` replacing some of them."""
+    files = {
+        "skill/learned.json": b"{}\n",
+        "config.json": json.dumps({"task": "pendulum", "demos": "demos.h5", "learner": {}}),
+        "summary.json": json.dumps({"task": "pendulum", "trials": 1}),
+        "trials.jsonl": json.dumps({"trial": 0, "truth_success": True}) + "\n",
+        "evaluation.jsonl": json.dumps({"skill": "learned", "success": True, "seed": 1}) + "\n",
+    }
+    files.update(damage)
+
+    def write(path: Path) -> None:
+        for rel, data in files.items():
+            target = path / rel
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(data.encode() if isinstance(data, str) else data)
+
+    return write
+
+
+def _run_cases(c: Corpus) -> None:
+    """Damaged run-folder files: refused before a plot is written."""
+    report = ["report", "{input}"]
+    first = {
+        "trials.jsonl": json.dumps({"trial": 0}) + "\n",
+        "evaluation.jsonl": json.dumps({"skill": "learned", "success": True, "seed": 1}) + "\n",
+    }
+    for name, rel, data, message in (
+        ("summary_nested", "summary.json", DEEP_JSON, "summary.json: JSON nested too deeply"),
+        ("summary_not_utf8", "summary.json", b'{"task": "\xff"}', "summary.json: not UTF-8"),
+        ("config_nested", "config.json", DEEP_JSON, "config.json: JSON nested too deeply"),
+        (
+            "trials_nested",
+            "trials.jsonl",
+            first["trials.jsonl"] + DEEP_JSON + "\n",
+            "trials.jsonl: line 2: not valid JSON (nested too deeply)",
+        ),
+        (
+            "trials_not_an_object",
+            "trials.jsonl",
+            first["trials.jsonl"] + "[0]\n",
+            "trials.jsonl: line 2: expected a JSON object, got list",
+        ),
+        (
+            "evaluation_nested",
+            "evaluation.jsonl",
+            first["evaluation.jsonl"] + DEEP_JSON + "\n",
+            "evaluation.jsonl: line 2: not valid JSON (nested too deeply)",
+        ),
+        (
+            "evaluation_not_utf8",
+            "evaluation.jsonl",
+            first["evaluation.jsonl"].encode() + b'{"skill": "\xe9"}\n',
+            "evaluation.jsonl: line 2: not UTF-8",
+        ),
+    ):
+        c.add(f"run/report_{name}", _run_folder({rel: data}), report, [message])
 
 
 def build() -> Corpus:
@@ -1055,6 +1135,7 @@ def build() -> Corpus:
     _h5_cases(c)
     _csv_cases(c)
     _path_cases(c)
+    _run_cases(c)
     return c
 
 
