@@ -1,6 +1,6 @@
-"""Issue 17's leftovers: run-folder and trace files read by a bare JSON reader. Each is
-refused with a message naming the file (and the line) or the field, exit 2 from the command, no
-traceback, nothing written."""
+"""Issue 17's leftovers: run-folder and trace files read by a bare JSON reader, outputs that
+cannot be written, complex numbers given as real ones. Each is refused with a message naming
+the file (and the line) or the field, exit 2 from the command, no traceback, nothing written."""
 
 from __future__ import annotations
 
