@@ -6,7 +6,10 @@
   of a capsule geom or of two sites;
 * :mod:`~compskill.sensing.stream` -- :class:`SegmentCamera`: frames at the camera's rate with a
   random phase, delivered late, with lost detections where another geom hides a point
-  (:class:`Frame`).
+  (:class:`Frame`);
+* :mod:`~compskill.sensing.tracking` -- :class:`SegmentTracker`: the frames through the
+  dual-rate predictive filter (Eq. (11)-(13)) to an estimate of every end point, its velocity
+  and variances at the control rate.
 
 ``docs/sensing.md`` describes the model, its defaults and what it leaves out.
 """
@@ -14,5 +17,6 @@
 from compskill.sensing.camera import PinholeCamera
 from compskill.sensing.segments import Segment
 from compskill.sensing.stream import Frame, SegmentCamera
+from compskill.sensing.tracking import SegmentTracker
 
-__all__ = ["Frame", "PinholeCamera", "Segment", "SegmentCamera"]
+__all__ = ["Frame", "PinholeCamera", "Segment", "SegmentCamera", "SegmentTracker"]
