@@ -212,7 +212,8 @@ def test_the_one_point_path_agrees_with_the_vectorised_one(cam, pts, noise, quan
         u, v, ok1 = camera._pixel(*p)
         assert ok1 == ok
         np.testing.assert_allclose([u, v], px, rtol=1e-12, atol=1e-9)
-        if ok:
+        near_half = any(abs((c + n) % 1.0 - 0.5) < 1e-9 for c, n in zip((u, v), noise, strict=True))
+        if ok and not (quantise and near_half):  # on a rounding boundary either side is right
             np.testing.assert_allclose(
                 camera._measure_one(u + noise[0], v + noise[1], quantise), meas, atol=1e-9
             )
