@@ -5,6 +5,7 @@ then the compiled per-measurement pass; ``read_samples_csv`` tries NumPy's reade
 must give what the step-by-step filter and the line-by-line reader give.
 """
 
+import copy
 import csv
 import io
 
@@ -168,3 +169,32 @@ def test_the_fast_reader_reads_a_written_capture_exactly(tmp_path):
     np.testing.assert_array_equal(t, table[:, 0])
     np.testing.assert_array_equal(Y, table[:, [1, 2, 3, 4]])
     assert names == ["a", "b", "c", "d"]
+
+
+# --- the control loop's compiled frame update and table -----------------------------------
+
+
+def test_the_compiled_frame_update_and_table_match_advance_and_present_table():
+    from compskill.filtering import _compiled
+
+    rng = np.random.default_rng(5)
+    model = TaylorModel(2, 1e-3, 16, 17)
+    a = DualRateKalmanFilter(model, 1e-6, n_channels=4)
+    for _ in range(4):
+        a.advance(17, rng.normal(size=4))
+    b = copy.deepcopy(a)
+    for g in (17, 16, 40, 1):
+        z = rng.normal(size=4)
+        mask = rng.random(4) > 0.3
+        off = float(rng.uniform(0, 1e-3))
+        a.advance(g, np.where(mask, z, np.nan), off, mask=mask)
+        _compiled.fuse_frame(b, g, np.where(mask, z, 0.0), off, mask)
+        np.testing.assert_allclose(b.x, a.x, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(b.P, a.P, rtol=1e-9, atol=1e-15)
+        np.testing.assert_allclose(b.q, a.q, rtol=1e-10)
+        assert (b.steps, b.n_measurements) == (a.steps, a.n_measurements)
+        X, V = np.empty((20, 4, 3)), np.empty((20, 4, 3))
+        _compiled.present_rows(b, X, V)
+        Xa, Va = a.present_table(20)
+        np.testing.assert_allclose(X, Xa, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(V, Va, rtol=1e-9)

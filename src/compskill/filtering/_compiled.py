@@ -99,6 +99,77 @@ def _congruence_into(out, A, P, tmp):
 
 
 @_jit
+def _measurement(x, P, q, e2, S_buf, slot, F, W, h, z, mask, R, adaptive, gain, q_min, q_max):
+    """Predict ``g`` steps (``F = F^g``, ``W = W_g``) and fuse ``z`` (row ``h``) in the
+    channels of ``mask``; the others only predict. In place; the reference's formulas."""
+    c, n = x.shape
+    xp = np.empty(n)
+    Pn = np.empty((n, n))
+    Pj = np.empty((n, n))
+    T1 = np.empty((n, n))
+    PHt = np.empty(n)
+    K = np.empty(n)
+    A = np.empty((n, n))
+    for ch in range(c):
+        # Predict g steps: x <- F^g x, P <- F^g P F^gT + q W_g (symmetrised), Eq. (12).
+        _matvec_into(xp, F, x[ch])
+        _congruence_into(Pn, F, P[ch], T1)
+        for a in range(n):
+            for b in range(n):
+                Pn[a, b] += q[ch] * W[a, b]
+        for a in range(n):
+            for b in range(a + 1, n):
+                v = 0.5 * (Pn[a, b] + Pn[b, a])
+                Pn[a, b] = v
+                Pn[b, a] = v
+        if not mask[ch]:
+            for a in range(n):
+                x[ch, a] = xp[a]
+                for b in range(n):
+                    P[ch, a, b] = Pn[a, b]
+            continue
+        # Joseph-form update with z = h x + v, Eq. (13).
+        e = z[ch]
+        for a in range(n):
+            e -= h[a] * xp[a]
+        _matvec_into(PHt, Pn, h)
+        S = R[ch]
+        for a in range(n):
+            S += h[a] * PHt[a]
+        for a in range(n):
+            K[a] = PHt[a] / S
+            x[ch, a] = xp[a] + K[a] * e
+        for a in range(n):  # A = I - K h
+            for b in range(n):
+                A[a, b] = (1.0 if a == b else 0.0) - K[a] * h[b]
+        _congruence_into(Pj, A, Pn, T1)
+        for a in range(n):
+            for b in range(n):
+                Pj[a, b] += K[a] * R[ch] * K[b]
+        for a in range(n):
+            for b in range(n):
+                P[ch, a, b] = 0.5 * (Pj[a, b] + Pj[b, a])
+        if adaptive:  # innovation matching (the module docstring of kalman.py)
+            e2[slot, ch] = e * e
+            S_buf[slot, ch] = S
+            se = 0.0
+            ss = 0.0
+            for w in range(e2.shape[0]):
+                se += e2[w, ch]
+                ss += S_buf[w, ch]
+            v = q[ch] * (se / ss) ** gain
+            q[ch] = min(max(v, q_min[ch]), q_max[ch])
+
+
+@_jit
+def _output_row_into(h, offset):
+    """``H F(-offset)``: the position ``offset`` before the filtered time, as a row."""
+    h[0] = 1.0
+    for j in range(1, h.shape[0]):
+        h[j] = h[j - 1] * (-offset) / j
+
+
+@_jit
 def _causal_kernel(
     x, P, q, e2, S_buf, n_meas, order, window, steps, Z, offsets, first, delay_steps,
     period, G, R, adaptive, gain, q_min, q_max, out,
@@ -111,13 +182,7 @@ def _causal_kernel(
     W = np.empty((n, n))
     FiG = np.empty(n)
     h = np.empty(n)
-    xp = np.empty(n)
-    Pn = np.empty((n, n))
-    Pj = np.empty((n, n))
-    T1 = np.empty((n, n))
-    PHt = np.empty(n)
-    K = np.empty(n)
-    A = np.empty((n, n))
+    every = np.ones(c, dtype=np.bool_)
     for m in range(first, M):
         end = steps[m + 1] if m + 1 < M else n_out
         for k in range(steps[m], end):  # the present, F^(L + i) x, Eq. (12)
@@ -129,56 +194,77 @@ def _causal_kernel(
         g = steps[m + 1] - steps[m]
         _transition_into(F, g * period)
         _gramian_into(W, G, period, g, FiG)
-        # Output row H F(-offset): the position ``offset`` before the filtered time.
-        h[0] = 1.0
-        for j in range(1, n):
-            h[j] = h[j - 1] * (-offsets[m + 1]) / j
+        _output_row_into(h, offsets[m + 1])
         n_meas += 1
         slot = (n_meas - order - 2) % window
-        for ch in range(c):
-            # Predict g steps: x <- F^g x, P <- F^g P F^gT + q W_g (symmetrised).
-            _matvec_into(xp, F, x[ch])
-            _congruence_into(Pn, F, P[ch], T1)
-            for a in range(n):
-                for b in range(n):
-                    Pn[a, b] += q[ch] * W[a, b]
-            for a in range(n):
-                for b in range(a + 1, n):
-                    v = 0.5 * (Pn[a, b] + Pn[b, a])
-                    Pn[a, b] = v
-                    Pn[b, a] = v
-            # Joseph-form update with z = h x + v, Eq. (13).
-            e = Z[m + 1, ch]
-            for a in range(n):
-                e -= h[a] * xp[a]
-            _matvec_into(PHt, Pn, h)
-            S = R[ch]
-            for a in range(n):
-                S += h[a] * PHt[a]
-            for a in range(n):
-                K[a] = PHt[a] / S
-                x[ch, a] = xp[a] + K[a] * e
-            for a in range(n):  # A = I - K h
-                for b in range(n):
-                    A[a, b] = (1.0 if a == b else 0.0) - K[a] * h[b]
-            _congruence_into(Pj, A, Pn, T1)
-            for a in range(n):
-                for b in range(n):
-                    Pj[a, b] += K[a] * R[ch] * K[b]
-            for a in range(n):
-                for b in range(n):
-                    P[ch, a, b] = 0.5 * (Pj[a, b] + Pj[b, a])
-            if adaptive:  # innovation matching (the module docstring of kalman.py)
-                e2[slot, ch] = e * e
-                S_buf[slot, ch] = S
-                se = 0.0
-                ss = 0.0
-                for w in range(window):
-                    se += e2[w, ch]
-                    ss += S_buf[w, ch]
-                v = q[ch] * (se / ss) ** gain
-                q[ch] = min(max(v, q_min[ch]), q_max[ch])
+        _measurement(
+            x, P, q, e2, S_buf, slot, F, W, h, Z[m + 1], every, R, adaptive, gain, q_min, q_max
+        )
     return n_meas
+
+
+@_jit
+def _frame_kernel(
+    x, P, q, e2, S_buf, slot, g, z, mask, offset, period, G, R, adaptive, gain, q_min, q_max
+):  # fmt: skip
+    n = x.shape[1]
+    F = np.empty((n, n))
+    W = np.empty((n, n))
+    FiG = np.empty(n)
+    h = np.empty(n)
+    _transition_into(F, g * period)
+    _gramian_into(W, G, period, g, FiG)
+    _output_row_into(h, offset)
+    _measurement(x, P, q, e2, S_buf, slot, F, W, h, z, mask, R, adaptive, gain, q_min, q_max)
+
+
+@_jit
+def _table_kernel(x, P, q, delay_steps, period, G, X, V):
+    """``X[i] = F^(L+i) x`` and ``V[i]`` the diagonals of ``F^(L+i) P F^(L+i)T + q W_(L+i)``."""
+    c, n = x.shape
+    F = np.empty((n, n))
+    W = np.empty((n, n))
+    FiG = np.empty(n)
+    T1 = np.empty((n, n))
+    _gramian_into(W, G, period, delay_steps, FiG)  # W_L, then one term a row: W_(k+1)
+    for i in range(X.shape[0]):
+        k = delay_steps + i
+        _transition_into(F, k * period)
+        for ch in range(c):
+            _matvec_into(X[i, ch], F, x[ch])
+            Pc = P[ch]
+            for a in range(n):  # only the diagonal of F P F^T: (F P)_a . F_a
+                v = 0.0
+                for b in range(a, n):  # F is upper triangular
+                    s = 0.0
+                    for d in range(n):
+                        s += F[a, d] * Pc[d, b]
+                    v += s * F[a, b]
+                V[i, ch, a] = v + q[ch] * W[a, a]
+        _transition_into(T1, k * period)  # W_(k+1) = W_k + F^k G G^T F^kT
+        _matvec_into(FiG, T1, G)
+        for a in range(n):
+            for b in range(n):
+                W[a, b] += FiG[a] * FiG[b]
+
+
+def fuse_frame(kf, steps: int, z: np.ndarray, offset: float, mask: np.ndarray) -> None:
+    """:meth:`DualRateKalmanFilter.advance` ``(steps, z, offset, mask)`` compiled, for an
+    initialised filter (in place: ``kf.x``, ``kf.P``, ``kf.q`` and the window)."""
+    kf.n_measurements += 1
+    kf.steps += steps
+    slot = (kf.n_measurements - kf.model.order - 2) % kf.window
+    _frame_kernel(
+        kf.x, kf.P, kf.q, kf._e2, kf._S, slot, steps, z, mask, offset, kf.model.period,
+        kf.model.G, kf.R, kf.adaptive, kf.gain, kf.q_min, kf.q_max,
+    )  # fmt: skip
+
+
+def present_rows(kf, X: np.ndarray, V: np.ndarray) -> None:
+    """:meth:`DualRateKalmanFilter.present_table` compiled, into ``X`` and ``V`` of shape
+    (n_ahead, n_channels, r + 1)."""
+    m = kf.model
+    _table_kernel(kf.x, kf.P, kf.q, m.delay_steps, m.period, m.G, X, V)
 
 
 def causal_pass(

@@ -422,8 +422,10 @@ class DualRateKalmanFilter:
             Ws = np.stack([np.diagonal(self.model.noise_gramian(L + i)) for i in range(n)])
             self._table = (Fs, Ws)
         Fs, Ws = self._table
-        X = np.einsum("iab,cb->ica", Fs, self.x)
-        V = np.einsum("iab,cbd,iad->ica", Fs, self.P, Fs) + self.q[None, :, None] * Ws[:, None]
+        Ft = np.swapaxes(Fs, -1, -2)[:, None]  # (n, 1, s, s); matmul, not a 3-operand einsum
+        X = (self.x[None, :, None, :] @ Ft)[:, :, 0, :]  # F^(L+i) x
+        FP = Fs[:, None] @ self.P[None]  # (n, c, s, s)
+        V = np.sum(FP * Fs[:, None], axis=-1) + self.q[None, :, None] * Ws[:, None]
         return X, V
 
     def _fuse(self, z: np.ndarray, offset: float, mask: np.ndarray | None = None) -> None:

@@ -9,7 +9,7 @@
   (:class:`Frame`);
 * :mod:`~compskill.sensing.tracking` -- :class:`SegmentTracker`: the frames through the
   dual-rate predictive filter (Eq. (11)-(13)) to an estimate of every end point, its velocity
-  and variances at the control rate.
+  and variances at the control rate; :class:`HeldFrames`, the raw frames held, its baseline.
 
 ``docs/sensing.md`` describes the model, its defaults and what it leaves out.
 """
@@ -17,6 +17,6 @@
 from compskill.sensing.camera import PinholeCamera
 from compskill.sensing.segments import Segment
 from compskill.sensing.stream import Frame, SegmentCamera
-from compskill.sensing.tracking import SegmentTracker
+from compskill.sensing.tracking import HeldFrames, SegmentTracker
 
-__all__ = ["Frame", "PinholeCamera", "Segment", "SegmentCamera", "SegmentTracker"]
+__all__ = ["Frame", "HeldFrames", "PinholeCamera", "Segment", "SegmentCamera", "SegmentTracker"]

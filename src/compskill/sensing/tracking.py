@@ -32,10 +32,31 @@ from compskill._validation import as_float_array, check_int, check_real
 from compskill.filtering import DualRateKalmanFilter, TaylorModel
 from compskill.sensing.stream import SegmentCamera
 
-__all__ = ["SegmentTracker"]
+__all__ = ["HeldFrames", "SegmentTracker"]
 
 #: Variance of the rounding to whole pixels (uniform on a pixel), px^2.
 _QUANT_VAR = 1.0 / 12.0
+
+
+class _PlaneBackProjection:
+    """:meth:`PinholeCamera.unproject_to_plane` for one plane, with its constants computed
+    once: it runs at every frame (NaN pixels give NaN points)."""
+
+    def __init__(self, cam: Any, point: np.ndarray, normal: np.ndarray) -> None:
+        self._c, self._f = cam._c, cam._f
+        self._Rt = cam.rotation.T.copy()
+        self._num = float((point - cam.position) @ normal)
+        self._Rtn = cam.rotation.T @ normal
+        self._pos = cam.position
+
+    def __call__(self, pixels: np.ndarray) -> np.ndarray:
+        d = np.empty((*pixels.shape[:-1], 3))
+        d[..., :2] = (pixels - self._c) / self._f
+        d[..., 2] = 1.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = self._num / (d @ self._Rtn)
+        s[~(s > 0)] = np.nan  # parallel to the plane, or behind the camera
+        return self._pos + (s[..., None] * d) @ self._Rt
 
 
 class SegmentTracker:
@@ -119,6 +140,7 @@ class SegmentTracker:
             px = math.sqrt(camera.noise_px**2 + (_QUANT_VAR if camera.quantise else 0.0))
             meas_std = max(px, 0.1) * camera.camera.metres_per_pixel(depth)
         self.meas_std = check_real(meas_std, "meas_std", low=0.0, low_open=True)
+        self._project = _PlaneBackProjection(camera.camera, self.plane_point, self.plane_normal)
         n_points = 2 * len(camera.segments)
         self._shape = (len(camera.segments), 2, 3)
         self._L = math.floor(camera.delay / self.period + 1e-9)
@@ -127,11 +149,27 @@ class SegmentTracker:
         self.filter = DualRateKalmanFilter(
             model, self.meas_std**2, n_channels=3 * n_points, q=q, adaptive=adaptive
         )
-        # Estimates for the ticks up to two frame intervals after a frame (a lost frame's
-        # ticks too); beyond that the filter is advanced and the table rebuilt.
-        self._n_ahead = 2 * interval + 2
+        # Estimates for the ticks up to the next frame (and two more); should it not come
+        # (a lost frame), the filter is advanced and the table rebuilt.
+        self._n_ahead = interval + 2
+        # A frame's update and the table, compiled: NumPy took 1.3 ms a frame for the
+        # nunchaku's 12 channels on the development machine (5 us a small-array call), as
+        # much as 80 us a tick at 60 Hz; loaded here, not at the first frame.
+        from compskill.filtering import _compiled
+
+        self._compiled = _compiled
+        self._warm_up()
         self._ready = False
         self._reset_state()
+
+    def _warm_up(self) -> None:
+        """Load the compiled code (Numba's cache) with a throw-away initialised filter."""
+        kf = DualRateKalmanFilter(self.filter.model, 1.0, n_channels=1)
+        for _ in range(self.order + 1):
+            kf.advance(1, [0.0])
+        X = np.empty((1, 1, self.order + 1))
+        self._compiled.fuse_frame(kf, 1, np.zeros(1), 0.0, np.ones(1, dtype=bool))
+        self._compiled.present_rows(kf, X, X.copy())
 
     def _reset_state(self) -> None:
         self.filter.reset()
@@ -142,6 +180,7 @@ class SegmentTracker:
         nan = np.full((self._n_ahead, *self._shape, self.order + 1), np.nan)
         self._X, self._V = nan, nan.copy()
         self._row = 0
+        self.version = 0
 
     @property
     def ready(self) -> bool:
@@ -194,15 +233,20 @@ class SegmentTracker:
         return 1
 
     def _fuse(self, frame: Any) -> None:
-        cam = self.camera.camera
-        world = cam.unproject_to_plane(frame.pixels, self.plane_point, self.plane_normal)
+        world = self._project(frame.pixels)
         seen = np.repeat(frame.seen.reshape(-1), 3) & np.isfinite(world.reshape(-1))
         # The filter's state refers to L steps before its tick; the frame measured
         # ``offset`` before that (>= 0, as the frame arrived at least ``delay`` after it).
         lagged = self._t0 + (self._tick - self._L) * self.period
         offset = max(0.0, lagged - frame.capture_time)
         # >= 1: the filter's state is at most at the previous tick (see _rebuild).
-        self.filter.advance(self._tick - self._filter_tick, world.reshape(-1), offset, mask=seen)
+        steps = self._tick - self._filter_tick
+        kf = self.filter
+        if kf.initialized:  # the same as kf.advance, compiled
+            z = np.where(seen, world.reshape(-1), 0.0)
+            self._compiled.fuse_frame(kf, steps, z, offset, seen)
+        else:
+            kf.advance(steps, world.reshape(-1), offset, mask=seen)
         self._filter_tick = self._tick
         self.frames_used += 1
         self.last_capture_time = frame.capture_time
@@ -211,13 +255,31 @@ class SegmentTracker:
         if tick > self._filter_tick:
             self.filter.advance(tick - self._filter_tick)
             self._filter_tick = tick
-        X, V = self.filter.present_table(self._n_ahead)
-        shape = (self._n_ahead, *self._shape, self.order + 1)
         if self.filter.initialized:
+            kf = self.filter
+            X = np.empty((self._n_ahead, kf.n_channels, self.order + 1))
+            V = np.empty_like(X)
+            self._compiled.present_rows(kf, X, V)  # kf.present_table, compiled
+            shape = (self._n_ahead, *self._shape, self.order + 1)
             self._X, self._V = X.reshape(shape), V.reshape(shape)
+            self.version += 1
         self._row = 0
 
     # ------------------------------------------------------------------ the estimate now
+    @property
+    def table(self) -> tuple[np.ndarray, np.ndarray]:
+        """The estimates of the ticks from the last frame on: ``(X, V)`` of shape
+        (n_rows, n_segments, 2, 3, r + 1), the states (position, velocity, ...) of each end
+        point's coordinates and their variances; row :attr:`row` is now. A new table (a new
+        :attr:`version`) comes with each frame. For a loop that derives its own state from
+        the estimate once a frame, not once a tick."""
+        return self._X, self._V
+
+    @property
+    def row(self) -> int:
+        """The row of :attr:`table` that is the present tick."""
+        return self._row
+
     @property
     def positions(self) -> np.ndarray:
         """Estimated end points now, shape (n_segments, 2, 3) (m); NaN until :attr:`ready`."""
@@ -238,3 +300,104 @@ class SegmentTracker:
     def velocity_variances(self) -> np.ndarray:
         """The variances of :attr:`velocities`, shape (n_segments, 2, 3) ((m/s)^2)."""
         return self._V[self._row, ..., 1]
+
+
+class HeldFrames:
+    """The raw frames held: the baseline of :class:`SegmentTracker`, with its interface.
+
+    Each end point is where the newest frame that saw it put it (back-projected onto the
+    plane), held until a frame sees it again; its velocity is the difference of its last two
+    sightings over their capture times. No model, no prediction: the frame's delay and the
+    time since it are not compensated. The variances are the measurement's, ``meas_std^2``.
+
+    Parameters
+    ----------
+    camera : SegmentCamera
+    plane_point, plane_normal : array-like of shape (3,)
+        As in :class:`SegmentTracker`.
+    meas_std : float, optional
+        As in :class:`SegmentTracker` (only reported, as the variances).
+    """
+
+    def __init__(
+        self,
+        camera: SegmentCamera,
+        *,
+        plane_point: Any,
+        plane_normal: Any,
+        meas_std: float | None = None,
+    ) -> None:
+        # The same checks and defaults as the tracker's (a filter of order 0 is never run).
+        ref = SegmentTracker(
+            camera, plane_point=plane_point, plane_normal=plane_normal, meas_std=meas_std
+        )
+        self.camera = camera
+        self.plane_point, self.plane_normal = ref.plane_point, ref.plane_normal
+        self.meas_std = ref.meas_std
+        self._shape = ref._shape
+        self._project = ref._project
+        self._ready = False
+
+    def reset(self, data: mujoco.MjData, rng: np.random.Generator | int | None = None) -> None:
+        """Start an episode (as :meth:`SegmentTracker.reset`)."""
+        self.camera.reset(data, rng)
+        n = self._shape
+        self._pos = np.full(n, np.nan)
+        self._vel = np.full(n, np.nan)
+        self._seen_at = np.full(n[:2], np.nan)
+        self._var = np.full(n, np.nan)
+        self.frames_used = 0
+        self.last_capture_time = math.nan
+        self.version = 0
+        self.row = 0
+        self._ready = True
+
+    @property
+    def ready(self) -> bool:
+        """Whether every end point has been seen in two frames (a velocity for each)."""
+        return self._ready and bool(np.isfinite(self._vel).all())
+
+    def tick(self, data: mujoco.MjData) -> int:
+        """One control period: hold the newest frame (as :meth:`SegmentTracker.tick`)."""
+        if not self._ready:
+            raise RuntimeError("HeldFrames.tick: call reset(data) first")
+        frames = self.camera.tick(data)
+        if not frames:
+            return 0
+        frame = frames[-1]
+        world = self._project(frame.pixels)
+        seen = frame.seen & np.isfinite(world).all(axis=-1)
+        t = frame.capture_time
+        with np.errstate(invalid="ignore"):
+            dt = t - self._seen_at
+            step = (world - self._pos) / dt[..., None]
+        again = seen & np.isfinite(self._seen_at)
+        self._vel[again] = step[again]
+        self._pos[seen] = world[seen]
+        self._seen_at[seen] = t
+        self._var[seen] = self.meas_std**2
+        self.frames_used += 1
+        self.last_capture_time = t
+        self.version += 1
+        return 1
+
+    @property
+    def table(self) -> tuple[np.ndarray, np.ndarray]:
+        """As :attr:`SegmentTracker.table`: one row, the held positions and velocities."""
+        X = np.stack([self._pos, self._vel], axis=-1)[None]
+        return X, np.stack([self._var, np.full_like(self._var, np.nan)], axis=-1)[None]
+
+    @property
+    def positions(self) -> np.ndarray:
+        """The held end points, shape (n_segments, 2, 3) (m); NaN until seen."""
+        return self._pos
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """Their last frame-to-frame velocities (m/s); NaN until seen twice."""
+        return self._vel
+
+    @property
+    def position_variances(self) -> np.ndarray:
+        """``meas_std^2`` for each point seen, NaN before."""
+        return self._var
