@@ -16,6 +16,7 @@ __all__ = ["ENVS", "register_envs", "register_when_gymnasium_loads"]
 ENVS: dict[str, str] = {
     "compskill/PendulumSwingUp-v0": "compskill.tasks.pendulum.env:PendulumSwingUpEnv",
     "compskill/NunchakuFlip-v0": "compskill.tasks.nunchaku.env:NunchakuFlipEnv",
+    "compskill/NunchakuFlip-v1": "compskill.tasks.nunchaku.env:NunchakuFlipCameraEnv",
 }
 
 _REGISTRATION = "gymnasium.envs.registration"

@@ -18,6 +18,14 @@ Observation (float64, what the robot senses)
     ``wrist_fx, wrist_fy, wrist_fz`` (N), ``wrist_tx, wrist_ty, wrist_tz`` (N m) in the hand
     frame, and ``wrist_force`` (its magnitude). ``sensor_noise`` scales Gaussian noise with
     standard deviations 1e-4 rad, 1e-3 rad/s, 0.05 N m, 0.005, 0.1 N, 0.05 N, 0.005 N m.
+Observation of ``compskill/NunchakuFlip-v1`` (:class:`NunchakuFlipCameraEnv`)
+    the same 29, then what a fixed 60 Hz camera, one frame late, gives through the dual-rate
+    predictive filter at 1 kHz: each stick's pose and rates relative to the fist and their
+    uncertainty, ``stick{s}_x, _z, _angle, _vx, _vz, _rate, _std`` for ``s`` = 1, 2, then
+    ``cam_age`` and ``cam_ready`` (:mod:`compskill.tasks.nunchaku.vision`, whose
+    :class:`~compskill.tasks.nunchaku.vision.CameraSettings` lists the camera's defaults:
+    60 Hz, one frame of delay, 1.5 px noise, 3.4 mm a pixel, Taylor order 2). ``camera=...``
+    gives any env of this class the camera (``-v0`` has none).
 Reward
     1 on the step the trial succeeds, else 0 (the labels of the mentor and the learner's
     critic grade trials; the reward is for reinforcement-learning users).
@@ -52,17 +60,22 @@ from compskill.tasks.nunchaku._kinematics import PITCH0, hand_fk, hand_ik
 from compskill.tasks.nunchaku._model import (
     AUBO_SPEED_LIMITS,
     AUBO_TORQUE_LIMITS,
+    Y_PLANE,
     BodyLimits,
     NunchakuParams,
 )
 from compskill.tasks.nunchaku._names import ACTION_NAMES, OBSERVATION_NAMES
 from compskill.tasks.nunchaku._physics import CatchRule, NunchakuPhysics
+from compskill.tasks.nunchaku.vision import CAMERA_OBSERVATION_NAMES, CameraSettings, StickVision
 
 __all__ = [
     "ACTION_NAMES",
+    "CAMERA_OBSERVATION_NAMES",
     "OBSERVATION_NAMES",
     "BodyLimits",
+    "CameraSettings",
     "CatchRule",
+    "NunchakuFlipCameraEnv",
     "NunchakuFlipEnv",
     "NunchakuParams",
 ]
@@ -115,6 +128,8 @@ class NunchakuFlipEnv(gym.Env):
         ``+-10 * start_noise`` rad on the chain's hang angles.
     width, height : int, default 320, 240
         Rendered frame size.
+    camera : CameraSettings or mapping, optional
+        A camera on the sticks (the ``-v1`` observation); default none (``-v0``).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 50}
@@ -135,6 +150,7 @@ class NunchakuFlipEnv(gym.Env):
         start_noise: float = 0.01,
         width: int = 320,
         height: int = 240,
+        camera: CameraSettings | Mapping[str, Any] | None = None,
     ) -> None:
         if render_mode is not None:
             check_choice(render_mode, "render_mode", self.metadata["render_modes"])
@@ -156,16 +172,22 @@ class NunchakuFlipEnv(gym.Env):
         self.width = check_int(width, "width", low=16, high=4096)
         self.height = check_int(height, "height", low=16, high=4096)
         self.physics = NunchakuPhysics(params, limits, rule)
-        self.observation_names = OBSERVATION_NAMES
+        self.vision: StickVision | None = None
+        names = OBSERVATION_NAMES
+        if camera is not None:
+            settings = _as_dataclass(camera, CameraSettings, "camera")
+            self.vision = StickVision(
+                self.physics.model, settings, plane_y=Y_PLANE, n_links=params.n_links
+            )
+            names = (*OBSERVATION_NAMES, *CAMERA_OBSERVATION_NAMES)
+        self.observation_names = names
         self.action_names = ACTION_NAMES
         caps = limits.velocity_caps
         self.action_space = spaces.Box(
             low=np.append(-caps, 0.0), high=np.append(caps, 1.0), dtype=np.float64
         )
         self._low, self._high = self.action_space.low.copy(), self.action_space.high.copy()
-        self.observation_space = spaces.Box(
-            -np.inf, np.inf, shape=(len(OBSERVATION_NAMES),), dtype=np.float64
-        )
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(names),), dtype=np.float64)
         self._renderer: Any = None
         self._obs = np.zeros(len(OBSERVATION_NAMES))
         sens = self.physics._sens
@@ -188,6 +210,8 @@ class NunchakuFlipEnv(gym.Env):
         chain[0] = np.pi - pose[2]  # the chain hangs straight down from stick 1's end
         chain += rng.uniform(-10 * self.start_noise, 10 * self.start_noise, size=chain.shape)
         self.physics.reset(q, chain)
+        if self.vision is not None:
+            self.vision.reset(self.physics.data, np.random.default_rng(rng.integers(2**63)))
         return self._observe(), self._info()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -199,6 +223,8 @@ class NunchakuFlipEnv(gym.Env):
         a = np.minimum(np.maximum(a, self._low), self._high)
         ph = self.physics
         ph.step(a[:6], float(a[6]))
+        if self.vision is not None:
+            self.vision.tick(ph.data)
         terminated = ph.phase in ("success", "failed")
         truncated = (not terminated) and ph.time >= self.max_time - 1e-9
         info = self._info()
@@ -240,6 +266,8 @@ class NunchakuFlipEnv(gym.Env):
         out = o.copy()
         if self.sensor_noise > 0:
             out += self.sensor_noise * _NOISE_STD * self.np_random.standard_normal(len(out))
+        if self.vision is not None:  # its own noise is the camera's
+            out = np.concatenate([out, self.vision.observe(ph.time, ph._hand_state())])
         return out
 
     def _info(self) -> dict[str, Any]:
@@ -259,3 +287,23 @@ class NunchakuFlipEnv(gym.Env):
     def hand_pose_of(self, q: Any) -> np.ndarray:
         """``(x, z, pitch)`` of the fist for joint angles ``q`` of shape (..., 6)."""
         return hand_fk(as_float_array(q, "q"))
+
+
+class NunchakuFlipCameraEnv(NunchakuFlipEnv):
+    """``compskill/NunchakuFlip-v1``: :class:`NunchakuFlipEnv` with the camera on the sticks.
+
+    The same parameters; ``camera`` defaults to :class:`CameraSettings` () (60 Hz, one frame
+    late, the dual-rate filter at 1 kHz); the observation adds
+    :data:`CAMERA_OBSERVATION_NAMES` (the module docstring).
+    """
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        *,
+        camera: CameraSettings | Mapping[str, Any] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        super().__init__(
+            render_mode, camera=CameraSettings() if camera is None else camera, **kwargs
+        )
