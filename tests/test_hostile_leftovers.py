@@ -372,3 +372,23 @@ def test_a_demonstration_with_complex_states_names_the_field():
     states = np.zeros((3, 1), dtype=complex)
     with pytest.raises(TypeError, match="states: expected real numbers, got complex"):
         Demonstration(np.arange(3.0), states, np.zeros((3, 1)), [0, 0, 0], True, 1.0)
+
+
+def test_a_record_without_a_field_the_readers_use_is_a_named_error(tmp_path):
+    from compskill.learning.run import RECORD_FIELDS, load_records
+
+    good = {"trial": 0, "truth_success": True, "graded_success": False, "fire_probs": {},
+            "demo_weight_by_style": {}, "transition_scores": {}}  # fmt: skip
+    assert set(good) == set(RECORD_FIELDS["trials.jsonl"])
+    (tmp_path / "trials.jsonl").write_text(json.dumps(good) + "\n")
+    assert load_records(tmp_path) == [good]
+    for field, bad in (("trial", None), ("truth_success", 1), ("fire_probs", [])):
+        rec = {k: v for k, v in good.items() if k != field or bad is not None}
+        if bad is not None:
+            rec[field] = bad
+        (tmp_path / "trials.jsonl").write_text(json.dumps(good) + "\n" + json.dumps(rec) + "\n")
+        with pytest.raises(ValueError, match=rf"trials\.jsonl: record 2: field '{field}'"):
+            load_records(tmp_path)
+    (tmp_path / "evaluation.jsonl").write_text(json.dumps({"skill": "learned", "seed": 1}) + "\n")
+    with pytest.raises(ValueError, match=r"record 1: field 'success': expected bool, missing"):
+        load_records(tmp_path, "evaluation.jsonl")

@@ -427,20 +427,46 @@ def learn_run(
     return learner
 
 
+#: The fields every record of a run's JSON Lines files has (as the learner and the evaluation
+#: write them), with their JSON types; what reads them (summaries, reports, plots) may rely on
+#: these. A file not listed is only required to hold objects.
+RECORD_FIELDS: dict[str, dict[str, tuple[type, ...]]] = {
+    "trials.jsonl": {
+        "trial": (int,),
+        "truth_success": (bool,),
+        "graded_success": (bool,),
+        "fire_probs": (dict,),
+        "demo_weight_by_style": (dict,),
+        "transition_scores": (dict,),
+    },
+    "evaluation.jsonl": {"skill": (str,), "seed": (int,), "success": (bool,)},
+}
+
+
 def load_records(run: str | os.PathLike[str], name: str = "trials.jsonl") -> list[dict[str, Any]]:
     """The records of a run's JSONL file ``name``, one JSON object a line (empty if the file
-    does not exist).
+    does not exist), each with the fields of :data:`RECORD_FIELDS` for that file.
 
     Raises
     ------
     ValueError
-        If the file is not UTF-8, or a line is not JSON, is nested past the JSON reader or is
-        not an object (the message names the file and the line).
+        If the file is not UTF-8, or a line is not JSON, is nested past the JSON reader, is not
+        an object, or lacks a field or holds it with the wrong type (the message names the
+        file, the line and the field).
     """
     path = Path(run) / name
     if not path.exists():
         return []
-    return read_jsonl(path, keys=())
+    records = read_jsonl(path, keys=())
+    fields = RECORD_FIELDS.get(name, {})
+    for line, rec in enumerate(records, start=1):
+        for field, types in fields.items():
+            value = rec.get(field)
+            if not isinstance(value, types) or (bool not in types and isinstance(value, bool)):
+                want = " or ".join(t.__name__ for t in types)
+                got = "missing" if field not in rec else f"got {type(value).__name__}"
+                raise ValueError(f"{path}: record {line}: field {field!r}: expected {want}, {got}")
+    return records
 
 
 def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
