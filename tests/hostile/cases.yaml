@@ -3013,6 +3013,14 @@ cases:
   exit: 2
   message:
   - 'trials.jsonl: line 2: expected a JSON object, got list'
+- id: run/report_trials_missing_field
+  input: run/report_trials_missing_field
+  argv:
+  - report
+  - '{input}'
+  exit: 2
+  message:
+  - 'trials.jsonl: record 1: field ''graded_success'': expected bool, missing'
 - id: run/report_evaluation_nested
   input: run/report_evaluation_nested
   argv:

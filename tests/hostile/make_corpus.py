@@ -1065,6 +1065,15 @@ def _path_cases(c: Corpus) -> None:
 # -- run folders (compskill report) --------------------------------------------------------
 #: JSON nested past the JSON reader (a RecursionError where read bare).
 DEEP_JSON = "[" * 5000 + "]" * 5000
+#: A trials.jsonl record with the fields its readers rely on (learning.run.RECORD_FIELDS).
+TRIAL = {
+    "trial": 0,
+    "truth_success": True,
+    "graded_success": True,
+    "fire_probs": {},
+    "demo_weight_by_style": {},
+    "transition_scores": {},
+}
 
 
 def _run_folder(damage: dict[str, bytes]) -> Callable[[Path], None]:
@@ -1074,7 +1083,7 @@ def _run_folder(damage: dict[str, bytes]) -> Callable[[Path], None]:
         "skill/learned.json": b"{}\n",
         "config.json": json.dumps({"task": "pendulum", "demos": "demos.h5", "learner": {}}),
         "summary.json": json.dumps({"task": "pendulum", "trials": 1}),
-        "trials.jsonl": json.dumps({"trial": 0, "truth_success": True}) + "\n",
+        "trials.jsonl": json.dumps(TRIAL) + "\n",
         "evaluation.jsonl": json.dumps({"skill": "learned", "success": True, "seed": 1}) + "\n",
     }
     files.update(damage)
@@ -1092,7 +1101,7 @@ def _run_cases(c: Corpus) -> None:
     """Damaged run-folder files: refused before a plot is written."""
     report = ["report", "{input}"]
     first = {
-        "trials.jsonl": json.dumps({"trial": 0}) + "\n",
+        "trials.jsonl": json.dumps(TRIAL) + "\n",
         "evaluation.jsonl": json.dumps({"skill": "learned", "success": True, "seed": 1}) + "\n",
     }
     for name, rel, data, message in (
@@ -1110,6 +1119,12 @@ def _run_cases(c: Corpus) -> None:
             "trials.jsonl",
             first["trials.jsonl"] + "[0]\n",
             "trials.jsonl: line 2: expected a JSON object, got list",
+        ),
+        (
+            "trials_missing_field",
+            "trials.jsonl",
+            json.dumps({k: v for k, v in TRIAL.items() if k != "graded_success"}) + "\n",
+            "trials.jsonl: record 1: field 'graded_success': expected bool, missing",
         ),
         (
             "evaluation_nested",
