@@ -148,3 +148,26 @@ def test_bad_settings_are_named(model, camera):
     tr = _tracker(model, camera)
     with pytest.raises(RuntimeError, match="call reset"):
         tr.tick(mujoco.MjData(model))
+
+
+@pytest.mark.parametrize(("rate", "delay_frames"), [(60.0, 1.0), (120.0, 0.0), (240.0, 2.5)])
+def test_a_noise_free_ramp_is_estimated_exactly_at_the_present_tick(
+    model, data, camera, rate, delay_frames
+):
+    """Order 1 is exact for a constant velocity: any error is a misplaced time (a tick off
+    would be 1 mm at 1 m/s)."""
+    tr = _tracker(model, camera, rate=rate, delay_frames=delay_frames, noise_px=0.0, order=1)
+    tr.camera.quantise = False
+    data.qpos[:] = [-0.2, 0.0, 0.3]
+    mujoco.mj_kinematics(model, data)
+    tr.reset(data, rng=0)
+    errs = []
+    for k in range(1, 301):
+        data.time = k * 0.001
+        data.qpos[:] = [-0.2 + 1.0 * data.time, 0.5 * data.time, 0.3]  # 1 m/s, 0.5 m/s
+        mujoco.mj_kinematics(model, data)
+        tr.tick(data)
+        if tr.ready:
+            errs.append(np.abs(tr.positions - tr.camera.true_points(data)).max())
+            np.testing.assert_allclose(tr.velocities[0, 0], [1.0, 0.0, 0.5], atol=1e-6)
+    assert errs and max(errs) < 1e-6

@@ -175,7 +175,7 @@ class SegmentTracker:
         self.filter.reset()
         self.frames_used = 0
         self.last_capture_time = math.nan
-        self._tick = -1  # ticks since reset
+        self._tick = 0  # ticks since reset (the first tick() is tick 1, at t0 + T)
         self._filter_tick = 0  # the tick the filter's state belongs to
         nan = np.full((self._n_ahead, *self._shape, self.order + 1), np.nan)
         self._X, self._V = nan, nan.copy()
