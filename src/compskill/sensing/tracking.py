@@ -327,7 +327,7 @@ class HeldFrames:
         plane_normal: Any,
         meas_std: float | None = None,
     ) -> None:
-        # The same checks and defaults as the tracker's (a filter of order 0 is never run).
+        # The same checks and defaults as the tracker's (whose filter is never run here).
         ref = SegmentTracker(
             camera, plane_point=plane_point, plane_normal=plane_normal, meas_std=meas_std
         )
