@@ -387,8 +387,8 @@ def test_a_record_without_a_field_the_readers_use_is_a_named_error(tmp_path):
         if bad is not None:
             rec[field] = bad
         (tmp_path / "trials.jsonl").write_text(json.dumps(good) + "\n" + json.dumps(rec) + "\n")
-        with pytest.raises(ValueError, match=rf"trials\.jsonl: record 2: field '{field}'"):
+        with pytest.raises(ValueError, match=rf"trials\.jsonl: line 2: field '{field}'"):
             load_records(tmp_path)
     (tmp_path / "evaluation.jsonl").write_text(json.dumps({"skill": "learned", "seed": 1}) + "\n")
-    with pytest.raises(ValueError, match=r"record 1: field 'success': expected bool, missing"):
+    with pytest.raises(ValueError, match=r"line 1: field 'success': expected bool, missing"):
         load_records(tmp_path, "evaluation.jsonl")

@@ -3020,7 +3020,7 @@ cases:
   - '{input}'
   exit: 2
   message:
-  - 'trials.jsonl: record 1: field ''graded_success'': expected bool, missing'
+  - 'trials.jsonl: line 1: field ''graded_success'': expected bool, missing'
 - id: run/report_evaluation_nested
   input: run/report_evaluation_nested
   argv:

@@ -1124,7 +1124,7 @@ def _run_cases(c: Corpus) -> None:
             "trials_missing_field",
             "trials.jsonl",
             json.dumps({k: v for k, v in TRIAL.items() if k != "graded_success"}) + "\n",
-            "trials.jsonl: record 1: field 'graded_success': expected bool, missing",
+            "trials.jsonl: line 1: field 'graded_success': expected bool, missing",
         ),
         (
             "evaluation_nested",
