@@ -23,12 +23,23 @@ _REGISTRATION = "gymnasium.envs.registration"
 
 
 def register_envs() -> None:
-    """Register :data:`ENVS` with Gymnasium (ids already registered are left as they are)."""
+    """Register :data:`ENVS` with Gymnasium (ids already registered are left as they are).
+
+    A newer version of an id is another observation, not a replacement (``NunchakuFlip-v0``
+    is the paper's senses, ``-v1`` adds a camera), so Gymnasium's "is out of date, consider
+    upgrading" warning on making an older one is silenced for these ids only.
+    """
+    import re
+    import warnings
+
     from gymnasium.envs.registration import register, registry
 
     for env_id, entry_point in ENVS.items():
         if env_id not in registry:
             register(id=env_id, entry_point=entry_point)
+        warnings.filterwarnings(
+            "ignore", message=rf".*The environment {re.escape(env_id)} is out of date"
+        )
 
 
 class _RegisterAfterImport:

@@ -129,3 +129,15 @@ def test_a_camera_that_sees_nothing_is_refused_at_reset():
     env = NunchakuFlipEnv(camera={"target": (25.0, 0.5)})
     with pytest.raises(ValueError, match="camera: sees none of the tracked points"):
         env.reset(seed=0)
+
+
+def test_making_v0_does_not_warn_that_it_is_out_of_date():
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("default")
+        import compskill._gym_ids as ids
+
+        ids.register_envs()  # re-installs its filters after simplefilter
+        gym.make("compskill/NunchakuFlip-v0").close()
+    assert not [w for w in caught if "out of date" in str(w.message)]
