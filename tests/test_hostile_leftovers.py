@@ -392,3 +392,23 @@ def test_a_record_without_a_field_the_readers_use_is_a_named_error(tmp_path):
     (tmp_path / "evaluation.jsonl").write_text(json.dumps({"skill": "learned", "seed": 1}) + "\n")
     with pytest.raises(ValueError, match=r"line 1: field 'success': expected bool, missing"):
         load_records(tmp_path, "evaluation.jsonl")
+
+
+def test_a_resume_removes_what_a_killed_session_was_writing(tmp_path):
+    """kill -9 skips atomic_path's clean-up: its temporary stays beside the intact target."""
+    from compskill._io import atomic_path, is_temporary, remove_stale_temporaries
+
+    target = tmp_path / "skill" / "policies" / "balance.npz"
+    with atomic_path(target) as tmp:
+        assert is_temporary(tmp.name)  # the names atomic_path gives its temporaries
+        tmp.write_bytes(b"new")
+        left = tmp.parent / tmp.name.replace(tmp.name[-12:-4], "abcd1234")
+        left.write_bytes(b"half")  # what a killed writer would have left
+    assert target.read_bytes() == b"new"
+    keep = [tmp_path / ".gitignore", tmp_path / "summary.json", tmp_path / ".x.12345678.yaml"]
+    for p in keep:
+        p.write_text("{}")
+    assert remove_stale_temporaries(tmp_path) == [left]
+    assert all(p.exists() for p in keep) and not left.exists() and target.exists()
+    assert not is_temporary(".gitignore") and not is_temporary(".x.12345678.yaml")
+    assert is_temporary(".trials.jsonl.k_3j2h1g.jsonl") and is_temporary(".state.12345678")

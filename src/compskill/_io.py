@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -20,10 +21,12 @@ __all__ = [
     "atomic_write_bytes",
     "atomic_write_json",
     "atomic_write_text",
+    "is_temporary",
     "json_lines",
     "read_json",
     "read_jsonl",
     "read_text",
+    "remove_stale_temporaries",
 ]
 
 
@@ -61,6 +64,30 @@ def atomic_path(path: str | os.PathLike[str], suffix: str | None = None) -> Iter
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
         raise
+
+
+#: The name of an :func:`atomic_path` temporary: ``.<target>.<8 random chars><target suffix>``.
+_TEMPORARY = re.compile(r"^\.(?P<target>.+)\.(?P<random>[a-z0-9_]{8})(?P<suffix>.*)$")
+
+
+def is_temporary(name: str) -> bool:
+    """Whether ``name`` is the name of an :func:`atomic_path` temporary file."""
+    m = _TEMPORARY.match(name)
+    return m is not None and m["suffix"] == Path(m["target"]).suffix
+
+
+def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
+    """Remove the :func:`atomic_path` temporaries under ``folder`` (recursively) and return
+    them: a process killed while writing (``kill -9`` skips the clean-up) leaves its
+    temporary beside the target, which itself is intact (the old file or none). Call it only
+    when nothing else writes in ``folder`` (e.g. before resuming an interrupted run)."""
+    removed = []
+    for path in sorted(Path(folder).rglob(".*")):
+        if path.is_file() and is_temporary(path.name):
+            with contextlib.suppress(FileNotFoundError):
+                path.unlink()
+                removed.append(path)
+    return removed
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from compskill._io import is_temporary
 from compskill.cli import main
 
 from . import toy
@@ -114,6 +115,8 @@ def _left(run: Path, whole: float) -> float:
 
 
 def _same_run(run: Path, reference: Path) -> None:
+    # a session killed while writing leaves its temporary file; the resume removes it
+    assert not [p for p in run.rglob(".*") if is_temporary(p.name)]
     assert _records(run) == _records(reference)
     _same_skill(_skill(run), _skill(reference))
     assert json.loads((run / "summary.json").read_text())["trials"] == SETTINGS["max_trials"]

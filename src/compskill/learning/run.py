@@ -40,6 +40,7 @@ from compskill._io import (
     json_lines,
     read_json,
     read_text,
+    remove_stale_temporaries,
 )
 from compskill._validation import check_int
 from compskill.data import DemoSet, load_demos
@@ -373,6 +374,7 @@ def learn_run(
     if resume:
         if not (out / "config.json").exists():
             raise FileNotFoundError(f"{out}: not a run folder to resume (no config.json)")
+        remove_stale_temporaries(out)  # what a killed session was writing (the files are intact)
         cfg = run_config(out)
         spec = resolve_task(cfg["task"])
         definition = load_skill(out / "definition.yaml")
