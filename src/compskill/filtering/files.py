@@ -250,7 +250,8 @@ def filter_csv(
     if max_values is not None:
         max_values = check_int(max_values, "max_values", low=1)
     t, Y, names = read_samples_csv(in_path)
-    if max_values is not None and rate_out > 0 and math.isfinite(rate_out):
+    rate_ok = isinstance(rate_out, int | float) and rate_out > 0 and math.isfinite(rate_out)
+    if max_values is not None and rate_ok:  # (a bad rate_out: filter_samples names it)
         n_rows = math.floor((t[-1] - t[0]) * rate_out) + 1
         n_values = n_rows * (1 + 2 * Y.shape[1])
         if n_values > max_values:
