@@ -38,11 +38,34 @@ __all__ = ["HeldFrames", "SegmentTracker"]
 _QUANT_VAR = 1.0 / 12.0
 
 
-class _PlaneBackProjection:
-    """:meth:`PinholeCamera.unproject_to_plane` for one plane, with its constants computed
-    once: it runs at every frame (NaN pixels give NaN points)."""
+class _PlaneView:
+    """What both estimators need of the camera and the plane: the checked plane, the
+    measurement noise there, and the back-projection of a frame's pixels onto it
+    (:meth:`PinholeCamera.unproject_to_plane` with its constants computed once: it runs at
+    every frame; NaN pixels give NaN points)."""
 
-    def __init__(self, cam: Any, point: np.ndarray, normal: np.ndarray) -> None:
+    def __init__(
+        self, camera: Any, plane_point: Any, plane_normal: Any, meas_std: float | None
+    ) -> None:
+        if not isinstance(camera, SegmentCamera):
+            raise TypeError(f"camera: expected a SegmentCamera, got {type(camera).__name__}")
+        point = as_float_array(plane_point, "plane_point", shape=(3,))
+        normal = as_float_array(plane_normal, "plane_normal", shape=(3,))
+        if not np.linalg.norm(normal) > 0:
+            raise ValueError("plane_normal: must be non-zero, got [0, 0, 0]")
+        normal = normal / np.linalg.norm(normal)
+        cam = camera.camera
+        depth = float((point - cam.position) @ cam.direction)
+        if not depth > 0:
+            raise ValueError(
+                f"plane_point: the plane point {point.tolist()} is not in front of the camera"
+            )
+        if meas_std is None:
+            px = math.sqrt(camera.noise_px**2 + (_QUANT_VAR if camera.quantise else 0.0))
+            meas_std = max(px, 0.1) * cam.metres_per_pixel(depth)
+        self.point, self.normal = point, normal
+        self.meas_std = check_real(meas_std, "meas_std", low=0.0, low_open=True)
+        self.shape = (len(camera.segments), 2, 3)
         self._c, self._f = cam._c, cam._f
         self._Rt = cam.rotation.T.copy()
         self._num = float((point - cam.position) @ normal)
@@ -115,14 +138,10 @@ class SegmentTracker:
         q: float | None = None,
         adaptive: bool = True,
     ) -> None:
-        if not isinstance(camera, SegmentCamera):
-            raise TypeError(f"camera: expected a SegmentCamera, got {type(camera).__name__}")
+        self._project = _PlaneView(camera, plane_point, plane_normal, meas_std)
         self.camera = camera
-        self.plane_point = as_float_array(plane_point, "plane_point", shape=(3,))
-        normal = as_float_array(plane_normal, "plane_normal", shape=(3,))
-        if not np.linalg.norm(normal) > 0:
-            raise ValueError("plane_normal: must be non-zero, got [0, 0, 0]")
-        self.plane_normal = normal / np.linalg.norm(normal)
+        self.plane_point, self.plane_normal = self._project.point, self._project.normal
+        self.meas_std = self._project.meas_std
         self.period = check_real(period, "period", low=1e-6, high=1.0)
         if camera.rate * self.period > 1.0 + 1e-9:
             raise ValueError(
@@ -130,19 +149,8 @@ class SegmentTracker:
                 f"Hz at period {self.period:g} s, got {camera.rate:g} Hz"
             )
         self.order = check_int(order, "order", low=0, high=4)
-        depth = float((self.plane_point - camera.camera.position) @ camera.camera.direction)
-        if not depth > 0:
-            raise ValueError(
-                f"plane_point: the plane point {self.plane_point.tolist()} is not in front of "
-                "the camera"
-            )
-        if meas_std is None:
-            px = math.sqrt(camera.noise_px**2 + (_QUANT_VAR if camera.quantise else 0.0))
-            meas_std = max(px, 0.1) * camera.camera.metres_per_pixel(depth)
-        self.meas_std = check_real(meas_std, "meas_std", low=0.0, low_open=True)
-        self._project = _PlaneBackProjection(camera.camera, self.plane_point, self.plane_normal)
         n_points = 2 * len(camera.segments)
-        self._shape = (len(camera.segments), 2, 3)
+        self._shape = self._project.shape
         self._L = math.floor(camera.delay / self.period + 1e-9)
         interval = max(1, round(1.0 / (camera.rate * self.period)))
         model = TaylorModel(self.order, self.period, self._L, interval)
@@ -327,15 +335,11 @@ class HeldFrames:
         plane_normal: Any,
         meas_std: float | None = None,
     ) -> None:
-        # The same checks and defaults as the tracker's (whose filter is never run here).
-        ref = SegmentTracker(
-            camera, plane_point=plane_point, plane_normal=plane_normal, meas_std=meas_std
-        )
+        self._project = _PlaneView(camera, plane_point, plane_normal, meas_std)
         self.camera = camera
-        self.plane_point, self.plane_normal = ref.plane_point, ref.plane_normal
-        self.meas_std = ref.meas_std
-        self._shape = ref._shape
-        self._project = ref._project
+        self.plane_point, self.plane_normal = self._project.point, self._project.normal
+        self.meas_std = self._project.meas_std
+        self._shape = self._project.shape
         self._ready = False
 
     def reset(self, data: mujoco.MjData, rng: np.random.Generator | int | None = None) -> None:
