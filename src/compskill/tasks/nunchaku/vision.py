@@ -203,7 +203,6 @@ class StickVision:
             )
         else:
             self.tracker = HeldFrames(eyes, **plane)
-        self._out = np.zeros(len(CAMERA_OBSERVATION_NAMES))
         self._angles = [math.nan, math.nan]
         self._version = -1
         self._rows: list[list[float]] = []
@@ -249,15 +248,12 @@ class StickVision:
         hand : tuple of 6 float
             ``(x, z, pitch, vx, vz, pitch_rate)`` of the fist from the arm's joint state.
         """
-        o = self._out
         tr = self.tracker
         last = tr.last_capture_time
-        o[14] = time - (self._t0 if math.isnan(last) else last)
+        age = time - (self._t0 if math.isnan(last) else last)
         if not tr.ready:
-            o[:14] = 0.0
-            o[6] = o[13] = UNKNOWN_STD
-            o[15] = 0.0
-            return o.copy()
+            unknown = [0.0] * 6 + [UNKNOWN_STD]
+            return np.array([*unknown, *unknown, age, 0.0])
         if tr.version != self._version:
             self._rows = self._stick_table()
             self._version = tr.version
@@ -285,5 +281,5 @@ class StickVision:
                 rate - hw,
                 std,
             )
-        out += (o[14], 1.0)
+        out += (age, 1.0)
         return np.array(out)
