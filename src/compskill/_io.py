@@ -12,7 +12,7 @@ import json
 import os
 import re
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -197,11 +197,17 @@ def json_lines(text: str, source: str) -> list[tuple[int, Any]]:
     return rows
 
 
-def read_jsonl(path: str | os.PathLike[str], keys: tuple[str, ...] | None = None) -> list[Any]:
+def read_jsonl(
+    path: str | os.PathLike[str],
+    keys: tuple[str, ...] | None = None,
+    types: Mapping[str, tuple[type, ...]] | None = None,
+) -> list[Any]:
     """The JSON value of each non-blank line of the JSON Lines file ``path``.
 
     With ``keys`` (a tuple, possibly empty), each line must be a JSON object holding at least
-    those keys.
+    those keys; with ``types`` (implies ``keys=()``), each object must also hold every field
+    named there with a value of one of its types (``bool`` is not an ``int`` here), checked
+    once every line is known to be an object.
 
     Raises
     ------
@@ -209,13 +215,15 @@ def read_jsonl(path: str | os.PathLike[str], keys: tuple[str, ...] | None = None
         If there is no such file.
     ValueError
         If the file is not UTF-8, a line is not JSON (or is nested past the JSON reader), or,
-        with ``keys``, a line is not an object holding them; the message names the file and
-        the line.
+        with ``keys`` or ``types``, a line is not an object holding them; the message names the
+        file, the line and the field.
     """
     if keys is not None and (
         not isinstance(keys, tuple) or not all(isinstance(k, str) for k in keys)
     ):
         raise TypeError(f"keys: expected a tuple of names, got {keys!r}")
+    if types is not None and keys is None:
+        keys = ()
     path = Path(path)
     rows = json_lines(read_text(path), str(path))
     if keys is not None:
@@ -227,4 +235,11 @@ def read_jsonl(path: str | os.PathLike[str], keys: tuple[str, ...] | None = None
             missing = [k for k in keys if k not in row]
             if missing:
                 raise ValueError(f"{path}: line {number}: missing {', '.join(missing)}")
+    for number, row in rows:
+        for field, allowed in (types or {}).items():
+            value = row.get(field)
+            if not isinstance(value, allowed) or (bool not in allowed and isinstance(value, bool)):
+                want = " or ".join(t.__name__ for t in allowed)
+                got = "missing" if field not in row else f"got {type(value).__name__}"
+                raise ValueError(f"{path}: line {number}: field {field!r}: expected {want}, {got}")
     return [row for _, row in rows]

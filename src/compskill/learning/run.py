@@ -37,9 +37,8 @@ from compskill._io import (
     atomic_path,
     atomic_write_json,
     atomic_write_text,
-    json_lines,
     read_json,
-    read_text,
+    read_jsonl,
     remove_stale_temporaries,
 )
 from compskill._validation import check_int
@@ -460,20 +459,7 @@ def load_records(run: str | os.PathLike[str], name: str = "trials.jsonl") -> lis
     path = Path(run) / name
     if not path.exists():
         return []
-    rows = json_lines(read_text(path), str(path))
-    fields = RECORD_FIELDS.get(name, {})
-    for line, rec in rows:
-        if not isinstance(rec, dict):
-            kind = type(rec).__name__
-            raise ValueError(f"{path}: line {line}: expected a JSON object, got {kind}")
-    for line, rec in rows:
-        for field, types in fields.items():
-            value = rec.get(field)
-            if not isinstance(value, types) or (bool not in types and isinstance(value, bool)):
-                want = " or ".join(t.__name__ for t in types)
-                got = "missing" if field not in rec else f"got {type(value).__name__}"
-                raise ValueError(f"{path}: line {line}: field {field!r}: expected {want}, {got}")
-    return [rec for _, rec in rows]
+    return read_jsonl(path, types=RECORD_FIELDS.get(name, {}))
 
 
 def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
