@@ -155,6 +155,25 @@ def test_task_condition_inputs_name_the_variables_of_eq4():
             Learner(toy.skill(), toy.demos(), spec)
 
 
+def test_learn_conditions_names_the_transitions_eq4_learns():
+    from compskill.learning.tasks import TaskSpec
+
+    spec = TaskSpec(**{**toy.TASK.__dict__, "condition_inputs": {"t1": ("pos", "vel")}})
+
+    def learned(which):
+        cfg = LearnerConfig.from_dict(dict(max_fit_points=80, learn_conditions=which))
+        skill = Learner(toy.skill(), toy.demos(), spec, cfg).learn_from_demonstrations()
+        return skill.net.condition("t1").to_dict()["kind"]
+
+    assert learned(("t1",)) == "prototype"
+    assert learned(("t2",)) == "always"  # t1 not named: its condition stays
+    assert learned(False) == "always"
+    with pytest.raises(ValueError, match=r"policies\.learn_conditions: expected transitions"):
+        learned(("t9",))
+    with pytest.raises(TypeError, match=r"policies\.learn_conditions: expected a bool or"):
+        LearnerConfig.from_dict(dict(learn_conditions="t1"))
+
+
 def test_knots_per_contextual_policy():
     from compskill.petri import skill_from_dict
 

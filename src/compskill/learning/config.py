@@ -77,8 +77,9 @@ class PolicyConfig:
     n_knots : int or dict of str to int, default 10
         Knots of a contextual policy's motion; a dict gives them per policy name, its key
         ``"default"`` (else 10) serving the other policies.
-    learn_conditions : bool, default True
-        Learn the switching conditions from the demonstrations (Eq. (4)).
+    learn_conditions : bool or tuple of str, default True
+        Learn the switching conditions from the demonstrations (Eq. (4)): of every switching
+        transition (True), of none (False), or of the named transitions only.
     add_trial_data : bool, default True
         Successful trials join the policies' data (step 10-11).
     one_rhythm : tuple of str, default ()
@@ -95,7 +96,7 @@ class PolicyConfig:
     gp_noise: float = 0.1
     sample_period: float = 0.01
     n_knots: int | dict[str, int] = 10
-    learn_conditions: bool = True
+    learn_conditions: bool | tuple[str, ...] = True
     add_trial_data: bool = True
     one_rhythm: tuple[str, ...] = ()
     rhythm_gap: float = 0.15
@@ -115,7 +116,18 @@ class PolicyConfig:
                 check_int(k, f"policies.n_knots[{name!r}]", low=2)
         else:
             check_int(self.n_knots, "policies.n_knots", low=2)
-        _bool(self.learn_conditions, "policies.learn_conditions")
+        if not isinstance(self.learn_conditions, bool):
+            value = self.learn_conditions
+            if (
+                isinstance(value, str)
+                or not isinstance(value, (list, tuple))
+                or not all(isinstance(t, str) for t in value)
+            ):
+                raise TypeError(
+                    "policies.learn_conditions: expected a bool or a tuple of transition "
+                    f"names, got {value!r}"
+                )
+            self.learn_conditions = tuple(value)
         _bool(self.add_trial_data, "policies.add_trial_data")
         self.one_rhythm = _names(self.one_rhythm, "policies.one_rhythm")
         check_real(self.rhythm_gap, "policies.rhythm_gap", low=0.0, low_open=True)

@@ -379,10 +379,26 @@ class DemoFitter:
         }
 
     # ------------------------------------------------------------ conditions and critic
-    def learn_conditions(self, net: Any) -> None:
-        """Eq. (4) on every switching transition with condition variables: from the states
-        at which the successful demonstrations fired it, weighted by their scores."""
+    def learn_conditions(self, net: Any, only: Sequence[str] | None = None) -> None:
+        """Eq. (4) on every switching transition with condition variables (or on those of
+        ``only``): from the states at which the successful demonstrations fired it, weighted
+        by their scores.
+
+        Raises
+        ------
+        ValueError
+            If ``only`` names a transition the net does not have.
+        """
+        if only is not None:
+            unknown = [t for t in only if t not in net.transitions]
+            if unknown:
+                raise ValueError(
+                    f"policies.learn_conditions: expected transitions of the net "
+                    f"{list(net.transitions)}, got {unknown}"
+                )
         for j in switching_transitions(net):
+            if only is not None and net.transitions[j] not in only:
+                continue
             if not net.condition(j).variables() and self.condition_vars(net, j) is None:
                 continue
             states, weights = [], []

@@ -192,8 +192,9 @@ class Learner:
         state = self.state
         skill = self.definition.copy()
         net = skill.net
-        if self.config.policies.learn_conditions:
-            self.fitter.learn_conditions(net)
+        which = self.config.policies.learn_conditions
+        if which:
+            self.fitter.learn_conditions(net, None if which is True else which)
         critic = self.fitter.fit_critic(net, skill.control_names)
         self.fitter.keep_one_rhythm(state, net)
         state.skill = None
