@@ -20,11 +20,14 @@ import numpy as np
 
 from compskill.tasks.nunchaku._model import A2, A3, D1, D5
 
-__all__ = ["PITCH0", "WRIST_SHARE", "hand_fk", "hand_ik"]
+__all__ = ["PITCH0", "WORKSPACE", "WRIST_SHARE", "hand_fk", "hand_ik"]
 
 #: Reference pitch (the fist lying forward, palm down) and J6's share of pitch offsets from it.
 PITCH0 = np.pi / 2
 WRIST_SHARE = 0.5
+#: The workspace box of the mentor's fist (x, z in m): it keeps the mentor's search (and its
+#: feedback catch) from "catching" the falling stick far from the body.
+WORKSPACE = np.array([[0.15, 0.8], [0.2, 0.9]])
 
 
 def hand_fk(q: np.ndarray) -> np.ndarray:

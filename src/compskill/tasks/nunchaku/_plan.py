@@ -14,21 +14,24 @@ chain-rolling and regrasp transitions that a contextual policy learns from the s
 trigger.
 
 :func:`rollout` runs a plan from a snapshot of the physics on the mentor's private copy of the
-model, optionally with the release shifted and noise on the joint commands, and returns a
+model, optionally with the release shifted, noise on the joint commands or the catch by
+feedback (:mod:`compskill.tasks.nunchaku._tracking`), and returns a
 :class:`RolloutResult`; :func:`score` turns it into a number in [0, 2] (at least 1 only for a
 successful catch), which the search in :mod:`compskill.tasks.nunchaku._search` maximises.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from compskill.tasks.nunchaku._kinematics import hand_fk, hand_ik
+from compskill.tasks.nunchaku._kinematics import WORKSPACE, hand_fk, hand_ik
 from compskill.tasks.nunchaku._physics import NunchakuPhysics
 from compskill.tasks.nunchaku._swing import DT, track_angles
+from compskill.tasks.nunchaku._tracking import START_FLIP, CatchTracker, stick_state_of
 
 __all__ = [
     "HORIZON",
@@ -47,9 +50,6 @@ HORIZON = 0.8
 #: so that the stick is caught wherever it enters the palm; full grip once caught.
 READY = 0.55
 GRIP_DELAY = 250  # steps from the catch to the full grip (later catches of a replay still fit)
-#: The workspace box of the fist (x, z in m): it keeps the search from "catching" the falling
-#: stick far from the body.
-WORKSPACE = np.array([[0.15, 0.8], [0.2, 0.9]])
 PLAN_NAMES: tuple[str, ...] = (
     "release_delay",
     "close_flip",
@@ -135,6 +135,7 @@ def rollout(
     rng: np.random.Generator | None = None,
     hold: bool = False,
     max_steps: int = 1500,
+    tracker: CatchTracker | None = None,
 ) -> RolloutResult:
     """Run ``plan`` from the snapshot ``state`` until the catch (or a failure).
 
@@ -165,13 +166,21 @@ def rollout(
     hold : bool, default False
         Go on through the hold after the catch (until success) instead of stopping at it.
     max_steps : int, default 1500
+    tracker : CatchTracker, optional
+        Catch by feedback: from a flip of :data:`~compskill.tasks.nunchaku._tracking.START_FLIP`
+        on, the tracker's commands on the true stick state (the mentor's perception) replace
+        the plan's, and the hand cups as tracking starts (``close_step``; the plan's flip rule
+        and ``close_step`` are then not used). Not with ``commands``.
 
     Returns
     -------
     RolloutResult
         With the joint commands sent (``commands``) when the plan was tracked.
     """
+    if tracker is not None and commands is not None:
+        raise ValueError("tracker: a replay of recorded commands cannot also track the stick")
     ph.set_state(state)
+    tracking: float | None = None  # the stick's relative angle to catch at, once tracking
     release_step = max(0, round(plan.release_delay / DT) + release_shift)
     closed_at: int | None = None
     caught: int | None = None
@@ -183,7 +192,11 @@ def rollout(
     for k in range(max_steps):
         if k == release_step:
             hand = 0.0
-        if closed_at is None and k > release_step:
+        if tracker is not None:
+            if tracking is None and ph.phase == "flight" and abs(ph.flip()) >= START_FLIP:
+                tracking = ph.rel0 + math.copysign(2.0 * math.pi, ph.flip())
+                closed_at, hand = k, READY
+        elif closed_at is None and k > release_step:
             if close_step is not None:
                 if k >= close_step:
                     closed_at = k
@@ -195,7 +208,10 @@ def rollout(
             caught is not None and k - caught >= GRIP_DELAY
         ):
             hand = 1.0
-        if commands is None:
+        if tracking is not None:  # after a catch too: the held stick's pose is the fist's
+            cmd = tracker.command(ph.data.qpos[ph._arm_qpos], stick_state_of(ph), tracking)
+            sent.append(cmd)
+        elif commands is None:
             cmd = plan.command(ph, k, caps)
             sent.append(cmd)
         else:

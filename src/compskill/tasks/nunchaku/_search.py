@@ -23,6 +23,7 @@ from the generator passed in.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -35,6 +36,7 @@ from compskill.tasks.nunchaku._plan import (
     rollout,
     score,
 )
+from compskill.tasks.nunchaku._tracking import CatchTracker
 
 __all__ = ["SearchResult", "robust_score", "search_plan"]
 
@@ -61,18 +63,26 @@ def robust_score(
     plan: Plan,
     caps: np.ndarray,
     rng: np.random.Generator,
+    tracker: CatchTracker | None = None,
 ) -> tuple[float, RolloutResult, int, int]:
-    """Robust score of one plan; returns ``(score, nominal, perturbed successes, rollouts)``."""
-    nominal = rollout(ph, state, plan, caps, hold=True)
+    """Robust score of one plan; returns ``(score, nominal, perturbed successes, rollouts)``.
+
+    Without ``tracker`` the perturbed rollouts replay the nominal commands open loop, as an
+    imitator would; with it (a catch by feedback) they run the plan and the tracker again, so
+    the catch reacts to the shifted release and the noise as the mentor's would.
+    """
+    nominal = rollout(ph, state, plan, caps, hold=True, tracker=tracker)
     s = score(nominal, ph.rule.min_flip)
     if not nominal.success:
         return s, nominal, 0, 1
-    # the perturbed rollouts replay the nominal commands open loop, as an imitator would
-    replay = {
-        "commands": nominal.commands,
-        "close_step": nominal.close_step,
-        "grip_step": nominal.catch_step + GRIP_DELAY,
-    }
+    if tracker is None:
+        replay: dict[str, Any] = {
+            "commands": nominal.commands,
+            "close_step": nominal.close_step,
+            "grip_step": nominal.catch_step + GRIP_DELAY,
+        }
+    else:
+        replay = {"tracker": tracker}
     ok = 0
     for shift in (-SHIFT_MS, SHIFT_MS):
         ok += rollout(ph, state, plan, caps, release_shift=shift, **replay).success
@@ -96,6 +106,7 @@ def search_plan(
     population: int = 12,
     n_elite: int = 3,
     target: float | None = None,
+    tracker: CatchTracker | None = None,
 ) -> SearchResult:
     """Search for the plan with the best robust score from a trigger snapshot.
 
@@ -120,6 +131,9 @@ def search_plan(
         Cross-entropy method sizes.
     target : float, optional
         Stop early once a candidate reaches this robust score (the maximum is 2.5).
+    tracker : CatchTracker, optional
+        Catch by feedback (:func:`~compskill.tasks.nunchaku._plan.rollout`): the search then
+        shapes the throw for the tracker's catch.
     """
     lo, hi = plan_bounds()
     floor = 0.02 * (hi - lo)
@@ -135,7 +149,7 @@ def search_plan(
         scores = np.empty(len(thetas))
         for i, th in enumerate(thetas):
             plan = Plan(th, q0, dq0)
-            s, nominal, ok, used = robust_score(ph, state, plan, caps, rng)
+            s, nominal, ok, used = robust_score(ph, state, plan, caps, rng, tracker)
             scores[i] = s
             n_roll += used
             if best is None or s > best.robust:

@@ -22,6 +22,13 @@ release 5 ms earlier or later and under two draws of noise on its joint commands
 therefore depends on the state, as it must: one fixed motion does not transfer between
 swing-ups.
 
+With ``catch="feedback"`` (issue 16) the mentor catches by feedback instead: from a flip of
+240 deg it watches the stick (its own perception: the simulation's true stick state) and moves
+its fist to meet it (:mod:`compskill.tasks.nunchaku._tracking`), within the style's speed
+limits, and the search shapes the throw for that catch. Such a demonstration is recorded on
+``compskill/NunchakuFlip-v1``: its states hold, beside the paper's senses, what the robot's
+camera and predictive filter gave at each tick.
+
 What is recorded is what the robot could learn from: the observations (robot-sensed), the
 commands, the Fig. 5 transition active at each step (``t0`` start, ``t1`` swing, ``t2`` hand
 release, ``t3`` back-palm contact control, ``t4`` regrasp, ``t5`` stop on success, ``t6``/``t7``/
@@ -42,6 +49,7 @@ perturbed catch for a success, else at most 0.5 from how close the stick came to
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -54,7 +62,7 @@ from compskill.data import Demonstration, DemoSet
 from compskill.data.recording import check_env_kwargs, demo_seeds, run_jobs
 from compskill.tasks.nunchaku._library import PLAN_LIBRARY
 from compskill.tasks.nunchaku._physics import NunchakuPhysics
-from compskill.tasks.nunchaku._plan import GRIP_DELAY, PLAN_NAMES, READY, Plan
+from compskill.tasks.nunchaku._plan import GRIP_DELAY, PLAN_NAMES, READY, Plan, rollout
 from compskill.tasks.nunchaku._replay import (
     MENTOR_SPEED_SCALE,
     _shift_release,
@@ -64,9 +72,21 @@ from compskill.tasks.nunchaku._replay import (
     replay,
     replay_on_robot,
 )
-from compskill.tasks.nunchaku._search import search_plan
+from compskill.tasks.nunchaku._search import COMMAND_NOISE, SHIFT_MS, search_plan
 from compskill.tasks.nunchaku._swing import SwingParams, SwingUp, natural_frequency2
-from compskill.tasks.nunchaku.env import ACTION_NAMES, OBSERVATION_NAMES, NunchakuFlipEnv
+from compskill.tasks.nunchaku._tracking import (
+    START_FLIP,
+    CatchTracker,
+    stick_state_of,
+    zone_depth,
+)
+from compskill.tasks.nunchaku.env import (
+    ACTION_NAMES,
+    OBSERVATION_NAMES,
+    NunchakuFlipCameraEnv,
+    NunchakuFlipEnv,
+)
+from compskill.tasks.nunchaku.vision import CAMERA_OBSERVATION_NAMES
 
 __all__ = [
     "DEFAULT_BUDGET",
@@ -79,12 +99,15 @@ __all__ = [
     "mistimed",
     "mistimed_attempts",
     "record_demos",
+    "record_feedback_demos",
     "replay",
     "replay_on_robot",
     "replay_trials",
 ]
 
 STYLES: tuple[str, ...] = ("fast", "back_and_forth")
+#: How the mentor catches (:func:`demonstrate`'s ``catch``).
+CATCHES: tuple[str, ...] = ("plan", "feedback")
 TRANSITION_NAMES: tuple[str, ...] = tuple(f"t{i}" for i in range(9))
 T0, T1, T2, T3, T4, T5, T6, T7, T8 = range(9)
 
@@ -130,6 +153,7 @@ def demonstrate(
     env_kwargs: Mapping[str, Any] | None = None,
     budget: int | None = None,
     margin_check: bool = True,
+    catch: str = "plan",
 ) -> Demonstration:
     """Record one demonstration on the mentor body.
 
@@ -146,6 +170,15 @@ def demonstrate(
     margin_check : bool, default True
         Replay a success with the release shifted by +-5 ms and with command noise, and store
         the outcomes in ``metadata["margin"]``.
+    catch : {"plan", "feedback"}, default "plan"
+        ``"plan"``: the searched plan's fist motion to the end, the hand cupped at its flip
+        angle. ``"feedback"``: the mentor watches the stick and catches it by feedback
+        (:class:`~compskill.tasks.nunchaku._tracking.CatchTracker` on the true stick state,
+        its own perception, from a flip of 240 deg, labelled ``t4``); the search then shapes
+        the throw for that catch, and the demonstration is recorded on
+        ``compskill/NunchakuFlip-v1`` (:class:`NunchakuFlipCameraEnv`, ``env_kwargs["camera"]``
+        its camera), so that its states hold what the robot's camera and filter would have
+        given at each tick. The margin check then replays the plan with the tracker.
 
     Returns
     -------
@@ -153,18 +186,39 @@ def demonstrate(
     """
     seed = check_int(seed, "seed", low=0)
     check_choice(style, "style", STYLES)
+    check_choice(catch, "catch", CATCHES)
     budget = DEFAULT_BUDGET[style] if budget is None else check_int(budget, "budget", low=1)
+    return _perform(seed, style, env_kwargs, budget, margin_check, catch)
+
+
+def _perform(
+    seed: int,
+    style: str,
+    env_kwargs: Mapping[str, Any] | None,
+    budget: int,
+    margin_check: bool,
+    catch: str,
+    theta: np.ndarray | None = None,
+    release_shift: int = 0,
+) -> Demonstration:
+    """:func:`demonstrate`'s recording; with ``theta`` the plan is given (no search) and its
+    release moved by ``release_shift`` steps (a mistimed attempt of a feedback catch)."""
     t_start = time.perf_counter()
     rng = np.random.default_rng(np.random.SeedSequence([seed, STYLES.index(style)]))
     st = _style(style, rng)
     kw = mentor_env_kwargs(env_kwargs)
-    env = NunchakuFlipEnv(**kw)
+    feedback = catch == "feedback"
+    if not feedback and "camera" in kw:
+        raise ValueError('env_kwargs: "camera" is for catch="feedback" (the -v1 observation)')
+    env = NunchakuFlipCameraEnv(**kw) if feedback else NunchakuFlipEnv(**kw)
     obs, info = env.reset(seed=seed)
     ph = env.physics
     mentor_caps = ph.limits.velocity_caps
     robot_caps = _robot_caps(env)
     swing = SwingUp(ph, st.swing, robot_caps if st.robot_limited else mentor_caps)
     plan_caps = robot_caps * 0.95 if st.robot_limited else mentor_caps
+    tracker = CatchTracker(plan_caps, zone_depth(ph)) if feedback else None
+    tracking: float | None = None  # the stick's relative angle to catch at, once tracking
     states, controls, labels = [], [], []
     plan: Plan | None = None
     found = None
@@ -183,31 +237,39 @@ def demonstrate(
                     0.5 * swing.rate**2 / (natural_frequency2(ph) * (np.cos(swing.psi) + 1.0)),
                 )
                 trigger_step = step
-                state = ph.get_state()
+                state = trigger_state = ph.get_state()
                 q0, dq0 = ph.arm_q(), ph.arm_dq()
                 sph = NunchakuPhysics(ph.params, ph.limits, ph.rule)
-                found = search_plan(
-                    sph,
-                    state,
-                    q0,
-                    dq0,
-                    plan_caps,
-                    np.array(PLAN_LIBRARY),
-                    _SPREAD,
-                    rng,
-                    budget=budget,
-                    target=2.0,
-                )
-                plan = Plan(found.theta, q0, dq0)
+                if theta is None:
+                    found = search_plan(
+                        sph,
+                        state,
+                        q0,
+                        dq0,
+                        plan_caps,
+                        np.array(PLAN_LIBRARY),
+                        _SPREAD,
+                        rng,
+                        budget=budget,
+                        target=2.0,
+                        tracker=tracker,
+                    )
+                plan = Plan(found.theta if theta is None else theta, q0, dq0)
                 k = 0
         if plan is not None:
-            if k == round(plan.release_delay / env.dt):
+            if k == max(0, round(plan.release_delay / env.dt) + release_shift):
                 hand = 0.0
-            if close_step is None and ph.phase == "flight" and abs(ph.flip()) >= plan.close_flip:
+            in_flight = close_step is None and ph.phase == "flight"
+            if in_flight and abs(ph.flip()) >= (START_FLIP if feedback else plan.close_flip):
                 close_step, hand = step, READY
+                if feedback:
+                    tracking = ph.rel0 + math.copysign(2.0 * math.pi, ph.flip())
             if catch_step is not None and step - catch_step >= GRIP_DELAY:
                 hand = 1.0
-            cmd = plan.command(ph, k, plan_caps)
+            if tracker is not None and tracking is not None:
+                cmd = tracker.command(ph.arm_q(), stick_state_of(ph), tracking)
+            else:
+                cmd = plan.command(ph, k, plan_caps)
             k += 1
         label = _label(step, plan is not None, ph.phase, close_step is not None)
         action = np.append(cmd, hand)
@@ -227,6 +289,7 @@ def demonstrate(
     success = bool(info["success"])
     demo_meta: dict[str, Any] = {
         "mentor_speed_scale": MENTOR_SPEED_SCALE,
+        "catch": catch,
         "env_kwargs": _jsonable(kw),
         "failure": failure,
         "trigger_step": trigger_step,
@@ -240,15 +303,17 @@ def demonstrate(
     n = len(controls)
     plan_params = np.full((n, len(PLAN_NAMES)), np.nan)
     perturbed_ok = 0
-    if found is not None and trigger_step is not None:
-        theta = found.theta.copy()
+    if plan is not None and trigger_step is not None:
+        chosen = plan.theta.copy()
         # the close rule (a flip angle) is ground truth; the robot learns its timing instead
         close_delay = (close_step - trigger_step) * env.dt if close_step is not None else np.nan
-        theta_recorded = theta.copy()
+        theta_recorded = chosen.copy()
+        theta_recorded[0] += release_shift * env.dt
         theta_recorded[1] = close_delay
         plan_params[trigger_step:] = theta_recorded
+        demo_meta["plan"] = dict(zip(PLAN_NAMES, chosen.tolist(), strict=True))
+    if found is not None:
         perturbed_ok = found.perturbed_successes
-        demo_meta["plan"] = dict(zip(PLAN_NAMES, theta.tolist(), strict=True))
         demo_meta["search"] = {
             "candidates": found.n_candidates,
             "rollouts": found.n_rollouts,
@@ -270,9 +335,44 @@ def demonstrate(
         metadata=demo_meta,
     )
     if margin_check and success:
-        demo.metadata["margin"] = check_margin(demo, env_kwargs)
+        if feedback:
+            demo.metadata["margin"] = _feedback_margin(
+                NunchakuPhysics(ph.params, ph.limits, ph.rule),
+                trigger_state,
+                plan,
+                plan_caps,
+                tracker,
+                rng,
+            )
+        else:
+            demo.metadata["margin"] = check_margin(demo, env_kwargs)
     demo.metadata["record_seconds"] = time.perf_counter() - t_start
     return demo
+
+
+def _feedback_margin(
+    ph: NunchakuPhysics,
+    state: tuple,
+    plan: Plan,
+    caps: np.ndarray,
+    tracker: CatchTracker,
+    rng: np.random.Generator,
+) -> dict[str, bool]:
+    """The feedback catch's margin, in :func:`check_margin`'s keys: the plan and the tracker
+    again from the trigger snapshot ``state`` on the mentor body, with the release 5 ms
+    earlier and later and with white noise on the joint commands (closed loop, as the mentor
+    would catch them; :func:`check_margin` replays a plan's commands open loop)."""
+    out = {
+        f"release_{shift:+d}ms": rollout(
+            ph, state, plan, caps, release_shift=shift, tracker=tracker, hold=True
+        ).success
+        for shift in (-SHIFT_MS, SHIFT_MS)
+    }
+    out["noise"] = rollout(
+        ph, state, plan, caps, noise=COMMAND_NOISE, rng=rng, tracker=tracker, hold=True
+    ).success
+    out["all"] = all(out.values())
+    return out
 
 
 def mistimed(
@@ -284,7 +384,10 @@ def mistimed(
     The swing-up, the fist motion and the cupping are the demonstration's own commands, open
     loop; only the release moves. A release 10 ms off keeps 6-8 of 16 catches
     (``docs/nunchaku_lfd.md``), so these attempts give the critic the failures that the
-    mentor's searched demonstrations rarely show (1 in 32). The plan parameters recorded are
+    mentor's searched demonstrations rarely show (1 in 32). Of a feedback catch
+    (``catch="feedback"``), the mentor performs the demonstration's swing-up and plan again
+    with the release moved, and catches by feedback as it would: its catch reacts to the
+    changed flight. The plan parameters recorded are
     the demonstration's with the release delay moved.
 
     Parameters
@@ -311,6 +414,8 @@ def mistimed(
     shift = check_int(shift_ms, "shift_ms", low=-200, high=200)
     if shift == 0:
         raise ValueError("shift_ms: expected a non-zero shift (0 is the demonstration itself)")
+    if demo.metadata.get("catch") == "feedback":
+        return _mistimed_feedback(demo, shift, env_kwargs)
     trigger = demo.metadata.get("trigger_step")
     if trigger is None or "plan_params" not in demo.extras:
         raise ValueError("demo: expected a demonstration with a trigger and plan parameters")
@@ -360,6 +465,21 @@ def mistimed(
             "plan_param_names": demo.metadata.get("plan_param_names"),
         },
     )
+
+
+def _mistimed_feedback(
+    demo: Demonstration, shift: int, env_kwargs: Mapping[str, Any] | None
+) -> Demonstration:
+    """:func:`mistimed` of a feedback catch: performed again, the release moved."""
+    plan = demo.metadata.get("plan")
+    if not isinstance(plan, Mapping) or demo.style not in STYLES:
+        raise ValueError("demo: expected a feedback demonstration with its plan and style")
+    theta = np.array([plan[name] for name in PLAN_NAMES], dtype=float)
+    attempt = _perform(
+        demo.seed, demo.style, env_kwargs, 1, False, "feedback", theta=theta, release_shift=shift
+    )
+    attempt.metadata.update({"attempt_of": demo.seed, "release_shift_ms": shift})
+    return attempt
 
 
 def _stop_label(info: Mapping[str, Any]) -> int:
@@ -418,9 +538,9 @@ def _jsonable(obj: Any) -> Any:
 
 
 # ---------------------------------------------------------------------- recording
-def _record_job(job: tuple[int, int, str, dict[str, Any], int | None]) -> Demonstration:
-    _, seed, style, env_kwargs, budget = job
-    return demonstrate(seed, style, env_kwargs=env_kwargs, budget=budget)
+def _record_job(job: tuple[int, int, str, dict[str, Any], int | None, str]) -> Demonstration:
+    _, seed, style, env_kwargs, budget, catch = job
+    return demonstrate(seed, style, env_kwargs=env_kwargs, budget=budget, catch=catch)
 
 
 def _mistimed_job(job: tuple[Demonstration, int, dict[str, Any]]) -> Demonstration:
@@ -485,6 +605,14 @@ def replay_trials(
     ]
 
 
+def record_feedback_demos(n_demos: int, seed: int, **kwargs: Any) -> DemoSet:
+    """:func:`record_demos` with ``catch="feedback"`` (its other arguments as ``kwargs``): the
+    demonstrations of the task ``nunchaku_vision`` (``compskill record nunchaku_vision``)."""
+    if "catch" in kwargs:
+        raise TypeError("catch: record_feedback_demos always records catch='feedback'")
+    return record_demos(n_demos, seed, catch="feedback", **kwargs)
+
+
 def _check_shifts(shifts_ms: Sequence[int]) -> list[int]:
     shifts = [check_int(v, "mistimed_ms", low=-200, high=200) for v in shifts_ms]
     if 0 in shifts:
@@ -520,6 +648,7 @@ def record_demos(
     env_kwargs: dict[str, Any] | None = None,
     budget: int | None = None,
     mistimed_ms: Sequence[int] = (),
+    catch: str = "plan",
 ) -> DemoSet:
     """Record ``n_demos`` labelled nunchaku demonstrations in parallel.
 
@@ -545,12 +674,17 @@ def record_demos(
         Also record, for each successful demonstration and each shift, the mentor's attempt
         with the release moved by that many milliseconds (:func:`mistimed`), after the
         demonstrations: labelled attempts, mostly failures, for the critic.
+    catch : {"plan", "feedback"}, default "plan"
+        How the mentor catches (:func:`demonstrate`); ``"feedback"`` records the
+        ``compskill/NunchakuFlip-v1`` observation (the robot's camera view beside its other
+        senses).
 
     Returns
     -------
     DemoSet
-        Task ``"nunchaku"``, the environment's observation and action names, transitions
-        ``t0``..``t8``.
+        Task ``"nunchaku"`` (``"nunchaku_vision"`` for ``catch="feedback"``, with the camera's
+        observation names after the others), the environment's observation and action names,
+        transitions ``t0``..``t8``.
     """
     n_demos = check_int(n_demos, "n_demos", low=1)
     kw = check_env_kwargs(env_kwargs)
@@ -558,15 +692,19 @@ def record_demos(
     if budget is not None:
         budget = check_int(budget, "budget", low=1)
     shifts = _check_shifts(mistimed_ms)
+    check_choice(catch, "catch", CATCHES)
     seeds = demo_seeds(seed, n_demos)
-    jobs = [(i, s, STYLES[i % 2], kw, budget) for i, s in enumerate(seeds)]
+    jobs = [(i, s, STYLES[i % 2], kw, budget, catch) for i, s in enumerate(seeds)]
     demos = run_jobs(_record_job, jobs, workers=workers, progress=progress, desc="nunchaku")
     demos += mistimed_attempts(
         demos, shifts, workers=workers, progress=progress, env_kwargs=env_kwargs
     )
+    names = list(OBSERVATION_NAMES)
+    if catch == "feedback":
+        names += CAMERA_OBSERVATION_NAMES
     return DemoSet(
-        task="nunchaku",
-        state_names=list(OBSERVATION_NAMES),
+        task="nunchaku_vision" if catch == "feedback" else "nunchaku",
+        state_names=names,
         control_names=list(ACTION_NAMES),
         transition_names=list(TRANSITION_NAMES),
         demos=demos,

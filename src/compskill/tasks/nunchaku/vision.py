@@ -44,14 +44,10 @@ import numpy as np
 
 from compskill._validation import check_choice, check_int, check_real
 from compskill.sensing import HeldFrames, PinholeCamera, Segment, SegmentCamera, SegmentTracker
+from compskill.tasks.nunchaku._names import CAMERA_OBSERVATION_NAMES
 
 __all__ = ["CAMERA_OBSERVATION_NAMES", "CameraSettings", "StickVision"]
 
-CAMERA_OBSERVATION_NAMES: tuple[str, ...] = (
-    *(f"stick{s}_{k}" for s in (1, 2) for k in ("x", "z", "angle", "vx", "vz", "rate", "std")),
-    "cam_age",
-    "cam_ready",
-)
 
 #: ``stick{s}_std`` before the filter has an estimate (m).
 UNKNOWN_STD = 1.0
