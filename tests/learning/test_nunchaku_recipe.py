@@ -34,6 +34,31 @@ def test_composite_skill_forms():
         composite_skill("later")
 
 
+def test_vision_skill_throws_until_the_camera_sees_the_flip_and_catches_by_feedback():
+    from compskill.learning.tasks import get_task
+    from compskill.tasks.nunchaku.spec import CATCH_INPUTS
+
+    task = get_task("nunchaku_vision")
+    skill = composite_skill(vision=True)
+    net = skill.net
+    assert skill.name == "nunchaku_flip_vision"
+    assert list(net.state_names) == list(task.observation_names)  # the -v1 observation
+    assert net.transitions == composite_skill().net.transitions  # the same net, Fig. 5
+    t2, t4 = net.transition_info("t2"), net.transition_info("t4")
+    assert net.condition("t2").describe() == "always" and t2.duration == RELEASE_SECONDS
+    assert "stick1_angle" in t2.termination.variables()  # the throw ends at the seen flip
+    assert t4.form == "reactive" and t4.policy == "regrasp"
+    assert set(net.condition("t7").variables()) >= {"stick1_std", "stick1_x", "stick1_z"}
+    assert task.policy_inputs["regrasp"] == CATCH_INPUTS
+    assert set(CATCH_INPUTS) <= set(task.observation_names)
+    cfg = learner_config(vision=True)
+    assert cfg.policies.learn_conditions == ("t4",) and cfg.policies.sample_period == 0.002
+    with pytest.raises(TypeError, match="vision"):
+        composite_skill(vision="yes")
+    with pytest.raises(TypeError, match="vision"):
+        learner_config(vision=1)
+
+
 def test_learner_config_defaults_and_overrides():
     cfg = learner_config()
     assert cfg.policies.one_rhythm == ("swing",) and cfg.exploration.policies == ("release",)

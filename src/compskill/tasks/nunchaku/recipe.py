@@ -22,7 +22,6 @@ These are the choices that the studies measured (``docs/nunchaku_lfd.md`` for th
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 from compskill.data import DemoSet
@@ -36,7 +35,7 @@ from compskill.learning.config import (
 )
 from compskill.petri import SkillDefinition, skill_from_dict
 from compskill.petri.definition import load_skill
-from compskill.tasks.nunchaku.spec import NUNCHAKU, align_demos
+from compskill.tasks.nunchaku.spec import NUNCHAKU, NUNCHAKU_VISION, align_demos
 
 __all__ = [
     "RELEASE_SECONDS",
@@ -53,7 +52,7 @@ RELEASE_SECONDS = 1.5
 RELEASES = ("eq4", "end")
 
 
-def composite_skill(release: str = "end") -> SkillDefinition:
+def composite_skill(release: str = "end", *, vision: bool = False) -> SkillDefinition:
     """The nunchaku skill with the forms the LfD study found to work (module docstring).
 
     Parameters
@@ -61,6 +60,10 @@ def composite_skill(release: str = "end") -> SkillDefinition:
     release : {"end", "eq4"}, default "end"
         When t2 fires before practice: as the swing-up ends (its condition ``always``), or by
         the condition the skill file gives (learned from the trigger states by Eq. (4)).
+    vision : bool, default False
+        The skill ``nunchaku_flip_vision`` of the task ``nunchaku_vision`` (the camera's
+        estimate in the state, t2 throwing until the camera sees a 240 deg flip, t4 a reactive
+        feedback catch) instead of ``nunchaku_flip``; the same changes to t1 and t2.
 
     Returns
     -------
@@ -69,7 +72,9 @@ def composite_skill(release: str = "end") -> SkillDefinition:
     """
     if release not in RELEASES:
         raise ValueError(f"release: expected one of {RELEASES}, got {release!r}")
-    d = load_skill(NUNCHAKU.skill).to_dict()
+    if not isinstance(vision, bool):
+        raise TypeError(f"vision: expected a bool, got {vision!r}")
+    d = load_skill((NUNCHAKU_VISION if vision else NUNCHAKU).skill).to_dict()
     t1 = d["transitions"]["t1"]
     t1["form"] = "contextual"
     # started once: the skill file's self-loop on the wrist force fires at the first
@@ -80,14 +85,17 @@ def composite_skill(release: str = "end") -> SkillDefinition:
     t2["duration"] = RELEASE_SECONDS
     if release == "end":
         t2["condition"] = {"kind": "always"}
-    return skill_from_dict(
-        d, source=f"{Path(NUNCHAKU.skill).stem} (composite, release at {release})"
-    )
+    return skill_from_dict(d, source=f"{d['name']} (composite, release at {release})")
 
 
-def learner_config(**overrides: Any) -> LearnerConfig:
+def learner_config(*, vision: bool = False, **overrides: Any) -> LearnerConfig:
     """The learner's settings for :func:`composite_skill`; ``overrides`` (nested or flat, as
     :meth:`LearnerConfig.from_dict` reads them) replace any of them.
+
+    With ``vision`` (the skill ``composite_skill(vision=True)``), Eq. (4) learns t4's
+    condition from the estimate at which the mentor began to track the stick (the other
+    conditions as below), and the reactive policies keep a sample every 2 ms
+    (``sample_period``): the feedback catch lasts 100-130 ms a demonstration.
 
     ``n_knots`` 300 for the swing (one motion of 1.5 s); ``one_rhythm`` and ``explore`` as the
     module docstring says; Eq. (4) at 3 standard deviations, at least those of every trial's
@@ -102,9 +110,14 @@ def learner_config(**overrides: Any) -> LearnerConfig:
     ValueError
         If an override names no setting.
     """
+    if not isinstance(vision, bool):
+        raise TypeError(f"vision: expected a bool, got {vision!r}")
     recipe = LearnerConfig(
         policies=PolicyConfig(
-            n_knots={"swing": 300, "default": 10}, one_rhythm=("swing",), learn_conditions=False
+            n_knots={"swing": 300, "default": 10},
+            one_rhythm=("swing",),
+            learn_conditions=("t4",) if vision else False,
+            sample_period=0.002 if vision else 0.01,
         ),
         exploration=ExplorationConfig(policies=("release",)),
         adaptation=AdaptationConfig(

@@ -17,7 +17,7 @@ Safety
     [0, 1]). A trial stops when a moving joint (J2, J3, J4, J6) comes within 0.05 rad of its
     +-3.05 rad range, or turns faster than 1.5 times its speed cap (the servos overshoot their
     cap by 15-20 % under load; beyond 1.5x the physics has gone wrong). The fist's workspace box
-    of the mentor (:data:`compskill.tasks.nunchaku._plan.WORKSPACE`) is not a bound here: the
+    of the mentor (:data:`compskill.tasks.nunchaku._kinematics.WORKSPACE`) is not a bound here: the
     fist's position is not a state variable (it is a function of the sensed joint angles, which
     :class:`~compskill.runtime.safety.SafetyLimits` cannot express).
 Waiting
@@ -60,11 +60,13 @@ from compskill.runtime.safety import SafetyLimits
 
 if TYPE_CHECKING:
     from compskill.data import DemoSet
-from compskill.tasks.nunchaku._names import OBSERVATION_NAMES
+from compskill.tasks.nunchaku._names import CAMERA_OBSERVATION_NAMES, OBSERVATION_NAMES
 
 __all__ = [
+    "CATCH_INPUTS",
     "JOINT_MARGIN",
     "NUNCHAKU",
+    "NUNCHAKU_VISION",
     "SPEED_FACTOR",
     "NunchakuJudge",
     "align_demos",
@@ -198,6 +200,39 @@ NUNCHAKU = TaskSpec(
     continue_motion=("swing",),
     demo="compskill.tasks.nunchaku.demo",
     report="compskill.tasks.nunchaku.report:write_nunchaku_media",
+)
+
+
+#: What the feedback catch (t4 of ``nunchaku_flip_vision``) reads: the camera's estimate of
+#: stick 1 relative to the fist and the moving joints' angles and speeds, from which the fist's
+#: own pose and motion follow (a previous study of the project: a reactive GP on these imitates
+#: the mentor's tracking law).
+CATCH_INPUTS: tuple[str, ...] = (
+    *(f"stick1_{k}" for k in ("x", "z", "angle", "vx", "vz", "rate")),
+    *_ARM,
+)
+
+#: The nunchaku seen by a camera (issue 16): ``compskill/NunchakuFlip-v1`` (the paper's senses
+#: and the camera's estimate of the sticks), the skill ``nunchaku_flip_vision`` (t2 throws
+#: until the camera sees a 240 deg flip, t4 catches by feedback on the estimate, t7 stops on a
+#: lost stick), the mentor's demonstrations caught by feedback
+#: (``record_demos(catch="feedback")``); Eq. (4) learns t4's condition on the estimated flip
+#: angle and rate. Everything else is :data:`NUNCHAKU`'s.
+NUNCHAKU_VISION = TaskSpec(
+    name="nunchaku_vision",
+    env_id="compskill/NunchakuFlip-v1",
+    env_kwargs={"max_time": 5.0},
+    observation_names=(*OBSERVATION_NAMES, *CAMERA_OBSERVATION_NAMES),
+    policy_inputs={**NUNCHAKU.policy_inputs, "regrasp": CATCH_INPUTS},
+    skill=str(Path(__file__).with_name("nunchaku_flip_vision.yaml")),
+    safety=_nunchaku_safety,
+    judge=_nunchaku_judge,
+    max_seconds=5.0,
+    record="compskill.tasks.nunchaku.mentor:record_feedback_demos",
+    condition_inputs={"t2": _RELEASE_TRIGGER, "t4": ("stick1_angle", "stick1_rate")},
+    primitives=dict(NUNCHAKU.primitives),
+    idle_control=NUNCHAKU.idle_control,
+    continue_motion=NUNCHAKU.continue_motion,
 )
 
 
