@@ -67,8 +67,9 @@ def test_nunchaku_study_quick(tmp_path, study):
 
 @pytest.mark.experiments
 @pytest.mark.timeout(1800)
-def test_practice_then_release_moment_quick(tmp_path):
-    """The practice study's learned skill is the release-moment study's input."""
+def test_practice_then_skill_studies_quick(tmp_path):
+    """The practice study's learned skill is the release-moment and feedback-catch studies'
+    input."""
     out = run_quick(
         "nunchaku_practice.py", tmp_path, "--json", "practice.json", "--save-skill", "skill"
     )
@@ -80,3 +81,17 @@ def test_practice_then_release_moment_quick(tmp_path):
     assert "release moment" in out
     rules = [r["rule"] for r in records(tmp_path / "release.json")]
     assert rules[0] == "release as the swing-up ends (0 ms)"
+    out = run_quick(
+        "nunchaku_feedback_catch.py", tmp_path, "--skill", "skill", "--json", "catch.json"
+    )
+    rows = records(tmp_path / "catch.json")
+    assert rows[0]["mode"] == "open_loop" and rows[-1]["mode"] == "gp_relabelled"
+    assert all(r["success"].endswith("/4") for r in rows)  # --quick: 4 starts a mode
+    run_quick(
+        "nunchaku_feedback_catch.py",
+        tmp_path,
+        *("--skill", "skill", "--sweep", "--json", "sweep.json", "--plot", "sweep.png"),
+    )
+    rows = records(tmp_path / "sweep.json")
+    assert rows[0]["mode"] == "true state" and len(rows) == 3  # --quick: 3 cameras
+    assert (tmp_path / "sweep.png").stat().st_size > 0
