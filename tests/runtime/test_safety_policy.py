@@ -25,6 +25,28 @@ def test_filter_respects_range_and_rate(u, rate):
         prev = out
 
 
+@given(
+    st.lists(st.lists(st.floats(-100, 100), min_size=3, max_size=3), min_size=1, max_size=5),
+    st.one_of(st.none(), st.floats(0.0, 500.0)),
+)
+def test_filter_is_the_range_clip_of_the_rate_clip(us, rate):
+    """Each output is np.clip to the rate limit around the previous output, then to the range;
+    the count of clipped controls counts the outputs that differ from their input."""
+    low, high = np.array([-1.0, -2.0, 0.0]), np.array([1.0, 2.0, 0.0])
+    limits = SafetyLimits(low, high, max_rate=None if rate is None else [rate] * 3)
+    layer = SafetyLayer(limits, ["a"], dt=1e-3)
+    layer.reset()
+    prev, clipped = np.zeros(3), 0
+    for u in map(np.array, us):
+        want = u if rate is None else np.clip(u, prev - rate * 1e-3, prev + rate * 1e-3)
+        want = np.clip(want, low, high)
+        clipped += not np.array_equal(want, u)
+        out = layer.filter(u)
+        assert np.array_equal(out, want)
+        prev = out.copy()
+    assert layer.n_clipped == clipped
+
+
 def test_check_names_variable():
     layer = SafetyLayer(SafetyLimits([-1], [1], state_bounds={"x": (-0.5, 0.5)}), ["v", "x"], 1e-3)
     assert layer.check(np.array([9.0, 0.1])) is None

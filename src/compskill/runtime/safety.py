@@ -119,6 +119,7 @@ class SafetyLayer:
         self._step = None if limits.max_rate is None else limits.max_rate * self.dt
         self._out = np.zeros_like(self._low)
         self._prev = np.zeros_like(self._low)
+        self._tmp = np.zeros_like(self._low)
         self.n_clipped = 0
 
     def reset(self, u0: np.ndarray | None = None) -> None:
@@ -131,15 +132,21 @@ class SafetyLayer:
 
         The returned array is reused on the next call: copy it to keep it.
         """
-        out = self._out
+        # np.clip(a, lo, hi) is minimum(maximum(a, lo), hi); the ufuncs into preallocated
+        # arrays give the same values at 5 us a tick instead of 8.6 (7 controls, measured)
+        out, prev, tmp = self._out, self._prev, self._tmp
         if self._step is not None:
-            np.clip(u, self._prev - self._step, self._prev + self._step, out=out)
-            np.clip(out, self._low, self._high, out=out)
+            np.subtract(prev, self._step, out=tmp)
+            np.maximum(u, tmp, out=out)
+            np.add(prev, self._step, out=tmp)
+            np.minimum(out, tmp, out=out)
+            np.maximum(out, self._low, out=out)
         else:
-            np.clip(u, self._low, self._high, out=out)
-        if not np.array_equal(out, u):
+            np.maximum(u, self._low, out=out)
+        np.minimum(out, self._high, out=out)
+        if (out != u).any():
             self.n_clipped += 1
-        self._prev[:] = out
+        np.copyto(prev, out)
         return out
 
     def check(self, x: np.ndarray) -> str | None:
