@@ -62,13 +62,13 @@ def demo_parser(description: str, *, demos: int, seed: int) -> argparse.Argument
 
 
 def load_or_record(
-    args: argparse.Namespace, mistimed_ms: tuple[int, ...] = ()
+    args: argparse.Namespace, mistimed_ms: tuple[int, ...] = (), catch: str = "plan"
 ) -> tuple[DemoSet, float]:
     """The demonstrations of ``--demos-file`` if it exists, else ``--demos`` recorded with the
     simulated mentor (seed ``--seed``, ``--mentor-budget``; with ``--quick`` at most
     :data:`QUICK_DEMOS` and the budget :data:`QUICK_BUDGET`; and the mentor's attempts with the
-    release moved by ``mistimed_ms``; saved to ``--demos-file`` if given); and the seconds the
-    recording took (nan when loaded)."""
+    release moved by ``mistimed_ms``; caught as ``catch`` says, ``record_demos``'s; saved to
+    ``--demos-file`` if given); and the seconds the recording took (nan when loaded)."""
     from compskill.tasks.nunchaku.mentor import record_demos
 
     budget = args.mentor_budget
@@ -80,7 +80,12 @@ def load_or_record(
         return load_demos(path), math.nan
     t0 = time.perf_counter()
     demos = record_demos(
-        args.demos, args.seed, workers=args.workers, budget=budget, mistimed_ms=mistimed_ms
+        args.demos,
+        args.seed,
+        workers=args.workers,
+        budget=budget,
+        mistimed_ms=mistimed_ms,
+        catch=catch,
     )
     took = time.perf_counter() - t0
     if path is not None:

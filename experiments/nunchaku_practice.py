@@ -22,6 +22,12 @@ and the learned skill are evaluated on the same fresh seeds (``--eval``), and so
 policies with t2 fired as the swing-up ends, also on a nunchaku whose stick mass or chain
 length is 10 % lower or higher (``--robust`` seeds each).
 
+With ``--vision`` the same recipe runs on the robot's camera: the task ``nunchaku_vision``
+(``compskill/NunchakuFlip-v1``), its net ``nunchaku_flip_vision`` (t2 throws until the camera
+sees a 240 deg flip, t4 a reactive catch on the estimate with its condition learned by
+Eq. (4)) and the mentor's feedback demonstrations (``record_demos(..., catch="feedback")``;
+a ``--demos-file`` must hold such a set).
+
 Usage::
 
     python experiments/nunchaku_practice.py --demos 32 --seed 2027 --release end \\
@@ -54,7 +60,7 @@ from compskill.tasks.nunchaku.recipe import (
     learner_config,
     practice_demos,
 )
-from compskill.tasks.nunchaku.spec import NUNCHAKU
+from compskill.tasks.nunchaku.spec import NUNCHAKU, NUNCHAKU_VISION
 
 
 def _rate(results) -> dict[str, Any]:
@@ -78,6 +84,9 @@ def main(argv: list[str] | None = None) -> int:
         "length 10 %% either way; 0: skip)",
     )
     parser.add_argument("--swing-knots", type=int, default=300)
+    parser.add_argument(
+        "--vision", action="store_true", help="the task nunchaku_vision (module docstring)"
+    )
     parser.add_argument("--release", choices=("eq4", "end"), default="end")
     parser.add_argument(
         "--t1-extra-ms",
@@ -167,13 +176,16 @@ def main(argv: list[str] | None = None) -> int:
         # fewer demonstrations (load_or_record): mistimed attempts give the critic its failures
         args.mistimed = args.mistimed or ",".join(map(str, QUICK_MISTIMED))
     t0 = time.perf_counter()
+    base = NUNCHAKU_VISION if args.vision else NUNCHAKU
     if args.continue_motion is not None or args.hold_still:
         # the task by name, as the trials' workers look it up
         goes_on = False if args.hold_still else (tuple(args.continue_motion) or True)
-        register_task(dataclasses.replace(NUNCHAKU, continue_motion=goes_on))
-    task = get_task(NUNCHAKU.name)
-    raw, _ = load_or_record(args)
-    skill_def = composite_skill(args.release)
+        register_task(dataclasses.replace(base, continue_motion=goes_on))
+    task = get_task(base.name)
+    raw, _ = load_or_record(args, catch="feedback" if args.vision else "plan")
+    if raw.task != task.name:
+        parser.error(f"--demos-file: expected demonstrations of {task.name}, got {raw.task}")
+    skill_def = composite_skill(args.release, vision=args.vision)
     shifts = [int(v) for v in args.mistimed.split(",") if v.strip()]
     demos = practice_demos(
         raw,
@@ -182,6 +194,8 @@ def main(argv: list[str] | None = None) -> int:
         workers=args.workers,
         transition_names=list(skill_def.net.transitions),
     )
+    # "end": t2 starts from "always"; with the camera Eq. (4) learns t4's condition too
+    learned = (("t2",) if args.release == "eq4" else ()) + (("t4",) if args.vision else ())
     config = learner_config(
         n_knots={"swing": args.swing_knots, "default": 10},
         explore=("release", "swing") if args.explore_swing else ("release",),
@@ -190,7 +204,8 @@ def main(argv: list[str] | None = None) -> int:
         condition_n_std=args.condition_n_std,
         condition_spread=args.condition_spread,
         blame=args.blame,
-        learn_conditions=args.release == "eq4",  # "end": t2 starts from "always"
+        learn_conditions=learned or False,
+        vision=args.vision,
         max_trials=args.trials,
         decision_period=args.decision_period,
         workers=args.workers,
