@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.compskill-installed
 DEMO_OUT ?= runs/demo
 
-.PHONY: demo demo-pendulum test test-experiments lint venv clean
+.PHONY: demo demo-vision demo-pendulum test test-experiments lint venv clean
 
 venv: $(STAMP)
 
@@ -19,6 +19,10 @@ $(STAMP): pyproject.toml constraints.txt
 # The nunchaku flip end to end; the README's results table and GIF are regenerated from it.
 demo: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/compskill demo --out $(DEMO_OUT) --force --readme README.md
+
+# The nunchaku flip on the robot's camera (issue 16): the task nunchaku_vision.
+demo-vision: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/compskill demo --vision --out runs/demo-vision --force
 
 # The inverted-pendulum swing-up, the earlier main job.
 demo-pendulum: $(STAMP)

@@ -111,5 +111,10 @@ def test_nunchaku_demo_rejects_bad_arguments(tmp_path, capsys):
 
     other = toy.demos(3).save(tmp_path / "reach.h5")
     assert main(["demo", "--out", str(out), "--demos-file", str(other)]) == 2
-    assert "expected nunchaku demonstrations, got task 'reach'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "expected nunchaku demonstrations" in err and "got task 'reach'" in err
+    # the camera's job learns from the mentor's feedback catches only
+    assert main(["demo", "--vision", "--out", str(out), "--demos-file", str(other)]) == 2
+    err = capsys.readouterr().err
+    assert "expected nunchaku_vision demonstrations" in err and "catch='feedback'" in err
     assert not out.exists()

@@ -16,6 +16,12 @@ mentor's grades), evaluate it with its baselines on the same fresh seeds, and re
   typical failure, ``report.md`` (tables, the adaptation log) and ``summary.json``.
 
 With ``--readme`` the README's results table and its GIF are regenerated from this run.
+
+With ``--vision`` (``make demo-vision``) the same job runs on the robot's camera: the task
+``nunchaku_vision`` (``compskill/NunchakuFlip-v1``: the camera and the predictive filter in
+the observation), its net ``nunchaku_flip_vision`` (t4 a reactive catch on the estimate, its
+condition learned by Eq. (4)) and the mentor's feedback demonstrations
+(``record_demos(..., catch="feedback")``; ``docs/nunchaku_feedback.md``).
 """
 
 from __future__ import annotations
@@ -45,6 +51,7 @@ DEFAULTS: dict[str, Any] = {
     "styles": ("back_and_forth", "fast"),
     "explore_swing": True,
     "mistimed_ms": (-15, 15),
+    "vision": False,
 }
 
 
@@ -88,6 +95,15 @@ def add_arguments(group: Any) -> None:
         default=None,
         help="the swing-up tries the demonstrations' rhythms (within each style) in practice "
         f"(default: {'on' if DEFAULTS['explore_swing'] else 'off'})",
+    )
+    g.add_argument(
+        "--vision",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="the robot sees the nunchaku: the task nunchaku_vision (compskill/NunchakuFlip-v1, "
+        "the camera and the predictive filter; the net nunchaku_flip_vision, whose t4 catches "
+        "by feedback on the estimate), learned from the mentor's feedback demonstrations "
+        f"(default: {'on' if DEFAULTS['vision'] else 'off'}: the paper's senses)",
     )
     g.add_argument(
         "--demos-file",
@@ -140,6 +156,13 @@ def _bar(total: int, desc: str) -> Any:
     return tqdm(total=total, desc=desc, unit="trial", file=sys.stderr)
 
 
+def _spec(args: argparse.Namespace) -> Any:
+    """The task the job learns: ``nunchaku`` (the paper's senses) or ``nunchaku_vision``."""
+    from compskill.tasks.nunchaku.spec import NUNCHAKU, NUNCHAKU_VISION
+
+    return NUNCHAKU_VISION if args.vision else NUNCHAKU
+
+
 def _check(args: argparse.Namespace) -> str | None:
     for name in ("demos", "trials"):
         if getattr(args, name) < 1:
@@ -173,7 +196,6 @@ def run(args: argparse.Namespace) -> int:
         learner_config,
         practice_demos,
     )
-    from compskill.tasks.nunchaku.spec import NUNCHAKU
 
     problem = _check(args)
     if problem:
@@ -181,19 +203,26 @@ def run(args: argparse.Namespace) -> int:
         return 2
     t0 = time.perf_counter()
     out = Path(args.out)
+    spec = _spec(args)
+    catch = "feedback" if args.vision else "plan"
     if args.demos_file is not None:
         print(f"[1/5] loading the demonstrations of {args.demos_file}")
         recorded = load_demos(args.demos_file)
-        if recorded.task != NUNCHAKU.name:
+        if recorded.task != spec.name:
             print(
-                f"compskill demo: --demos-file: expected nunchaku demonstrations, got task "
-                f"{recorded.task!r}",
+                f"compskill demo: --demos-file: expected {spec.name} demonstrations "
+                f"(record_demos(..., catch={catch!r})), got task {recorded.task!r}",
                 file=sys.stderr,
             )
             return 2
     else:
-        print(f"[1/5] recording {args.demos} demonstrations of the nunchaku flip (the mentor)")
-        recorded = record_demos(args.demos, args.seed, workers=args.workers, progress=True)
+        print(
+            f"[1/5] recording {args.demos} demonstrations of the nunchaku flip (the mentor, "
+            f"catch: {catch})"
+        )
+        recorded = record_demos(
+            args.demos, args.seed, workers=args.workers, progress=True, catch=catch
+        )
     prepare_run_folder(out, overwrite=args.force)  # after the checks: bad input writes nothing
     recorded.save(out / "recorded_demos.h5")
     by_style = Counter(d.style for d in recorded)
@@ -202,7 +231,7 @@ def run(args: argparse.Namespace) -> int:
         f"      {len(recorded.successes)}/{len(recorded)} successful on the mentor's body; "
         + ", ".join(f"{s} {ok_style[s]}/{n}" for s, n in sorted(by_style.items()))
     )
-    skill_def = composite_skill()
+    skill_def = composite_skill(vision=args.vision)
     styles = tuple(args.styles)
     demos = practice_demos(
         recorded,
@@ -228,6 +257,7 @@ def run(args: argparse.Namespace) -> int:
     )
     grade = MentorGrade()
     config = learner_config(
+        vision=args.vision,
         max_trials=args.max_trials,
         seed=args.seed,
         workers=args.workers,
@@ -244,7 +274,7 @@ def run(args: argparse.Namespace) -> int:
         bar.set_postfix(caught=f"{caught[True]}/{caught.total()}")
 
     learner = learn_run(
-        skill_def, demos, NUNCHAKU.name, out, config=config, human=grade, progress=practice
+        skill_def, demos, spec.name, out, config=config, human=grade, progress=practice
     )
     bar.close()
     recs = learner.records
@@ -307,8 +337,8 @@ def _baselines_and_robustness(
     from compskill.petri.definition import load_skill
     from compskill.tasks.nunchaku.env import NunchakuFlipEnv
     from compskill.tasks.nunchaku.mentor import replay_trials
-    from compskill.tasks.nunchaku.spec import NUNCHAKU
 
+    spec = _spec(args)
     seeds = evaluation_seeds(args.seed + 1, args.trials)  # evaluate_run's trials
     dp = learner.config.practice.decision_period
     rows: list[dict] = []
@@ -353,8 +383,8 @@ def _baselines_and_robustness(
             f"      LfD-only with the skill file's own forms (per-step swing-up), "
             f"{args.forms_trials} seeds"
         )
-        file_skill = load_skill(NUNCHAKU.skill)
-        lfd = Learner(file_skill, learner.demos, NUNCHAKU, _file_forms_config(learner))
+        file_skill = load_skill(spec.skill)
+        lfd = Learner(file_skill, learner.demos, spec, _file_forms_config(learner, args.vision))
         skill = lfd.learn_from_demonstrations()
         bar = _bar(args.forms_trials, "skill-file forms")
         ev = evaluate_skill(
@@ -398,13 +428,15 @@ def _baselines_and_robustness(
     return result
 
 
-def _file_forms_config(learner: Any) -> Any:
+def _file_forms_config(learner: Any, vision: bool = False) -> Any:
     """The learner's settings for the skill file's own forms: the same, without one_rhythm
     and explore (which name policies those forms do not have), conditions learned by Eq. (4)
-    from the demonstrations (the skill file's t2 is a threshold to learn)."""
+    from the demonstrations (the skill file's t2 is a threshold to learn; with ``vision``, t2's
+    and t4's: the vision net's t3 never fires in a demonstration, so it has none to learn)."""
+    learned = ("t2", "t4") if vision else True
     return learner.config.replace(
         {
-            "policies": {"one_rhythm": (), "learn_conditions": True},
+            "policies": {"one_rhythm": (), "learn_conditions": learned},
             "exploration": {"policies": ()},
             "practice": {"max_trials": 0},
         }
