@@ -18,10 +18,11 @@ BUDGET = 8
 
 
 @functools.cache
-def _recorded(seed: int, style: str) -> Demonstration:
-    return demonstrate(seed, style, budget=BUDGET, margin_check=False)
+def _recorded(seed: int, style: str, catch: str) -> Demonstration:
+    return demonstrate(seed, style, budget=BUDGET, margin_check=False, catch=catch)
 
 
-def demonstration(seed: int, style: str = "back_and_forth") -> Demonstration:
-    """``demonstrate(seed, style, budget=BUDGET, margin_check=False)``, recorded once."""
-    return copy.deepcopy(_recorded(seed, style))
+def demonstration(seed: int, style: str = "back_and_forth", catch: str = "plan") -> Demonstration:
+    """``demonstrate(seed, style, budget=BUDGET, margin_check=False, catch=catch)``, recorded
+    once."""
+    return copy.deepcopy(_recorded(seed, style, catch))

@@ -118,3 +118,30 @@ def test_nunchaku_demo_rejects_bad_arguments(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "expected nunchaku_vision demonstrations" in err and "catch='feedback'" in err
     assert not out.exists()
+
+
+@pytest.mark.slow
+def test_nunchaku_demo_on_the_camera_runs_the_whole_job(tmp_path):
+    """``--vision``: the task nunchaku_vision from feedback demonstrations, end to end."""
+    from compskill.learning.skill import LearnedSkill
+    from compskill.tasks.nunchaku.env import NunchakuFlipCameraEnv
+    from compskill.tasks.nunchaku.vision import CAMERA_OBSERVATION_NAMES
+
+    demos = [demonstration(s, catch="feedback") for s in (3, 5, 8)]
+    demos.append(demonstration(4, "fast", catch="feedback"))
+    names = list(NunchakuFlipCameraEnv().observation_names)
+    path = DemoSet(
+        "nunchaku_vision", names, list(ACTION_NAMES), list(TRANSITION_NAMES), demos
+    ).save(tmp_path / "feedback.h5")
+    out = tmp_path / "demo"
+    argv = ["demo", "--vision", "--out", str(out), "--demos-file", str(path), "--no-video"]
+    argv += ["--max-trials", "3", "--trials", "3", "--robust", "0", "--forms-trials", "2"]
+    assert main([*argv, "--mentor-trials", "2", "--workers", "2"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["task"] == "nunchaku_vision" and summary["eval_trials"] == 3
+    assert len(summary["lfd_only_by_form"]) == 2  # the vision net's own forms learn too
+    config = json.loads((out / "config.json").read_text())["learner"]["policies"]
+    assert config["learn_conditions"] == ["t4"]  # t4's condition on the estimate, by Eq. (4)
+    skill = LearnedSkill.load(out / "skill")
+    assert skill.task == "nunchaku_vision"
+    assert set(CAMERA_OBSERVATION_NAMES) <= set(skill.net.state_names)
