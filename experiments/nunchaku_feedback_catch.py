@@ -61,7 +61,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _common import demo_parser, print_table, write_json
+from _common import demo_parser, load_or_record, print_table, write_json
 
 MODES = (
     "open_loop",
@@ -84,9 +84,11 @@ _CACHE: dict[tuple, object] = {}
 class _SwappedCatch:
     """The skill's release policy, with the catch from a flip of 240 deg on replaced."""
 
-    def __init__(self, inner, mode, names, physics, tracker, gp) -> None:
+    gp = None  # the GP modes' policy, set for each trial (``_trial``)
+
+    def __init__(self, inner, mode, names, physics, tracker) -> None:
         self.inner, self.mode, self.ph = inner, mode, physics
-        self.tracker, self.gp = tracker, gp
+        self.tracker = tracker
         self.extras_key = getattr(inner, "extras_key", None)
         ix = {n: i for i, n in enumerate(names)}
         self.view = [ix[n] for n in _VIEW]
@@ -185,7 +187,7 @@ def _executor(skill_dir: str, mode: str, camera: tuple = ()):
     ph = env.physics
     tracker = CatchTracker(ph.limits.velocity_caps * 0.95, zone_depth(ph))
     policies = {name: pm.runtime(names) for name, pm in skill.policies.items()}
-    policies["release"] = _SwappedCatch(policies["release"], mode, names, ph, tracker, None)
+    policies["release"] = _SwappedCatch(policies["release"], mode, names, ph, tracker)
     settings = skill.executor_kwargs()
     ex = SkillExecutor(
         net,
@@ -246,7 +248,6 @@ def flight_bandwidth(ends: np.ndarray, dt: float = 1e-3, share: float = 0.95) ->
 def fit_catch_gp(demos, *, stride: int, n_subset: int, seed: int):
     """The reactive catch policy: a GP from :data:`GP_INPUTS` to the moving joints' commands,
     on every ``stride``-th ``t4`` step of the successful ``back_and_forth`` demonstrations."""
-    from compskill.gp import GPPolicy
 
     names = list(demos.state_names)
     missing = [n for n in GP_INPUTS if n not in names]
@@ -265,23 +266,25 @@ def fit_catch_gp(demos, *, stride: int, n_subset: int, seed: int):
             U.append(d.controls[rows][:, _MOVING])
     if not X:
         raise ValueError("demos: no successful back_and_forth demonstration to learn from")
-    X, U = np.vstack(X), np.vstack(U)
-    m = min(n_subset, len(X))
-    gp = GPPolicy(ard=True, n_subset=m, random_state=seed).fit(X, U)
+    return _fit_gp(np.vstack(X), np.vstack(U), n_subset, seed)
+
+
+def _fit_gp(X: np.ndarray, U: np.ndarray, n_subset: int, seed: int):
+    """The catch GP's form (ARD, RRQR subset of at most ``n_subset``) on ``X -> U``; its rows."""
+    from compskill.gp import GPPolicy
+
+    gp = GPPolicy(ard=True, n_subset=min(n_subset, len(X)), random_state=seed).fit(X, U)
     return gp, len(X)
 
 
 def fit_rows_gp(rows: list[np.ndarray], *, stride: int, n_subset: int, seed: int):
     """The reactive catch policy from the robot's own flights: a GP from :data:`GP_INPUTS` to
     the tracker's commands of the moving joints, on every ``stride``-th labelled tick."""
-    from compskill.gp import GPPolicy
-
-    data = np.vstack([r[::stride] for r in rows if r is not None and len(r)])
-    if not len(data):
+    kept = [r[::stride] for r in rows if r is not None and len(r)]
+    if not kept:
         raise ValueError("rows: no labelled catching tick to learn from")
-    X, U = data[:, : len(GP_INPUTS)], data[:, len(GP_INPUTS) :]
-    gp = GPPolicy(ard=True, n_subset=min(n_subset, len(X)), random_state=seed).fit(X, U)
-    return gp, len(X)
+    data = np.vstack(kept)
+    return _fit_gp(data[:, : len(GP_INPUTS)], data[:, len(GP_INPUTS) :], n_subset, seed)
 
 
 def _relabelled_gp(args, workers) -> tuple[object, list[dict]]:
@@ -421,28 +424,12 @@ def main(argv=None) -> int:
     if args.train_seed == args.eval_seed:
         parser.error("--train-seed: must differ from --eval-seed (train on other starts)")
 
-    from compskill.data import load_demos
     from compskill.learning.run import evaluation_seeds
     from compskill.parallel import map_jobs
-    from compskill.tasks.nunchaku.mentor import record_demos
 
     gp, n_rows, took = None, 0, math.nan
     if "gp_camera" in args.modes and not args.sweep:
-        path = Path(args.demos_file) if args.demos_file else None
-        if path is not None and path.exists():
-            demos = load_demos(path)
-        else:
-            t0 = time.perf_counter()
-            demos = record_demos(
-                min(args.demos, 6) if args.quick else args.demos,
-                args.seed,
-                workers=args.workers,
-                budget=8 if args.quick else args.mentor_budget,
-                catch="feedback",
-            )
-            took = time.perf_counter() - t0
-            if path is not None:
-                demos.save(path)
+        demos, took = load_or_record(args, catch="feedback")
         gp, n_rows = fit_catch_gp(demos, stride=args.stride, n_subset=args.n_subset, seed=0)
     gps, history = {"gp_camera": gp}, []
     if "gp_relabelled" in args.modes and not args.sweep:
