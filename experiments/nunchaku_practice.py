@@ -194,8 +194,10 @@ def main(argv: list[str] | None = None) -> int:
         workers=args.workers,
         transition_names=list(skill_def.net.transitions),
     )
-    # "end": t2 starts from "always"; with the camera Eq. (4) learns t4's condition too
-    learned = (("t2",) if args.release == "eq4" else ()) + (("t4",) if args.vision else ())
+    # "end": t2 starts from "always"; with the camera Eq. (4) learns t4's condition (and with
+    # "eq4" t2's: the vision net's t3 never fires in a demonstration, so it has none to learn)
+    eq4 = args.release == "eq4"
+    learned = (("t2", "t4") if eq4 else ("t4",)) if args.vision else eq4
     config = learner_config(
         n_knots={"swing": args.swing_knots, "default": 10},
         explore=("release", "swing") if args.explore_swing else ("release",),
@@ -204,7 +206,7 @@ def main(argv: list[str] | None = None) -> int:
         condition_n_std=args.condition_n_std,
         condition_spread=args.condition_spread,
         blame=args.blame,
-        learn_conditions=learned or False,
+        learn_conditions=learned,
         vision=args.vision,
         max_trials=args.trials,
         decision_period=args.decision_period,
