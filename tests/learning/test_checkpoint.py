@@ -247,3 +247,26 @@ def test_resume_keeps_the_rhythm_exploration(tmp_path):
     assert resumed.best_rhythm("drive") == whole.best_rhythm("drive")
     d = resumed.skill.net.transition_info("t1").duration
     assert d == whole.skill.net.transition_info("t1").duration
+
+
+def test_resume_keeps_the_policy_versions_and_the_reactive_search(tmp_path):
+    # windows of 8 trials: the policies are refitted (or rolled back) twice, and the reactive
+    # policy explores and learns its correction (policy_search) throughout
+    config = LearnerConfig.from_dict({**CONFIG, "window": 8}).replace(
+        {"exploration": {"reactive": True}}
+    )
+    assert config.exploration.explores("drive") and config.practice.refit == "window"
+
+    def learn(run, **kw):
+        return learn_run(toy.skill(), toy.demos(), toy.WEAK, run, config=config, **kw)
+
+    whole, resumed = _whole_and_resumed(tmp_path, learn, 9)
+    assert len(whole.state.versions) == 3
+    assert {v["outcome"] for v in whole.state.versions} <= {"champion", "rolled back"}
+    assert whole.state.exploration.residuals["drive"].tries  # every trial's weights are kept
+    for a, b in zip(
+        whole.skill.policies["drive"].residual.values(),
+        resumed.skill.policies["drive"].residual.values(),
+        strict=True,
+    ):
+        np.testing.assert_array_equal(a, b)

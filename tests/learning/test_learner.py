@@ -221,7 +221,9 @@ def test_contextual_policy_predicts_a_primitives_parameters(tmp_path):
 
 
 def test_successful_trials_join_a_primitives_data():
-    learner = _gain_learner(add_trial_data=True)
+    # refitted after every batch but the last (the skill returned is the one its last batch
+    # ran): a window of 8 lets the first batch's refit happen
+    learner = _gain_learner(add_trial_data=True, refit="batch", window=8, max_trials=12)
     learner.learn_from_demonstrations()
     n_demo_rows = len(learner.skill.policies["drive"].gp.X_train_)
     learner.practise()

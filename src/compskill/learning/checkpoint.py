@@ -4,7 +4,8 @@ After every batch the learner's whole state is written into a run folder::
 
     RUN/checkpoints/ckpt_NNNNN/   the skill after NNNNN trials (LearnedSkill.save) and
                                   state.json (the learner's PracticeState, whole: records,
-                                  demonstration weights, baseline, bandits, ...)
+                                  demonstration weights, baseline, bandits, ...); champion/,
+                                  the best graded policies so far (a rollback's target)
     RUN/trial_data/trial_NNNNN.npz  each successful trial whose data joined the policies
                                   (written once, never changed)
     RUN/graded_trials/trial_NNNNN.npz  each trial the human graded, when the critic is refitted
@@ -25,6 +26,7 @@ mistaken for a run without a checkpoint, which would start practice again from t
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import re
@@ -157,6 +159,10 @@ def save_checkpoint(
     if folder.exists():  # a partial folder left by an interruption
         shutil.rmtree(folder)
     state.skill.save(folder)
+    if state.champion_policies is not None:  # the best graded policies, for a rollback
+        champion = copy.copy(state.skill)
+        champion.policies = state.champion_policies
+        champion.save(folder / "champion")
     atomic_write_json(
         folder / "state.json",
         {
@@ -265,6 +271,8 @@ def load_checkpoint(learner: Learner, run: str | os.PathLike[str]) -> int:
             ),
         )
         n_trials = int(state["n_trials"])
+        if (folder / "champion").is_dir():
+            learner.state.champion_policies = LearnedSkill.load(folder / "champion").policies
     except (KeyError, TypeError, IndexError, AttributeError) as exc:
         raise ValueError(f"{state_path}: damaged state ({type(exc).__name__}: {exc})") from None
     return n_trials

@@ -80,8 +80,11 @@ class PolicyConfig:
     learn_conditions : bool or tuple of str, default True
         Learn the switching conditions from the demonstrations (Eq. (4)): of every switching
         transition (True), of none (False), or of the named transitions only.
-    add_trial_data : bool, default True
-        Successful trials join the policies' data (step 10-11).
+    add_trial_data : bool, default False
+        Successful trials join the policies' data (step 10-11). Off by default: on the
+        pendulum's demonstration sets practice gained more without it, and with it the refits
+        lowered the success of a new user's swing-up task (``docs/practice.md``); successful
+        trials still shape the conditions (Eq. (4)).
     one_rhythm : tuple of str, default ()
         Contextual policies learned from the demonstrations of one rhythm: executions grouped
         by duration, the group holding the median duration trains the policy, whose
@@ -97,7 +100,7 @@ class PolicyConfig:
     sample_period: float = 0.01
     n_knots: int | dict[str, int] = 10
     learn_conditions: bool | tuple[str, ...] = True
-    add_trial_data: bool = True
+    add_trial_data: bool = False
     one_rhythm: tuple[str, ...] = ()
     rhythm_gap: float = 0.15
 
@@ -153,16 +156,50 @@ class ExplorationConfig:
     noise : float, default 0.0
         Gaussian noise on a tried plan, as a fraction of each parameter's standard deviation
         over the demonstrations.
+    reactive : bool or tuple of str, default False
+        Reactive GP policies that explore around their mean in practice and learn a correction
+        from the trials by reward-weighted regression (:mod:`compskill.learning.policy_search`):
+        every one (True), none (False) or the named ones. Off by default: on the pendulum's
+        demonstration sets 11-15 it gained less than practice without it
+        (``docs/practice.md``).
+    scale : float, default 0.1
+        Size of a reactive policy's exploration, as a fraction of its GP's prior standard
+        deviation (0: no reactive exploration).
+    gain : float, default 0.1
+        Standard deviation of a reactive policy's explored gain (its whole output times
+        ``1 + g``).
+    exploit : float, default 0.25
+        Share of the practice trials that run the reactive policies' learned correction
+        without exploring (trials of the skill as it stands).
+    n_best : int, default 10
+        The reward-weighted update averages the best this many tries.
     """
 
     policies: tuple[str, ...] = ()
     prior: float = 0.0
     noise: float = 0.0
+    reactive: bool | tuple[str, ...] = False
+    scale: float = 0.1
+    gain: float = 0.1
+    exploit: float = 0.25
+    n_best: int = 10
 
     def __post_init__(self) -> None:
         self.policies = _names(self.policies, "exploration.policies")
         check_real(self.prior, "exploration.prior", low=0.0)
         check_real(self.noise, "exploration.noise", low=0.0)
+        if not isinstance(self.reactive, bool):
+            self.reactive = _names(self.reactive, "exploration.reactive")
+        check_real(self.scale, "exploration.scale", low=0.0)
+        check_real(self.gain, "exploration.gain", low=0.0)
+        check_real(self.exploit, "exploration.exploit", low=0.0, high=1.0)
+        check_int(self.n_best, "exploration.n_best", low=1)
+
+    def explores(self, policy: str) -> bool:
+        """Whether reactive policy ``policy`` explores in practice."""
+        if self.scale == 0 and self.gain == 0:
+            return False
+        return self.reactive if isinstance(self.reactive, bool) else policy in self.reactive
 
 
 @dataclass(slots=True)
@@ -272,6 +309,14 @@ class PracticeConfig:
         Seconds between decision epochs while waiting in a place.
     workers : int or None, default None
         Worker processes (None: all cores).
+    refit : {"window", "batch"}, default "window"
+        When the policies are refitted on what practice learned. ``"window"``: after every
+        ``window`` trials, each version of the policies running (and being graded over) a
+        whole window; a refit whose window grades worse than the best version so far (the
+        champion, its grades pooled over every window it ran) is rolled back, the champion
+        runs the next window, and practice returns the champion's policies, so it never
+        returns policies that grade worse than the ones it was given. ``"batch"``: after every
+        batch, without rollback (the behaviour of earlier versions).
     """
 
     max_trials: int = 150
@@ -280,6 +325,7 @@ class PracticeConfig:
     target: float = 0.9
     decision_period: float = 0.01
     workers: int | None = None
+    refit: str = "window"
 
     def __post_init__(self) -> None:
         check_int(self.max_trials, "practice.max_trials", low=0)
@@ -289,6 +335,7 @@ class PracticeConfig:
         check_real(self.decision_period, "practice.decision_period", low=0.0, low_open=True)
         if self.workers is not None:
             check_int(self.workers, "practice.workers", low=1)
+        check_choice(self.refit, "practice.refit", ("window", "batch"))
 
 
 # the flat names of earlier versions: flat name -> (part, field)
@@ -310,7 +357,7 @@ _FLAT = {
     "max_demo_weight": ("credit", "max_weight"),
     "human_trials": ("critic", "human_trials"),
     "refit_critic": ("critic", "refit"),
-    **{n: ("practice", n) for n in ("max_trials", "batch_size", "window", "target")},
+    **{n: ("practice", n) for n in ("max_trials", "batch_size", "window", "target", "refit")},
     "decision_period": ("practice", "decision_period"),
     "workers": ("practice", "workers"),
 }

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from compskill._validation import check_int, check_real
+from compskill.learning.policy_search import ResidualSearch
 
 __all__ = [
     "Exploration",
@@ -279,6 +280,9 @@ class Exploration:
         The exploring contextual policies' rhythms.
     plans : dict of str to PlanArms
         The exploring motion-primitive policies' plans.
+    residuals : dict of str to ResidualSearch
+        The exploring reactive policies' learned corrections and their tries
+        (:mod:`compskill.learning.policy_search`).
     settled : bool
         Practice is over: the exploring policies keep their best arm.
     """
@@ -286,6 +290,7 @@ class Exploration:
     rhythms: dict[str, RhythmArms] = field(default_factory=dict)
     plans: dict[str, PlanArms] = field(default_factory=dict)
     settled: bool = False
+    residuals: dict[str, ResidualSearch] = field(default_factory=dict)
 
     def rhythm_key(self) -> str:
         """The rhythms in use, e.g. ``"swing=1"`` (empty when no policy explores rhythms)."""
@@ -357,6 +362,7 @@ class Exploration:
             "rhythms": {k: v.to_dict() for k, v in self.rhythms.items()},
             "plans": {k: v.to_dict() for k, v in self.plans.items()},
             "settled": self.settled,
+            "residuals": {k: v.to_dict() for k, v in self.residuals.items()},
         }
 
     @classmethod
@@ -366,6 +372,7 @@ class Exploration:
             {k: RhythmArms.from_dict(v) for k, v in d["rhythms"].items()},
             {k: PlanArms.from_dict(v) for k, v in d["plans"].items()},
             bool(d["settled"]),
+            {k: ResidualSearch.from_dict(v) for k, v in d.get("residuals", {}).items()},
         )
 
 

@@ -141,7 +141,9 @@ class DemoFitter:
                 weights.append(float(state.demo_weights[i] * max(demo.score, 1e-3)))
                 sources.append(i)
         rhythm = state.exploration.rhythms.get(policy)
-        for k, (index, trial, w) in enumerate(self._trial_data(state)):
+        # a policy that searches learns from trials through its correction, not its data
+        trial_data = [] if policy in state.exploration.residuals else self._trial_data(state)
+        for k, (index, trial, w) in enumerate(trial_data):
             if rhythm is not None and rhythm.of_trial.get(index) != rhythm.current:
                 continue  # a success of another rhythm: not this rhythm's motion
             recs.append(trial)
@@ -303,6 +305,9 @@ class DemoFitter:
                 )
             )
             policies[name] = self.fit_policy(state, name, net, form, knots)
+            search = state.exploration.residuals.get(name)
+            if search is not None:  # the correction practice learned (policy_search)
+                policies[name].residual = search.residual()
         return policies
 
     def keep_one_rhythm(self, state: PracticeState, net: Any) -> None:

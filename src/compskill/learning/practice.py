@@ -5,9 +5,15 @@ Thompson sampling); its trials are then learned from in trial order: the critic 
 (step 5), an optional human callback may override the grade (step 6); the trial is attributed
 to the demonstrations that shaped it and their weights move (credit, step 11); a failure adapts
 the net (Eq. (3)/(4), recovery transitions; steps 7-9) and a success joins the policies' data
-(step 10). After the batch the policies are refitted (hyperparameters kept). Practice stops
-once the graded success rate over the last ``window`` trials reaches ``target`` (step 12) or
-the budget runs out; the exploring policies then keep their best arm.
+(step 10). The policies are refitted (hyperparameters kept) after every ``window`` trials
+(``PracticeConfig.refit``, default): each version of the policies is graded over the window
+it ran, a refit that grades worse than the best version so far is rolled back, and the skill
+returned holds the best version's policies, so practice never returns policies that grade
+worse than those it was given (or, with ``refit="batch"``, after every batch but the last).
+Practice stops once the graded success rate over the last ``window`` trials reaches
+``target`` (step 12) or the budget runs out; the exploring policies then keep their best arm.
+Reactive policies may explore around their mean and learn a correction
+(:mod:`compskill.learning.policy_search`).
 
 Adaptations are applied between batches in trial order, so results do not depend on the number
 of workers, and a run resumed from a checkpoint reaches the same result.
@@ -16,6 +22,7 @@ of workers, and a run resumed from a checkpoint reaches the same result.
 from __future__ import annotations
 
 import time
+import zlib
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
@@ -33,6 +40,7 @@ from compskill.learning.config import LearnerConfig
 from compskill.learning.credit import attribute, credit_trial
 from compskill.learning.evaluate import demo_weight_by_style
 from compskill.learning.fitting import DemoFitter
+from compskill.learning.policy_search import ResidualSearch
 from compskill.learning.state import PracticeState, TrialRecord
 from compskill.learning.trials import run_trials, trial_seeds
 from compskill.petri import SkillDefinition, set_duration
@@ -45,6 +53,8 @@ HumanCallback = Callable[[int, TrialResult, Evaluation], "Evaluation | None"]
 
 #: Mixes into the rhythm draws' stream, beside the experiment seed and the batch's first trial.
 RHYTHM_STREAM = 0x5EED
+#: Mixes into the reactive policies' exploration stream (features, then tries by trial index).
+SEARCH_STREAM = 0x5EA4
 
 
 class Practice:
@@ -68,6 +78,7 @@ class Practice:
         self.fitter = fitter
         self.definition = definition
         self.seed = seed
+        self._batch: list[int] = []
 
     @property
     def config(self) -> LearnerConfig:
@@ -98,6 +109,8 @@ class Practice:
             raise ValueError("state.skill: learn from the demonstrations first (step 3)")
         cfg = self.config.practice
         seeds = trial_seeds(self.seed, cfg.max_trials)
+        if cfg.refit == "window":
+            self._version(state)  # the policies given are the first version
         while len(state.records) < cfg.max_trials:
             start = len(state.records)
             batch = seeds[start : start + cfg.batch_size]
@@ -111,6 +124,7 @@ class Practice:
                     f"practice trials {start}-{start + len(batch) - 1} try this rhythm "
                     "(Thompson sampling)",
                 )
+            self.draw_tries(state, list(range(start, start + len(batch))), batch)
             results = run_trials(
                 self.payload(state),
                 self.fitter.spec.key,
@@ -129,13 +143,23 @@ class Practice:
                     state.lfd_skill.critic.labelled_transitions_,
                 )
                 state.critic_fitted_on = len(state.graded)
-            # the demonstration weights (and the trial data) moved: refit, hyperparameters kept
-            state.skill.policies = self.fitter.fit_policies(state, state.skill.net)
-            state.skill.demo_weights = state.demo_weights.copy()
+            done = self.learned(state) or len(state.records) >= cfg.max_trials
+            if cfg.refit == "batch":
+                if not done:  # the skill returned is the one its last batch ran and graded
+                    self._refit(state)
+            elif done or (
+                len(state.records) - self._version(state)["first_trial"] >= cfg.window
+                and cfg.max_trials - len(state.records) >= cfg.window
+            ):
+                # (a refit too late for a whole window of its own would go ungraded: the
+                # running version goes on to the end of the budget instead)
+                self._close_version(state, refit=not done)
             if after_batch is not None:
                 after_batch()
             if self.learned(state):
                 break
+        if cfg.refit == "window" and state.versions and state.versions[-1]["outcome"] is None:
+            self._close_version(state, refit=False)  # a run resumed after its last batch
         exploration = state.exploration
         if (exploration.fitted_plans() or exploration.rhythms) and not exploration.settled:
             # practice is over: the exploring policies keep their best arm
@@ -145,6 +169,86 @@ class Practice:
                 if best is not None:
                     self.use_rhythm(state, policy, best, "practice is over: the best tried rhythm")
             state.skill.policies = self.fitter.fit_policies(state, state.skill.net)
+            state.skill.demo_weights = state.demo_weights.copy()
+
+    def _refit(self, state: PracticeState) -> None:
+        """Refit the policies on what practice learned (hyperparameters kept)."""
+        for search in state.exploration.residuals.values():
+            search.update(self.config.exploration.n_best)
+        # the demonstration weights (and the trial data) moved: refit, hyperparameters kept
+        state.skill.policies = self.fitter.fit_policies(state, state.skill.net)
+        state.skill.demo_weights = state.demo_weights.copy()
+
+    @staticmethod
+    def _version(state: PracticeState) -> dict[str, Any]:
+        """The version of the policies now running (the demonstrations' own at first)."""
+        if not state.versions or state.versions[-1]["outcome"] is not None:
+            first = len(state.records)
+            number = len(state.versions)
+            state.versions.append(
+                {
+                    "version": number,
+                    "first_trial": first,
+                    "trials": 0,
+                    "successes": 0,
+                    "outcome": None,
+                }
+            )
+        return state.versions[-1]
+
+    def _close_version(self, state: PracticeState, *, refit: bool) -> None:
+        """Grade the running version over its trials; keep it as the champion if it grades at
+        least as well as the champion, else roll the policies back to the champion's (which
+        then run the next window); then refit if ``refit`` and the version was kept."""
+        v = self._version(state)
+        ran = state.records[v["first_trial"] :]
+        v["trials"] = len(ran)
+        v["successes"] = int(sum(r.graded_success for r in ran))
+        champ = state.champion
+        rate = (1.0 + v["successes"]) / (2.0 + v["trials"])
+        if champ is not None and champ["version"] == v.get("runs", v["version"]):
+            # the champion ran again (after a rollback): its grades pool
+            champ["trials"] += v["trials"]
+            champ["successes"] += v["successes"]
+            v["outcome"] = "champion"
+            kept = True
+        elif champ is None or rate >= (1.0 + champ["successes"]) / (2.0 + champ["trials"]):
+            state.champion = {
+                "version": v["version"],
+                "trials": v["trials"],
+                "successes": v["successes"],
+            }
+            state.champion_policies = dict(state.skill.policies)
+            v["outcome"] = "champion"
+            kept = True
+        else:
+            v["outcome"] = "rolled back"
+            self._roll_back(state, v)
+            kept = False
+        if refit and kept:
+            self._refit(state)
+            self._version(state)
+        elif refit:  # the champion runs the next window
+            self._version(state)["runs"] = state.champion["version"]
+
+    def _roll_back(self, state: PracticeState, v: dict[str, Any]) -> None:
+        """Put the champion's policies back (a policy the champion did not have, such as an
+        added recovery's, stays); the audit lands in the skill's meta."""
+        champ = state.champion
+        current = state.skill.policies
+        restored = {n: state.champion_policies.get(n, pm) for n, pm in current.items()}
+        for name, pm in restored.items():
+            search = state.exploration.residuals.get(name)
+            if search is not None and pm.residual is not None:
+                search.C = np.array(pm.residual["C"], dtype=float)
+                search.g = np.array(pm.residual["g"], dtype=float)
+        state.skill.policies = restored
+        audit = state.skill.meta.setdefault("rollbacks", [])
+        audit.append(
+            f"after trial {len(state.records) - 1}: version {v['version']} graded "
+            f"{v['successes']}/{v['trials']}, below the champion version {champ['version']} "
+            f"({champ['successes']}/{champ['trials']}): its policies rolled back"
+        )
 
     def learned(self, state: PracticeState) -> bool:
         """Step 12: the graded success rate over the last ``window`` trials reached ``target``."""
@@ -184,7 +288,70 @@ class Practice:
         for name, arms in state.exploration.fitted_plans().items():
             if name in policies:
                 policies[name] = replace(policies[name], exploration=arms.runtime(key))
+        searches = state.exploration.residuals
+        for name in self.reactive_explorers(state):
+            if name in policies and name in searches:
+                tries = searches[name].seeds(self._batch)
+                policies[name] = replace(policies[name], exploration={"tries": tries})
         return {**payload, "policies": policies}
+
+    def reactive_explorers(self, state: PracticeState) -> list[str]:
+        """The reactive GP policies that explore around their mean in this practice."""
+        if state.exploration.settled:
+            return []
+        cfg = self.config.exploration
+        return sorted(
+            name
+            for name, pm in state.skill.policies.items()
+            if pm.form == "reactive" and pm.primitive is None and cfg.explores(name)
+        )
+
+    def draw_tries(self, state: PracticeState, indices: list[int], seeds: list[int]) -> None:
+        """Choose, for each trial of a batch, whether it explores and each exploring reactive
+        policy's weights (:mod:`compskill.learning.policy_search`), from the experiment seed
+        by trial index."""
+        cfg = self.config.exploration
+        searches = state.exploration.residuals
+        names = self.reactive_explorers(state)
+        for name in names:
+            if name not in searches:
+                pm = state.skill.policies[name]
+                key = zlib.crc32(name.encode())
+                gen = np.random.default_rng([self.config.seed, SEARCH_STREAM, key])
+                searches[name] = ResidualSearch.create(
+                    pm.gp, pm.n_controls, cfg.scale, cfg.gain, gen
+                )
+                state.skill.policies[name] = replace(pm, residual=searches[name].residual())
+        for index, seed in zip(indices, seeds, strict=True):
+            gen = np.random.default_rng([self.config.seed, SEARCH_STREAM, index])
+            explore = bool(gen.random() >= cfg.exploit)
+            for name in names:
+                searches[name].draw(index, seed, explore, gen)
+        self._batch = list(indices)
+
+    def _reward_tries(
+        self, state: PracticeState, index: int, trial: TrialResult, ev: Evaluation
+    ) -> dict[str, dict[str, Any]]:
+        """Each exploring reactive policy's reward for trial ``index``: its graded success
+        plus the critic's mean score of the policy's transitions (None where none ran)."""
+        out = {}
+        net = state.skill.net
+        by_policy = policy_transitions(net)
+        for name, search in state.exploration.residuals.items():
+            t = search.tries.get(index)
+            if t is None:
+                continue
+            js = by_policy.get(name, [])
+            ran = bool(np.isin(trial.transition, js).any())
+            scores = [
+                ev.transition_scores[net.transitions[j]]
+                for j in js
+                if net.transitions[j] in ev.transition_scores
+            ]
+            reward = float(ev.success) + (float(np.mean(scores)) if scores else 0.0)
+            search.reward(index, reward if ran else None)
+            out[name] = {"explored": t["explored"], "reward": t["reward"]}
+        return out
 
     def _keep_firing_states(self, state: PracticeState, trial: TrialResult) -> None:
         """Every switching transition's firing states in ``trial`` (``condition_spread``)."""
@@ -287,6 +454,7 @@ class Practice:
             conditions={t: net.condition(t).describe() for t in net.transitions},
             demo_weight_by_style=demo_weight_by_style(state.demo_weights, self.demos),
             graded_by=graded_by,
+            explored=self._reward_tries(state, index, trial, ev),
             extra={"learn_s": time.perf_counter() - t0},
         )
         state.records.append(rec)

@@ -417,7 +417,13 @@ def learn_run(
         save_checkpoint(lr, out, wall_s=before_s + time.perf_counter() - t0)
 
     learner.practise(progress=progress, human=human, after_batch=after_batch)
-    learner.skill.meta.update({"trials": len(learner.records), "learned": learner.learned()})
+    learner.skill.meta.update(
+        {
+            "trials": len(learner.records),
+            "learned": learner.learned(),
+            "policy_versions": learner.state.versions,
+        }
+    )
     learner.skill.save(out / "skill")
     atomic_write_text(out / "trials.jsonl", _jsonl([r.to_dict() for r in learner.records]))
     summary = summarise(out)
@@ -467,7 +473,9 @@ def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
 
     Keys: ``trials``, ``learned``, ``success_rate_final`` (ground truth, last window),
     ``graded_success_rate_final`` (the critic's verdicts, last window), ``added_transitions``,
-    ``adaptations`` (count of audit records), ``demo_weight_by_style``, and what
+    ``adaptations`` (count of audit records), ``demo_weight_by_style``, ``policy_versions``
+    (the versions of the policies practice graded) and ``rollbacks`` (refits it rolled back,
+    each described in the skill's ``meta``), and what
     :func:`evaluate_run` added (``eval_success_rate``, ``eval_trials``,
     ``lfd_only_success_rate``, ``critic_accuracy``).
     """
@@ -498,6 +506,8 @@ def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
             "demo_weight_by_style": records[-1]["demo_weight_by_style"]
             if records
             else skill.weight_by_style(),
+            "policy_versions": len(skill.meta.get("policy_versions", [])),
+            "rollbacks": len(skill.meta.get("rollbacks", [])),
         }
     )
     old["wall_s"] = float(old.get("learn_wall_s", 0.0)) + float(old.get("eval_wall_s", 0.0))

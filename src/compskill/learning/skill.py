@@ -37,7 +37,12 @@ from compskill.evaluation import Critic
 from compskill.gp import GPPolicy, se_kernel
 from compskill.petri import SkillDefinition, load_skill, save_skill, skill_from_dict
 from compskill.runtime.executor import SkillExecutor
-from compskill.runtime.policy import ContextualPolicy, ReactivePolicy, TransitionPolicy
+from compskill.runtime.policy import (
+    ContextualPolicy,
+    ReactivePolicy,
+    ResidualReactivePolicy,
+    TransitionPolicy,
+)
 from compskill.runtime.primitives import PrimitivePolicy, get_primitive
 from compskill.runtime.safety import SafetyLayer, SafetyLimits
 from compskill.runtime.settings import RuntimeSettings
@@ -50,10 +55,16 @@ __all__ = [
     "LearnedSkill",
     "PolicyModel",
     "build_executor",
+    "explore_key",
     "task_settings",
 ]
 
 SKILL_FORMAT_VERSION = 1
+
+
+def explore_key(policy: str) -> str:
+    """The :attr:`TrialResult.extras` key of reactive policy ``policy``'s exploration size."""
+    return f"explored:{policy}"
 
 
 @dataclass
@@ -79,9 +90,14 @@ class PolicyModel:
         For the contextual form: the registered motion primitive whose parameters the GP
         predicts (:mod:`compskill.runtime.primitives`); None for controls at knots.
     exploration : dict or None
-        Practice-time exploration of a primitive policy (``exemplars``, ``alpha``, ``beta``,
+        Practice-time exploration: of a primitive policy (``exemplars``, ``alpha``, ``beta``,
         ``noise`` of :class:`~compskill.runtime.primitives.PrimitivePolicy`, and the
-        exemplars' ``sources``); not saved with the skill.
+        exemplars' ``sources``), or of a reactive one with a ``residual`` (``tries``: the
+        weights each exploring trial's seed runs); not saved with the skill.
+    residual : dict or None
+        A reactive policy's correction learned in practice (``x_mean``, ``denom``, ``W``,
+        ``b``, ``C`` of :class:`~compskill.runtime.policy.ResidualReactivePolicy`), saved
+        with the skill.
     """
 
     name: str
@@ -92,7 +108,8 @@ class PolicyModel:
     knot_times: np.ndarray | None = None
     subset_sources: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     primitive: str | None = None
-    exploration: dict[str, np.ndarray] | None = None
+    exploration: dict[str, Any] | None = None
+    residual: dict[str, np.ndarray] | None = None
 
     def runtime(self, state_names: Sequence[str]) -> TransitionPolicy:
         """The executor-facing policy reading the named state vector."""
@@ -113,6 +130,15 @@ class PolicyModel:
             )
         if self.form == "contextual":
             return ContextualPolicy(compiled, self.knot_times, self.n_controls, idx)
+        if self.residual is not None:
+            return ResidualReactivePolicy(
+                compiled,
+                self.n_controls,
+                idx,
+                **self.residual,
+                tries=(self.exploration or {}).get("tries"),
+                explore_key=explore_key(self.name),
+            )
         return ReactivePolicy(compiled, self.n_controls, idx)
 
     def shares(self, X: np.ndarray, n_sources: int) -> np.ndarray:
@@ -331,6 +357,9 @@ class LearnedSkill:
                         "knot_times": None if pm.knot_times is None else pm.knot_times.tolist(),
                         "subset_sources": pm.subset_sources.tolist(),
                         "primitive": pm.primitive,
+                        "residual": None
+                        if pm.residual is None
+                        else {k: np.asarray(v).tolist() for k, v in pm.residual.items()},
                     }
                     for name, pm in self.policies.items()
                 },
@@ -355,6 +384,9 @@ class LearnedSkill:
                 knot_times=None if p["knot_times"] is None else np.array(p["knot_times"]),
                 subset_sources=np.array(p["subset_sources"], dtype=np.int64),
                 primitive=p.get("primitive"),
+                residual=None
+                if p.get("residual") is None
+                else {k: np.array(v, dtype=float) for k, v in p["residual"].items()},
             )
         return policies, Critic.load(folder / "critic")
 

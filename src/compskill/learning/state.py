@@ -24,7 +24,12 @@ __all__ = ["PracticeState", "TrialRecord"]
 
 @dataclass
 class TrialRecord:
-    """One practice trial as the learner saw it (one line of ``trials.jsonl``)."""
+    """One practice trial as the learner saw it (one line of ``trials.jsonl``).
+
+    ``explored`` holds, by reactive policy that searches in practice
+    (:mod:`compskill.learning.policy_search`), whether this trial explored and the reward it
+    gave the policy; the weights it ran are in the practice state's exploration.
+    """
 
     trial: int
     seed: int
@@ -43,6 +48,7 @@ class TrialRecord:
     conditions: dict[str, str]
     demo_weight_by_style: dict[str, float]
     graded_by: str = "critic"
+    explored: dict[str, dict[str, Any]] = field(default_factory=dict)
     extra: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -91,6 +97,15 @@ class PracticeState:
         Practice trials the human graded, kept to refit the critic on.
     critic_fitted_on : int
         How many of ``graded`` the current critic was fitted on.
+    versions : list of dict
+        The policies' versions practice ran, in order (``PracticeConfig.refit == "window"``):
+        ``version``, ``first_trial``, ``trials``, ``successes`` (graded), and ``outcome``
+        (``"champion"``, ``"rolled back"`` or None while it runs).
+    champion : dict or None
+        The version whose policies graded best so far (``version``, ``trials``,
+        ``successes`` pooled over every window it ran).
+    champion_policies : dict of str to PolicyModel or None
+        That version's policies (saved by a checkpoint as a skill folder of their own).
     """
 
     demo_weights: np.ndarray
@@ -107,12 +122,16 @@ class PracticeState:
     fired_states: dict[str, list[list[float]]] = field(default_factory=dict)
     graded: list[tuple[int, TrialResult, Evaluation]] = field(default_factory=list)
     critic_fitted_on: int = 0
+    versions: list[dict[str, Any]] = field(default_factory=list)
+    champion: dict[str, Any] | None = None
+    champion_policies: dict[str, Any] | None = None
 
     def to_json(self) -> dict[str, Any]:
         """A JSON-serialisable dict of the state, without the skills and the trials' data.
 
         The trials of ``trial_data`` and ``graded`` appear by index only (a checkpoint writes
-        their data once, in files of their own); the skills are saved as folders.
+        their data once, in files of their own); the skills and the champion's policies are
+        saved as folders.
         """
         return {
             "records": [r.to_dict() for r in self.records],
@@ -136,6 +155,8 @@ class PracticeState:
                 for index, _, ev in self.graded
             ],
             "critic_fitted_on": self.critic_fitted_on,
+            "versions": self.versions,
+            "champion": self.champion,
         }
 
     @classmethod
@@ -164,7 +185,8 @@ class PracticeState:
         KeyError
             If ``d`` lacks a part of the state.
         """
-        missing = sorted(set(cls.__dataclass_fields__) - {"skill", "lfd_skill"} - set(d))
+        optional = {"skill", "lfd_skill", "champion_policies", "versions", "champion"}
+        missing = sorted(set(cls.__dataclass_fields__) - optional - set(d))
         if missing:
             raise KeyError(f"practice state: missing {missing}")
         return cls(
@@ -197,4 +219,6 @@ class PracticeState:
                 for g in d["graded"]
             ],
             critic_fitted_on=int(d["critic_fitted_on"]),
+            versions=[dict(v) for v in d.get("versions", [])],
+            champion=None if d.get("champion") is None else dict(d["champion"]),
         )

@@ -88,7 +88,8 @@ class TrialResult:
         Parameters that motion-primitive policies chose (:mod:`compskill.runtime.primitives`),
         by the primitive's ``extras_key``: shape (T, p), the parameters at the tick where the
         policy started and NaN elsewhere (the layout of ``Demonstration.extras``); an exploring
-        policy's drawn exemplar under its ``exemplar_key`` (shape (T, 1)).
+        policy's drawn exemplar under its ``exemplar_key`` (shape (T, 1)); a reactive policy with a
+        learned correction whether it explored, under its ``explore_key`` (shape (T, 1)).
     """
 
     times: np.ndarray
@@ -259,7 +260,8 @@ class SkillExecutor:
             Passed to ``env.reset(options=...)`` (default: the executor's ``reset_options``).
 
         Policies with a ``reset(rng)`` method (those that explore in practice) get, at the
-        start, a generator of their own seeded from ``seed``.
+        start, a generator of their own seeded from ``seed``; those with a ``choose(seed)``
+        method are told the trial's seed (the weights practice chose for it).
         """
         net, env, dt = self.net, self.env, self.dt
         gen = as_generator(seed if rng is None else rng)
@@ -271,6 +273,8 @@ class SkillExecutor:
         for pol in self.policies.values():
             if hasattr(pol, "reset"):
                 pol.reset(policy_rng)
+            if hasattr(pol, "choose"):  # a policy that runs the weights chosen for this seed
+                pol.choose(int(seed))
         if self.judge is not None:
             self.judge.reset()
         if self.safety is not None:
@@ -349,6 +353,9 @@ class SkillExecutor:
                     _record(chosen_params, key, n, n_max, policy.params)
                     if getattr(policy, "exemplar", None) is not None:
                         _record(chosen_params, policy.exemplar_key, n, n_max, [policy.exemplar])
+                explore_key = getattr(policy, "explore_key", None)
+                if explore_key is not None:
+                    _record(chosen_params, explore_key, n, n_max, [policy.explored])
             if outcome is not None:
                 break
             if self.safety is not None:

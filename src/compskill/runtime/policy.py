@@ -29,6 +29,7 @@ __all__ = [
     "FunctionPolicy",
     "HoldPolicy",
     "ReactivePolicy",
+    "ResidualReactivePolicy",
     "TransitionPolicy",
 ]
 
@@ -84,6 +85,102 @@ class ReactivePolicy:
 
     def __call__(self, x: np.ndarray, tau: float) -> np.ndarray:
         return self.f(x if self.input_index is None else x[self.input_index])
+
+
+class ResidualReactivePolicy(ReactivePolicy):
+    """A reactive policy with a learned gain and a correction in random features of its kernel.
+
+    ``u = (1 + g) f(x) + cos(q W + b) C`` with ``q = (x - x_mean) / denom``: ``f`` is the GP
+    fitted on the demonstrations (Eq. (8)), ``g`` a gain per control and the last term a
+    linear function of ``D`` random Fourier features of the GP's squared-exponential kernel
+    (Eq. (5); Rahimi and Recht, 2007), so that a random ``C`` is a draw of a smooth function
+    with the kernel's length scales. Practice explores and learns ``g`` and ``C``
+    (:mod:`compskill.learning.policy_search`, PoWER's reward-weighted update); a trial that
+    explores runs its own (``tries``, by trial seed), every other trial the learned ones.
+    Written by hand: no library evaluates such a
+    correction cheaply enough for a 1 kHz loop (this adds three small products per tick).
+
+    Parameters
+    ----------
+    f, n_controls, input_index
+        As for :class:`ReactivePolicy`.
+    x_mean, denom : array-like of shape (m,)
+        The features' input offset and scale (the GP's standardisation times its length
+        scale).
+    W : array-like of shape (m, D)
+    b : array-like of shape (D,)
+    C : array-like of shape (D, n_controls)
+        The learned weights of the features.
+    g : array-like of shape (n_controls,)
+        The learned gain.
+    tries : dict of int to (g, C), optional
+        Gain and weights to run instead of ``g`` and ``C`` in the trials of these seeds
+        (exploration).
+    explore_key : str, default "explored"
+        Key of :attr:`TrialResult.extras <compskill.runtime.executor.TrialResult.extras>`
+        under which the executor records, at each start, whether the trial explored (1) or
+        ran the learned weights (0).
+    """
+
+    def __init__(
+        self,
+        f: Callable[[np.ndarray], np.ndarray],
+        n_controls: int,
+        input_index: Sequence[int] | None = None,
+        *,
+        x_mean: Sequence[float],
+        denom: Sequence[float],
+        W: np.ndarray,
+        b: Sequence[float],
+        C: np.ndarray,
+        g: Sequence[float],
+        tries: dict[int, tuple[np.ndarray, np.ndarray]] | None = None,
+        explore_key: str = "explored",
+    ) -> None:
+        super().__init__(f, n_controls, input_index)
+        self.x_mean = as_float_array(x_mean, "x_mean", ndim=1)
+        m = len(self.x_mean)
+        self.denom = as_float_array(denom, "denom", shape=(m,))
+        if np.any(self.denom <= 0):
+            raise ValueError(f"denom: expected positive numbers, got {self.denom}")
+        self.W = as_float_array(W, "W", ndim=2)
+        if self.W.shape[0] != m:
+            raise ValueError(f"W: expected {m} rows (one per input), got {self.W.shape}")
+        D = self.W.shape[1]
+        self.b = as_float_array(b, "b", shape=(D,))
+        self.C = as_float_array(C, "C", shape=(D, self.n_controls))
+        self.g = as_float_array(g, "g", shape=(self.n_controls,))
+        self.tries = {
+            int(k): (
+                as_float_array(v[0], f"tries[{k}] gain", shape=(self.n_controls,)),
+                as_float_array(v[1], f"tries[{k}] weights", shape=(D, self.n_controls)),
+            )
+            for k, v in (tries or {}).items()
+        }
+        self.explore_key = str(explore_key)
+        self.explored = 0.0
+        self._C, self._gain = self.C, 1.0 + self.g
+        self._q = np.empty(m)
+        self._phase = np.empty(D)
+        self._u = np.empty(self.n_controls)
+
+    def choose(self, seed: int) -> None:
+        """Start the trial of ``seed``: its explored gain and weights if it has some, else the
+        learned ones."""
+        tried = self.tries.get(int(seed))
+        self.explored = 0.0 if tried is None else 1.0
+        g, self._C = (self.g, self.C) if tried is None else tried
+        self._gain = 1.0 + g
+
+    def __call__(self, x: np.ndarray, tau: float) -> np.ndarray:
+        z = x if self.input_index is None else x[self.input_index]
+        u = np.multiply(self.f(z), self._gain, out=self._u)
+        q = np.subtract(z, self.x_mean, out=self._q)
+        np.divide(q, self.denom, out=q)
+        phase = np.dot(q, self.W, out=self._phase)
+        np.add(phase, self.b, out=phase)
+        np.cos(phase, out=phase)
+        return np.add(u, phase @ self._C, out=self._u)
 
 
 class ContextualPolicy:

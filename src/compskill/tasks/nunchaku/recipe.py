@@ -103,7 +103,8 @@ def learner_config(*, vision: bool = False, **overrides: Any) -> LearnerConfig:
     mentor labelled; conditions not learned from the demonstrations (t2 starts from
     ``always``); decisions every millisecond (a Bernoulli draw of lambda_2 that fails delays
     the release by one decision period, and the catch's margin is about 5 ms); 150 practice
-    trials at most, 95 % over the last 30 to call the skill learned.
+    trials at most, 95 % over the last 30 to call the skill learned, the policies refitted
+    after every batch on the demonstrations and the successful trials.
 
     Raises
     ------
@@ -118,12 +119,17 @@ def learner_config(*, vision: bool = False, **overrides: Any) -> LearnerConfig:
             one_rhythm=("swing",),
             learn_conditions=("t4",) if vision else False,
             sample_period=0.002 if vision else 0.01,
+            add_trial_data=True,  # as when the README's nunchaku figures were measured
         ),
         exploration=ExplorationConfig(policies=("release",)),
         adaptation=AdaptationConfig(
             condition_n_std=3.0, condition_spread="all_trials", blame="labelled"
         ),
-        practice=PracticeConfig(max_trials=150, window=30, target=0.95, decision_period=0.001),
+        # refitted after every batch, as when the README's nunchaku figures were measured
+        # (practice by graded windows with rollback, the default, is measured on the pendulum)
+        practice=PracticeConfig(
+            max_trials=150, window=30, target=0.95, decision_period=0.001, refit="batch"
+        ),
     )
     return recipe.replace(overrides)
 

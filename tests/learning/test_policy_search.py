@@ -1,0 +1,181 @@
+"""Practice that moves reactive policies: the correction, its search and the versions."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from compskill.evaluation import Evaluation
+from compskill.gp import GPPolicy
+from compskill.learning.learner import Learner, LearnerConfig
+from compskill.learning.policy_search import ResidualSearch
+from compskill.runtime.policy import ResidualReactivePolicy
+
+from . import toy
+
+
+def _gp(seed=0):
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(30, 2))
+    y = np.sin(X[:, :1]) + 0.1 * X[:, 1:]
+    return GPPolicy(random_state=0, n_restarts=0).fit(X, y)
+
+
+def _search(scale=0.5, gain=0.2, seed=1):
+    return ResidualSearch.create(_gp(), 1, scale, gain, np.random.default_rng(seed))
+
+
+def _policy(search, tries=None):
+    gp = _gp()
+    return ResidualReactivePolicy(gp.compile(), 1, **search.residual(), tries=tries)
+
+
+def test_a_zero_correction_runs_the_gp_and_a_learned_one_adds_gain_and_features():
+    search = _search()
+    pol = _policy(search)
+    x = np.array([0.3, -0.2])
+    f = _gp().compile()(x).copy()
+    np.testing.assert_allclose(pol(x, 0.0), f, rtol=1e-12)
+    search.g[:] = 0.5
+    search.C[:] = np.random.default_rng(3).normal(size=search.C.shape)
+    pol = _policy(search)
+    phi = np.cos(((x - search.x_mean) / search.denom) @ search.W + search.b)
+    np.testing.assert_allclose(pol(x, 0.0), 1.5 * f + phi @ search.C, rtol=1e-10)
+
+
+def test_a_trials_seed_chooses_its_explored_weights():
+    search = _search()
+    search.draw(0, 111, True, np.random.default_rng(5))
+    search.draw(1, 222, False, np.random.default_rng(5))
+    pol = _policy(search, tries=search.seeds([0, 1]))
+    assert set(pol.tries) == {111}  # a trial of the mean runs the learned weights
+    x = np.array([0.1, 0.4])
+    pol.choose(222)
+    mean = pol(x, 0.0).copy()
+    assert pol.explored == 0.0
+    pol.choose(111)
+    assert pol.explored == 1.0 and not np.allclose(pol(x, 0.0), mean)
+
+
+def test_the_correction_is_validated():
+    s = _search().residual()
+    gp = _gp()
+    with pytest.raises(ValueError, match="denom"):
+        ResidualReactivePolicy(gp.compile(), 1, **{**s, "denom": -s["denom"]})
+    with pytest.raises(ValueError, match="W"):
+        ResidualReactivePolicy(gp.compile(), 1, **{**s, "W": s["W"][:1]})
+    with pytest.raises(ValueError, match="C"):
+        ResidualReactivePolicy(gp.compile(), 1, **{**s, "C": s["C"][:3]})
+    with pytest.raises(ValueError, match="reward"):
+        search = _search()
+        search.draw(0, 1, True, np.random.default_rng(0))
+        search.reward(0, -1.0)
+
+
+def test_the_explored_correction_has_the_asked_spread():
+    # sd is scaled so that the correction's standard deviation is `scale` times the prior's
+    gp = _gp()
+    search = ResidualSearch.create(gp, 1, 0.5, 0.0, np.random.default_rng(0), n_features=256)
+    X = np.random.default_rng(1).normal(size=(400, 2))
+    values = []
+    for k in range(200):
+        search.draw(k, k, True, np.random.default_rng(100 + k))
+        C = search.tries[k]["C"]
+        phi = np.cos(((X - search.x_mean) / search.denom) @ search.W + search.b)
+        values.append(phi @ C)
+    prior_sd = gp.sigma_ * gp.y_scale_[0]
+    assert np.std(values) == pytest.approx(0.5 * prior_sd, rel=0.15)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    rewards=st.lists(st.one_of(st.none(), st.floats(0.0, 2.0)), min_size=1, max_size=12),
+    n_best=st.integers(1, 6),
+)
+def test_the_update_is_a_reward_weighted_mean_of_the_best_tries(rewards, n_best):
+    search = _search()
+    rng = np.random.default_rng(7)
+    for i, r in enumerate(rewards):
+        search.draw(i, 1000 + i, True, rng)
+        search.reward(i, r)
+    before = search.C.copy()
+    changed = search.update(n_best)
+    graded = sorted(((r, -i) for i, r in enumerate(rewards) if r), reverse=True)[:n_best]
+    if not graded:
+        assert not changed and np.array_equal(search.C, before)
+        return
+    best = [search.tries[-i] for _, i in graded]
+    R = np.array([r for r, _ in graded])
+    expected = sum(r * t["C"] for r, t in zip(R, best, strict=True)) / R.sum()
+    np.testing.assert_allclose(search.C, expected, atol=1e-12)
+    stack = np.stack([t["C"] for t in best])
+    assert np.all(search.C >= stack.min(axis=0) - 1e-12)
+    assert np.all(search.C <= stack.max(axis=0) + 1e-12)
+
+
+def test_the_search_round_trips_through_json_exactly():
+    search = _search()
+    search.draw(0, 5, True, np.random.default_rng(0))
+    search.reward(0, 1.5)
+    search.draw(1, 6, False, np.random.default_rng(1))
+    search.update(3)
+    again = ResidualSearch.from_dict(json.loads(json.dumps(search.to_dict())))
+    for k, v in search.residual().items():
+        np.testing.assert_array_equal(again.residual()[k], v)
+    assert again.tries[1]["reward"] is None and again.tries[0]["explored"]
+    np.testing.assert_array_equal(again.tries[0]["C"], search.tries[0]["C"])
+
+
+def _learner(task=toy.TASK, reactive=False, **kw):
+    cfg = dict(max_trials=16, batch_size=4, workers=1, n_subset=40, stride=2, window=8)
+    cfg.update(max_fit_points=80, **kw)
+    config = LearnerConfig.from_dict(cfg).replace({"exploration": {"reactive": reactive}})
+    return Learner(toy.skill(), toy.demos(), task, config)
+
+
+def test_reactive_policies_explore_and_learn_a_correction():
+    # the weak robot fails often: practice goes on past its first window and refits
+    learner = _learner(toy.WEAK, reactive=True, target=1.0)
+    learner.practise()
+    assert len(learner.records) == 16
+    explored = [r.explored["drive"]["explored"] for r in learner.records]
+    assert 0 < sum(explored) < len(explored)  # some trials run the skill itself
+    assert all(r.explored["drive"]["reward"] is not None for r in learner.records)
+    pm = learner.skill.policies["drive"]
+    search = learner.exploration.residuals["drive"]
+    assert pm.residual is not None and np.any(search.C)
+    # the saved skill runs the learned correction: same trials as the skill in memory
+    np.testing.assert_array_equal(pm.residual["C"], search.C)
+
+
+def test_a_refit_that_grades_worse_is_rolled_back_and_the_champion_returned():
+    # the mentor grades the first window's trials successes (but one) and every later one a
+    # failure: the refitted policies grade worse than the demonstrations' own, so practice
+    # rolls them back and returns the demonstrations' policies
+    def human(index, trial, ev):
+        ok = index < 8 and index != 0
+        return Evaluation(float(ok), ok, float(ok), dict(ev.transition_scores))
+
+    learner = _learner(target=1.0, add_trial_data=True)
+    lfd = learner.learn_from_demonstrations()
+    learner.practise(human=human)
+    outcomes = [v["outcome"] for v in learner.state.versions]
+    assert outcomes[:2] == ["champion", "rolled back"]
+    assert learner.state.champion["version"] == 0
+    np.testing.assert_array_equal(
+        learner.skill.policies["drive"].gp.alpha_, lfd.policies["drive"].gp.alpha_
+    )
+    assert "rolled back" in learner.skill.meta["rollbacks"][0]
+
+
+def test_refit_is_validated():
+    with pytest.raises(ValueError, match=r"practice\.refit"):
+        LearnerConfig.from_dict({"practice": {"refit": "never"}})
+    with pytest.raises(ValueError, match=r"exploration\.exploit"):
+        LearnerConfig.from_dict({"exploration": {"exploit": 1.5}})
+    with pytest.raises(TypeError, match=r"exploration\.reactive"):
+        LearnerConfig.from_dict({"exploration": {"reactive": "drive"}})
