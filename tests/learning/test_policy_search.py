@@ -179,3 +179,52 @@ def test_refit_is_validated():
         LearnerConfig.from_dict({"exploration": {"exploit": 1.5}})
     with pytest.raises(TypeError, match=r"exploration\.reactive"):
         LearnerConfig.from_dict({"exploration": {"reactive": "drive"}})
+
+
+def test_a_damaged_correction_is_refused_naming_the_part(tmp_path):
+    from compskill.learning.skill import LearnedSkill
+
+    learner = _learner(toy.WEAK, reactive=True, target=1.0)
+    learner.practise()
+    learner.skill.save(tmp_path / "skill")
+    LearnedSkill.load(tmp_path / "skill")  # intact: loads
+    meta_path = tmp_path / "skill" / "learned.json"
+    meta = json.loads(meta_path.read_text())
+    meta["policies"]["drive"]["residual"]["C"] = [[1.0]]
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match=r"policies\.drive\.residual\.C: expected shape"):
+        LearnedSkill.load(tmp_path / "skill")
+    bad = learner.exploration.residuals["drive"].to_dict()
+    bad["b"] = bad["b"][:-1]
+    with pytest.raises(ValueError, match=r"residual search\.W: expected shape"):
+        ResidualSearch.from_dict(bad)
+
+
+class _Lenient:
+    """A critic that takes every trial for a success."""
+
+    def __init__(self, critic):
+        self.critic = critic
+
+    def evaluate(self, trial):
+        ev = self.critic.evaluate(trial)
+        return Evaluation(1.0, True, ev.score, dict(ev.transition_scores))
+
+    def __getattr__(self, name):
+        return getattr(self.critic, name)
+
+
+@pytest.mark.parametrize("net_verdict", [True, False])
+def test_a_trial_the_net_ended_as_a_failure_is_never_graded_a_success(net_verdict):
+    # toy.WEAK: many trials end in the failure place PF_fail through t3
+    learner = _learner(toy.WEAK, max_trials=8, target=1.0)
+    assert learner.config.critic.net_verdict is False  # the default
+    learner.config.critic.net_verdict = net_verdict
+    learner.learn_from_demonstrations()
+    learner.state.skill.critic = _Lenient(learner.state.skill.critic)
+    learner.practise()
+    failed = [r for r in learner.records if r.outcome == "failure"]
+    assert failed  # the weak robot fails
+    assert all(r.graded_success is not net_verdict for r in failed)
+    assert all(r.extra["failed_by_net"] is net_verdict for r in failed)
+    assert all(r.graded_success for r in learner.records if r.outcome == "success")

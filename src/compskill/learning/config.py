@@ -282,15 +282,23 @@ class CriticConfig:
     refit : bool, default False
         After each batch in which the human graded trials, refit the critic on the
         demonstrations and every trial the human graded, with the human's grades as labels.
+    net_verdict : bool, default False
+        A trial whose net reached one of the skill's failure places, or that the safety layer
+        stopped, is graded a failure whatever the critic's success model says (the mentor's
+        definition names those outcomes failures); its score and per-transition scores stay
+        the critic's. Off by default: on the pendulum's demonstration sets the failures it
+        adds adapt the net (Eq. (3)/(4)) and lowered the skill (``docs/practice.md``).
     """
 
     human_trials: int | None = None
     refit: bool = False
+    net_verdict: bool = False
 
     def __post_init__(self) -> None:
         if self.human_trials is not None:
             check_int(self.human_trials, "critic.human_trials", low=0)
         _bool(self.refit, "critic.refit")
+        _bool(self.net_verdict, "critic.net_verdict")
 
 
 @dataclass(slots=True)

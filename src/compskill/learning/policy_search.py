@@ -40,10 +40,50 @@ import numpy as np
 
 from compskill._validation import check_int, check_real
 
-__all__ = ["N_FEATURES", "ResidualSearch"]
+__all__ = ["N_FEATURES", "ResidualSearch", "check_residual"]
 
 #: Random features ``D`` of a policy's correction.
 N_FEATURES = 64
+
+
+def check_residual(
+    residual: dict[str, Any], n_inputs: int, n_controls: int, name: str = "residual"
+) -> dict[str, np.ndarray]:
+    """``residual`` (``x_mean``, ``denom``, ``W``, ``b``, ``C``, ``g``) as float arrays of
+    consistent shapes for a policy of ``n_inputs`` inputs and ``n_controls`` controls.
+
+    Raises
+    ------
+    ValueError
+        If a part is missing, not finite, or of the wrong shape (the message names it).
+    """
+    keys = ("x_mean", "denom", "W", "b", "C", "g")
+    if not isinstance(residual, dict) or set(residual) != set(keys):
+        got = sorted(residual) if isinstance(residual, dict) else type(residual).__name__
+        raise ValueError(f"{name}: expected the parts {list(keys)}, got {got}")
+    out = {}
+    for k in keys:
+        try:
+            out[k] = np.asarray(residual[k], dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name}.{k}: expected numbers") from None
+        if not np.all(np.isfinite(out[k])):
+            raise ValueError(f"{name}.{k}: expected finite numbers")
+    D = out["b"].shape[0] if out["b"].ndim == 1 else -1
+    shapes = {
+        "x_mean": (n_inputs,),
+        "denom": (n_inputs,),
+        "W": (n_inputs, D),
+        "b": (D,),
+        "C": (D, n_controls),
+        "g": (n_controls,),
+    }
+    for k, shape in shapes.items():
+        if out[k].shape != shape or D < 1:
+            raise ValueError(f"{name}.{k}: expected shape {shape}, got {out[k].shape}")
+    if np.any(out["denom"] <= 0):
+        raise ValueError(f"{name}.denom: expected positive numbers")
+    return out
 
 
 @dataclass
@@ -202,14 +242,21 @@ class ResidualSearch:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> ResidualSearch:
-        """The search :meth:`to_dict` wrote."""
+        """The search :meth:`to_dict` wrote.
+
+        Raises
+        ------
+        ValueError
+            If its arrays are malformed (the message names the part).
+        KeyError
+            If a part is missing.
+        """
+        parts = {k: d[k] for k in ("x_mean", "denom", "W", "b", "C", "g")}
+        m = len(np.atleast_1d(parts["x_mean"]))
+        k = len(np.atleast_1d(parts["g"]))
+        r = check_residual(parts, m, k, "residual search")
         return cls(
-            x_mean=np.array(d["x_mean"], dtype=float),
-            denom=np.array(d["denom"], dtype=float),
-            W=np.array(d["W"], dtype=float),
-            b=np.array(d["b"], dtype=float),
-            C=np.array(d["C"], dtype=float),
-            g=np.array(d["g"], dtype=float),
+            **r,
             sd=np.array(d["sd"], dtype=float),
             sd_gain=float(d["sd_gain"]),
             tries={

@@ -21,6 +21,7 @@ of workers, and a run resumed from a checkpoint reaches the same result.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 import zlib
 from collections.abc import Callable
@@ -55,6 +56,12 @@ HumanCallback = Callable[[int, TrialResult, Evaluation], "Evaluation | None"]
 RHYTHM_STREAM = 0x5EED
 #: Mixes into the reactive policies' exploration stream (features, then tries by trial index).
 SEARCH_STREAM = 0x5EA4
+
+
+def failed_by_net(trial: TrialResult) -> bool:
+    """Whether the net itself ended ``trial`` as a failure: it reached a failure place, or the
+    safety layer stopped it (``CriticConfig.net_verdict``)."""
+    return trial.outcome == "failure" or (trial.stop_reason or "").startswith("unsafe")
 
 
 class Practice:
@@ -408,6 +415,9 @@ class Practice:
         t0 = time.perf_counter()
         ev = state.skill.critic.evaluate(trial)
         graded_by = "critic"
+        overruled = cfg.critic.net_verdict and ev.success and failed_by_net(trial)
+        if overruled:  # the critic took a trial the net ended as a failure for a success
+            ev = dataclasses.replace(ev, success=False)
         limit = cfg.critic.human_trials
         if human is not None and (limit is None or index < limit):
             override = human(index, trial, ev)
@@ -455,7 +465,7 @@ class Practice:
             demo_weight_by_style=demo_weight_by_style(state.demo_weights, self.demos),
             graded_by=graded_by,
             explored=self._reward_tries(state, index, trial, ev),
-            extra={"learn_s": time.perf_counter() - t0},
+            extra={"learn_s": time.perf_counter() - t0, "failed_by_net": bool(overruled)},
         )
         state.records.append(rec)
         if progress is not None:

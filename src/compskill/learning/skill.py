@@ -35,6 +35,7 @@ import numpy as np
 from compskill._io import atomic_write_json, read_json
 from compskill.evaluation import Critic
 from compskill.gp import GPPolicy, se_kernel
+from compskill.learning.policy_search import check_residual
 from compskill.petri import SkillDefinition, load_skill, save_skill, skill_from_dict
 from compskill.runtime.executor import SkillExecutor
 from compskill.runtime.policy import (
@@ -386,7 +387,12 @@ class LearnedSkill:
                 primitive=p.get("primitive"),
                 residual=None
                 if p.get("residual") is None
-                else {k: np.array(v, dtype=float) for k, v in p["residual"].items()},
+                else check_residual(
+                    p["residual"],
+                    len(p["inputs"]),
+                    int(p["n_controls"]),
+                    f"policies.{name}.residual",
+                ),
             )
         return policies, Critic.load(folder / "critic")
 
