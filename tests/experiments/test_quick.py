@@ -95,3 +95,11 @@ def test_practice_then_skill_studies_quick(tmp_path):
     rows = records(tmp_path / "sweep.json")
     assert rows[0]["mode"] == "true state" and len(rows) == 3  # --quick: 3 cameras
     assert (tmp_path / "sweep.png").stat().st_size > 0
+
+
+def test_pendulum_swing_gain_quick(tmp_path):
+    out = run_quick("pendulum_swing_gain.py", tmp_path, "--json", "out.json")
+    assert "swing policy scaled" in out
+    rows = records(tmp_path / "out.json")
+    assert [r["gain"] for r in rows] == [1.0, 0.9]  # --quick: the first two gains
+    assert all(r["success"].endswith("/4") for r in rows)
