@@ -64,7 +64,8 @@ SKILL_FORMAT_VERSION = 1
 
 
 def explore_key(policy: str) -> str:
-    """The :attr:`TrialResult.extras` key of reactive policy ``policy``'s exploration size."""
+    """The :attr:`TrialResult.extras` key under which reactive policy ``policy`` records
+    whether a trial explored (:class:`~compskill.runtime.policy.ResidualReactivePolicy`)."""
     return f"explored:{policy}"
 
 
@@ -97,8 +98,8 @@ class PolicyModel:
         weights each exploring trial's seed runs); not saved with the skill.
     residual : dict or None
         A reactive policy's correction learned in practice (``x_mean``, ``denom``, ``W``,
-        ``b``, ``C`` of :class:`~compskill.runtime.policy.ResidualReactivePolicy`), saved
-        with the skill.
+        ``b``, ``C``, ``g`` of :class:`~compskill.runtime.policy.ResidualReactivePolicy`),
+        saved with the skill.
     """
 
     name: str

@@ -97,8 +97,8 @@ class ResidualReactivePolicy(ReactivePolicy):
     with the kernel's length scales. Practice explores and learns ``g`` and ``C``
     (:mod:`compskill.learning.policy_search`, PoWER's reward-weighted update); a trial that
     explores runs its own (``tries``, by trial seed), every other trial the learned ones.
-    Written by hand: no library evaluates such a
-    correction cheaply enough for a 1 kHz loop (this adds three small products per tick).
+    Written by hand: no library evaluates such a correction cheaply enough for a 1 kHz loop
+    (this adds three small products per tick).
 
     Parameters
     ----------
