@@ -228,3 +228,18 @@ def test_a_trial_the_net_ended_as_a_failure_is_never_graded_a_success(net_verdic
     assert all(r.graded_success is not net_verdict for r in failed)
     assert all(r.extra["failed_by_net"] is net_verdict for r in failed)
     assert all(r.graded_success for r in learner.records if r.outcome == "success")
+
+
+def test_a_run_resumed_after_its_last_batch_grades_no_empty_version(tmp_path):
+    from compskill.learning.checkpoint import load_checkpoint, save_checkpoint
+
+    learner = _learner(toy.WEAK, target=1.0)
+    learner.practise()
+    learner.lfd_skill.save(tmp_path / "lfd_skill")
+    save_checkpoint(learner, tmp_path)  # killed after the last batch's checkpoint
+    again = _learner(toy.WEAK, target=1.0)
+    load_checkpoint(again, tmp_path)
+    again.practise()
+    assert len(again.records) == len(learner.records) == 16
+    assert again.state.versions == learner.state.versions
+    assert again.skill.meta.get("rollbacks") == learner.skill.meta.get("rollbacks")

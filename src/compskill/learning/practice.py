@@ -116,8 +116,8 @@ class Practice:
             raise ValueError("state.skill: learn from the demonstrations first (step 3)")
         cfg = self.config.practice
         seeds = trial_seeds(self.seed, cfg.max_trials)
-        if cfg.refit == "window":
-            self._version(state)  # the policies given are the first version
+        if cfg.refit == "window" and len(state.records) < cfg.max_trials:
+            self._version(state)  # the policies given (or a resumed run's) run on
         while len(state.records) < cfg.max_trials:
             start = len(state.records)
             batch = seeds[start : start + cfg.batch_size]
@@ -166,7 +166,11 @@ class Practice:
             if self.learned(state):
                 break
         if cfg.refit == "window" and state.versions and state.versions[-1]["outcome"] is None:
-            self._close_version(state, refit=False)  # a run resumed after its last batch
+            # a version still open here ran no trial of its own: nothing to grade
+            if len(state.records) > state.versions[-1]["first_trial"]:
+                self._close_version(state, refit=False)
+            else:
+                state.versions.pop()
         exploration = state.exploration
         if (exploration.fitted_plans() or exploration.rhythms) and not exploration.settled:
             # practice is over: the exploring policies keep their best arm
