@@ -230,16 +230,20 @@ def test_a_trial_the_net_ended_as_a_failure_is_never_graded_a_success(net_verdic
     assert all(r.graded_success for r in learner.records if r.outcome == "success")
 
 
-def test_a_run_resumed_after_its_last_batch_grades_no_empty_version(tmp_path):
+@pytest.mark.parametrize(("task", "target", "n"), [(toy.WEAK, 1.0, 16), (toy.TASK, 0.5, 8)])
+def test_a_run_resumed_after_its_last_batch_goes_no_further(tmp_path, task, target, n):
+    # killed after the last batch's checkpoint: at the end of the budget (the weak robot), or
+    # once learned (the reachable target): the resumed run runs no trial and grades no
+    # empty version
     from compskill.learning.checkpoint import load_checkpoint, save_checkpoint
 
-    learner = _learner(toy.WEAK, target=1.0)
+    learner = _learner(task, target=target)
     learner.practise()
     learner.lfd_skill.save(tmp_path / "lfd_skill")
-    save_checkpoint(learner, tmp_path)  # killed after the last batch's checkpoint
-    again = _learner(toy.WEAK, target=1.0)
+    save_checkpoint(learner, tmp_path)
+    again = _learner(task, target=target)
     load_checkpoint(again, tmp_path)
     again.practise()
-    assert len(again.records) == len(learner.records) == 16
+    assert len(again.records) == len(learner.records) == n
     assert again.state.versions == learner.state.versions
     assert again.skill.meta.get("rollbacks") == learner.skill.meta.get("rollbacks")

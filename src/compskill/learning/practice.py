@@ -116,9 +116,14 @@ class Practice:
             raise ValueError("state.skill: learn from the demonstrations first (step 3)")
         cfg = self.config.practice
         seeds = trial_seeds(self.seed, cfg.max_trials)
-        if cfg.refit == "window" and len(state.records) < cfg.max_trials:
+        if (
+            cfg.refit == "window"
+            and len(state.records) < cfg.max_trials
+            and not self.learned(state)
+        ):
             self._version(state)  # the policies given (or a resumed run's) run on
-        while len(state.records) < cfg.max_trials:
+        # (a run resumed after it was learned, but before it was saved, is over)
+        while len(state.records) < cfg.max_trials and not self.learned(state):
             start = len(state.records)
             batch = seeds[start : start + cfg.batch_size]
             for policy in state.exploration.rhythms:
