@@ -24,7 +24,7 @@ from __future__ import annotations
 import dataclasses
 import time
 import zlib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -85,7 +85,6 @@ class Practice:
         self.fitter = fitter
         self.definition = definition
         self.seed = seed
-        self._batch: list[int] = []
 
     @property
     def config(self) -> LearnerConfig:
@@ -136,9 +135,10 @@ class Practice:
                     f"practice trials {start}-{start + len(batch) - 1} try this rhythm "
                     "(Thompson sampling)",
                 )
-            self.draw_tries(state, list(range(start, start + len(batch))), batch)
+            indices = list(range(start, start + len(batch)))
+            self.draw_tries(state, indices, batch)
             results = run_trials(
-                self.payload(state),
+                self.payload(state, indices),
                 self.fitter.spec.key,
                 batch,
                 workers=cfg.workers,
@@ -168,7 +168,7 @@ class Practice:
                 self._close_version(state, refit=not done)
             if after_batch is not None:
                 after_batch()
-            if self.learned(state):
+            if done:
                 break
         if cfg.refit == "window" and state.versions and state.versions[-1]["outcome"] is None:
             # a version still open here ran no trial of its own: nothing to grade
@@ -296,8 +296,9 @@ class Practice:
         state.skill.policies.pop(policy, None)
         state.skill.policies = self.fitter.fit_policies(state, net)
 
-    def payload(self, state: PracticeState) -> dict[str, Any]:
-        """The skill's payload for the workers, with the exploring policies' plans attached."""
+    def payload(self, state: PracticeState, batch: Sequence[int] = ()) -> dict[str, Any]:
+        """The skill's payload for the workers, with the exploring policies' plans attached,
+        and the weights the exploring reactive policies run in the trials ``batch`` (indices)."""
         payload = state.skill.payload()
         policies = dict(payload["policies"])
         key = state.exploration.rhythm_key()
@@ -307,7 +308,7 @@ class Practice:
         searches = state.exploration.residuals
         for name in self.reactive_explorers(state):
             if name in policies and name in searches:
-                tries = searches[name].seeds(self._batch)
+                tries = searches[name].seeds(batch)
                 policies[name] = replace(policies[name], exploration={"tries": tries})
         return {**payload, "policies": policies}
 
@@ -329,6 +330,8 @@ class Practice:
         cfg = self.config.exploration
         searches = state.exploration.residuals
         names = self.reactive_explorers(state)
+        if not names:
+            return
         for name in names:
             if name not in searches:
                 pm = state.skill.policies[name]
@@ -343,7 +346,6 @@ class Practice:
             explore = bool(gen.random() >= cfg.exploit)
             for name in names:
                 searches[name].draw(index, seed, explore, gen)
-        self._batch = list(indices)
 
     def _reward_tries(
         self, state: PracticeState, index: int, trial: TrialResult, ev: Evaluation

@@ -56,17 +56,10 @@ __all__ = [
     "LearnedSkill",
     "PolicyModel",
     "build_executor",
-    "explore_key",
     "task_settings",
 ]
 
 SKILL_FORMAT_VERSION = 1
-
-
-def explore_key(policy: str) -> str:
-    """The :attr:`TrialResult.extras` key under which reactive policy ``policy`` records
-    whether a trial explored (:class:`~compskill.runtime.policy.ResidualReactivePolicy`)."""
-    return f"explored:{policy}"
 
 
 @dataclass
@@ -139,7 +132,6 @@ class PolicyModel:
                 idx,
                 **self.residual,
                 tries=(self.exploration or {}).get("tries"),
-                explore_key=explore_key(self.name),
             )
         return ReactivePolicy(compiled, self.n_controls, idx)
 

@@ -88,8 +88,7 @@ class TrialResult:
         Parameters that motion-primitive policies chose (:mod:`compskill.runtime.primitives`),
         by the primitive's ``extras_key``: shape (T, p), the parameters at the tick where the
         policy started and NaN elsewhere (the layout of ``Demonstration.extras``); an exploring
-        policy's drawn exemplar under its ``exemplar_key`` (shape (T, 1)); a reactive policy with a
-        learned correction whether it explored, under its ``explore_key`` (shape (T, 1)).
+        policy's drawn exemplar under its ``exemplar_key`` (shape (T, 1)).
     """
 
     times: np.ndarray
@@ -353,9 +352,6 @@ class SkillExecutor:
                     _record(chosen_params, key, n, n_max, policy.params)
                     if getattr(policy, "exemplar", None) is not None:
                         _record(chosen_params, policy.exemplar_key, n, n_max, [policy.exemplar])
-                explore_key = getattr(policy, "explore_key", None)
-                if explore_key is not None:
-                    _record(chosen_params, explore_key, n, n_max, [policy.explored])
             if outcome is not None:
                 break
             if self.safety is not None:

@@ -116,10 +116,11 @@ class ResidualReactivePolicy(ReactivePolicy):
     tries : dict of int to (g, C), optional
         Gain and weights to run instead of ``g`` and ``C`` in the trials of these seeds
         (exploration).
-    explore_key : str, default "explored"
-        Key of :attr:`TrialResult.extras <compskill.runtime.executor.TrialResult.extras>`
-        under which the executor records, at each start, whether the trial explored (1) or
-        ran the learned weights (0).
+
+    Attributes
+    ----------
+    explored : float
+        1 in a trial that runs explored weights (its seed is in ``tries``), else 0.
     """
 
     def __init__(
@@ -135,7 +136,6 @@ class ResidualReactivePolicy(ReactivePolicy):
         C: np.ndarray,
         g: Sequence[float],
         tries: dict[int, tuple[np.ndarray, np.ndarray]] | None = None,
-        explore_key: str = "explored",
     ) -> None:
         super().__init__(f, n_controls, input_index)
         self.x_mean = as_float_array(x_mean, "x_mean", ndim=1)
@@ -157,7 +157,6 @@ class ResidualReactivePolicy(ReactivePolicy):
             )
             for k, v in (tries or {}).items()
         }
-        self.explore_key = str(explore_key)
         self.explored = 0.0
         self._C, self._gain = self.C, 1.0 + self.g
         self._q = np.empty(m)
