@@ -1,6 +1,7 @@
 """Exploration in practice: Thompson sampling over the demonstrations' ways of moving.
 
-One bandit, :class:`ThompsonBandit`, serves both kinds of exploration of the learner:
+One bandit, :class:`~compskill.learning.bandit.ThompsonBandit`, serves both kinds of
+exploration of the learner:
 
 * **Rhythms** (:class:`RhythmArms`): a contextual policy's demonstrations are split into
   rhythms by the duration of their executions (within each style of the mentor,
@@ -30,7 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from compskill._validation import check_int, check_real
+from compskill._validation import check_real
+from compskill.learning.bandit import ThompsonBandit, best_arm
 from compskill.learning.policy_search import ResidualSearch
 
 __all__ = [
@@ -41,113 +43,6 @@ __all__ = [
     "best_arm",
     "split_rhythms",
 ]
-
-
-def best_arm(tries: np.ndarray) -> int | None:
-    """The tried arm with the highest Beta(1 + s, 1 + f) posterior mean.
-
-    Parameters
-    ----------
-    tries : ndarray of shape (n_arms, 2)
-        Each arm's graded ``[successes, failures]``.
-
-    Returns
-    -------
-    int or None
-        The arm (ties: the one tried most, then the first), or None if no arm was tried.
-    """
-    n = tries.sum(axis=1)
-    if not n.sum():
-        return None
-    mean = np.where(n > 0, (1.0 + tries[:, 0]) / (2.0 + n), -1.0)
-    return int(np.lexsort((-n, -mean))[0])
-
-
-class ThompsonBandit:
-    """A Beta-Bernoulli bandit with Thompson sampling (see the module docstring).
-
-    Parameters
-    ----------
-    n_arms : int
-        Number of arms.
-    prior_strength : float, default 0.0
-        Strength ``S`` of the pooled Beta prior; 0 gives every arm Beta(1, 1).
-
-    Attributes
-    ----------
-    tries : ndarray of shape (n_arms, 2)
-        Each arm's graded ``[successes, failures]``.
-
-    Raises
-    ------
-    ValueError
-        If ``n_arms`` < 1 or ``prior_strength`` < 0.
-    """
-
-    def __init__(self, n_arms: int, prior_strength: float = 0.0) -> None:
-        check_int(n_arms, "n_arms", low=1)
-        check_real(prior_strength, "prior_strength", low=0.0)
-        self.prior_strength = float(prior_strength)
-        self.tries = np.zeros((int(n_arms), 2))
-
-    @property
-    def n_arms(self) -> int:
-        """Number of arms."""
-        return len(self.tries)
-
-    def record(self, arm: int, success: bool) -> None:
-        """Count one graded try of ``arm``.
-
-        Raises
-        ------
-        IndexError
-            If ``arm`` is not in ``[0, n_arms)``.
-        """
-        if not 0 <= int(arm) < self.n_arms:
-            raise IndexError(f"arm: expected an index in [0, {self.n_arms}), got {arm!r}")
-        self.tries[int(arm), 0 if success else 1] += 1
-
-    def posterior(self, arms: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Beta parameters ``(alpha, beta)`` of the arms' Thompson draws.
-
-        Parameters
-        ----------
-        arms : ndarray of int, shape (n,), optional
-            The arms to draw among, repeats allowed (default: every arm); the pooled prior
-            is taken over these rows.
-
-        Returns
-        -------
-        alpha, beta : ndarray of shape (n,)
-        """
-        tries = self.tries if arms is None else self.tries[np.asarray(arms, dtype=int)]
-        a0, b0 = 1.0, 1.0
-        if self.prior_strength > 0:
-            p = (1.0 + tries[:, 0].sum()) / (2.0 + tries.sum())
-            a0, b0 = self.prior_strength * p, self.prior_strength * (1.0 - p)
-        return a0 + tries[:, 0], b0 + tries[:, 1]
-
-    def draw(self, rng: np.random.Generator) -> int:
-        """One Thompson draw over every arm: the arm with the largest Beta sample."""
-        if not isinstance(rng, np.random.Generator):
-            raise TypeError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
-        return int(np.argmax(rng.beta(*self.posterior())))
-
-    def best(self) -> int | None:
-        """The best tried arm (:func:`best_arm`), or None if none was tried."""
-        return best_arm(self.tries)
-
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-serialisable dict (:meth:`from_dict` restores it exactly)."""
-        return {"prior_strength": self.prior_strength, "tries": self.tries.tolist()}
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> ThompsonBandit:
-        """The bandit :meth:`to_dict` wrote."""
-        tries = np.array(d["tries"], dtype=float).reshape(-1, 2)
-        out = cls(len(tries), d["prior_strength"])
-        out.tries = tries
-        return out
 
 
 @dataclass
