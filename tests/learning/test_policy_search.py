@@ -161,7 +161,8 @@ def test_a_refit_that_grades_worse_is_rolled_back_and_the_champion_returned():
         return Evaluation(float(ok), ok, float(ok), dict(ev.transition_scores))
 
     learner = _learner(target=1.0, add_trial_data=True)
-    lfd = learner.learn_from_demonstrations()
+    learner.learn_from_demonstrations()
+    lfd = learner.lfd_skill  # (the skill learn_from_demonstrations returns is practised on)
     learner.practise(human=human)
     outcomes = [v["outcome"] for v in learner.state.versions]
     assert outcomes[:2] == ["champion", "rolled back"]
