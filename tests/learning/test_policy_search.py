@@ -130,10 +130,80 @@ def test_the_search_round_trips_through_json_exactly():
     np.testing.assert_array_equal(again.tries[0]["C"], search.tries[0]["C"])
 
 
-def _learner(task=toy.TASK, reactive=False, **kw):
+ARMS = (-0.4, -0.2, 0.0, 0.2)
+
+
+def _arm_search(seed=1):
+    gp = _gp()
+    return ResidualSearch.create(gp, 1, 0.0, 0.0, np.random.default_rng(seed), gains=ARMS)
+
+
+def test_gain_arms_explore_only_their_gains_and_settle_on_the_best_posterior_mean():
+    search = _arm_search()
+    rng = np.random.default_rng(3)
+    rewards = {-0.4: 0.2, -0.2: 2.0, 0.0: 1.0, 0.2: 0.0}  # -0.2 always succeeds
+    for i in range(40):
+        search.draw(i, 100 + i, True, rng)
+        g = float(search.tries[i]["g"][0])
+        assert g in ARMS and ARMS[search.tries[i]["arm"]] == g
+        search.reward(i, rewards[g])
+    np.testing.assert_array_equal(search.C, 0.0)  # scale 0: no features explored
+    assert search.update(10) and search.g[0] == -0.2
+    counts = search.arm_counts()
+    assert counts[ARMS.index(-0.2)].sum() == max(c.sum() for c in counts)  # Thompson exploits
+    # a trial that does not explore runs the best arm, and counts for it
+    search.draw(40, 140, False, rng)
+    assert search.tries[40]["arm"] == ARMS.index(-0.2) and not search.tries[40]["explored"]
+
+
+def test_an_ungraded_arm_search_keeps_its_gain():
+    search = _arm_search()
+    search.draw(0, 5, True, np.random.default_rng(0))
+    assert not search.update(3) and search.g[0] == 0.0  # no reward yet: nothing moves
+
+
+def test_gain_arms_round_trip_and_are_validated():
+    search = _arm_search()
+    search.draw(0, 5, True, np.random.default_rng(0))
+    search.reward(0, 1.0)
+    again = ResidualSearch.from_dict(json.loads(json.dumps(search.to_dict())))
+    np.testing.assert_array_equal(again.arms, search.arms)
+    np.testing.assert_array_equal(again.arm_counts(), search.arm_counts())
+    old = search.to_dict()
+    del old["arms"]  # a search saved before gain arms existed has none
+    assert len(ResidualSearch.from_dict(old).arms) == 0
+    for bad in ([-1.0, 0.0], [0.1, 0.2], [0.0, 0.0], [0.0, np.nan]):
+        with pytest.raises(ValueError, match="gains"):
+            ResidualSearch.create(_gp(), 1, 0.0, 0.0, np.random.default_rng(0), gains=bad)
+
+
+def test_the_configs_gains_are_sorted_with_zero_and_validated():
+    cfg = LearnerConfig.from_dict({"exploration": {"gains": [0.2, -0.3]}})
+    assert cfg.exploration.gains == (-0.3, 0.0, 0.2)
+    assert LearnerConfig.from_dict(cfg.to_dict()).exploration.gains == (-0.3, 0.0, 0.2)
+    with pytest.raises(ValueError, match=r"exploration.gains\[1\]"):
+        LearnerConfig.from_dict({"exploration": {"gains": [0.1, -1.5]}})
+    with pytest.raises(TypeError, match=r"exploration\.gains"):
+        LearnerConfig.from_dict({"exploration": {"gains": "0.1"}})
+
+
+def test_practice_searches_the_gain_arms_and_the_skill_runs_the_one_it_graded():
+    learner = _learner(toy.WEAK, reactive=True, target=1.0, gains=ARMS, scale=0.0)
+    learner.practise()
+    search = learner.exploration.residuals["drive"]
+    tried = {float(t["g"][0]) for t in search.tries.values()}
+    assert tried <= set(ARMS) and len(tried) > 1
+    # the skill runs the gain its last version ran (the best arm at its refit), not a later
+    # count's best: no refit comes after the last window
+    g = learner.skill.policies["drive"].residual["g"][0]
+    assert g == search.g[0] and g in ARMS
+
+
+def _learner(task=toy.TASK, reactive=False, gains=(), scale=0.1, **kw):
     cfg = dict(max_trials=16, batch_size=4, workers=1, n_subset=40, stride=2, window=8)
     cfg.update(max_fit_points=80, **kw)
-    config = LearnerConfig.from_dict(cfg).replace({"exploration": {"reactive": reactive}})
+    explore = {"reactive": reactive, "gains": gains, "scale": scale}
+    config = LearnerConfig.from_dict(cfg).replace({"exploration": explore})
     return Learner(toy.skill(), toy.demos(), task, config)
 
 

@@ -6,7 +6,8 @@ wins. The prior is Beta(1, 1), or, with a pooled prior of strength ``S > 0``, ``
 ``b0 = S (1 - p)`` where ``p = (1 + sum s) / (2 + sum (s + f))`` is the Laplace-smoothed
 success rate of all the arms' tries so far. :func:`best_arm` is the tried arm of the highest
 Beta(1 + s, 1 + f) posterior mean. Used by the rhythms and plans of
-:mod:`compskill.learning.exploration`.
+:mod:`compskill.learning.exploration` and the gain arms of
+:mod:`compskill.learning.policy_search`.
 """
 
 from __future__ import annotations

@@ -51,6 +51,19 @@ def _names(value: Any, name: str) -> tuple[str, ...]:
     return tuple(value)
 
 
+def _gains(value: Any) -> tuple[float, ...]:
+    """``exploration.gains`` as a sorted tuple of distinct gains > -1, 0 among them (or ())."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list)):
+        raise TypeError(f"exploration.gains: expected a list of numbers, got {value!r}")
+    if not value:
+        return ()
+    gains = [
+        check_real(g, f"exploration.gains[{i}]", low=-1.0, low_open=True)
+        for i, g in enumerate(value)
+    ]
+    return tuple(sorted(set(float(g) for g in gains) | {0.0}))
+
+
 def _bool(value: Any, name: str) -> bool:
     if not isinstance(value, bool):
         raise TypeError(f"{name}: expected a bool, got {value!r}")
@@ -167,7 +180,13 @@ class ExplorationConfig:
         deviation (0: no reactive exploration).
     gain : float, default 0.1
         Standard deviation of a reactive policy's explored gain (its whole output times
-        ``1 + g``).
+        ``1 + g``); unused when ``gains`` is given.
+    gains : tuple of float, default ()
+        The gains ``g`` a reactive policy may run, searched as the arms of a bandit (Thompson
+        sampling on each arm's rewards; after each refit the policy runs its best arm) in
+        place of a Gaussian step around ``g``: a search that jumps, where the success is not
+        smooth in the gain. Each must exceed -1; 0 (the policy as fitted) is added if
+        missing.
     exploit : float, default 0.25
         Share of the practice trials that run the reactive policies' learned correction
         without exploring (trials of the skill as it stands).
@@ -181,6 +200,7 @@ class ExplorationConfig:
     reactive: bool | tuple[str, ...] = False
     scale: float = 0.1
     gain: float = 0.1
+    gains: tuple[float, ...] = ()
     exploit: float = 0.25
     n_best: int = 10
 
@@ -192,12 +212,13 @@ class ExplorationConfig:
             self.reactive = _names(self.reactive, "exploration.reactive")
         check_real(self.scale, "exploration.scale", low=0.0)
         check_real(self.gain, "exploration.gain", low=0.0)
+        self.gains = _gains(self.gains)
         check_real(self.exploit, "exploration.exploit", low=0.0, high=1.0)
         check_int(self.n_best, "exploration.n_best", low=1)
 
     def explores(self, policy: str) -> bool:
         """Whether reactive policy ``policy`` explores in practice."""
-        if self.scale == 0 and self.gain == 0:
+        if self.scale == 0 and self.gain == 0 and not self.gains:
             return False
         return self.reactive if isinstance(self.reactive, bool) else policy in self.reactive
 

@@ -18,6 +18,14 @@ reactive policy explores around its mean and learns from what worked:
   ``s`` makes the correction's standard deviation ``scale`` times the GP prior's; the other
   trials run ``g`` and ``C`` themselves and grade the skill as it stands. The draws come
   from the experiment seed by trial index.
+* **Gains as arms** (``exploration.gains``). Where the success is not smooth in the gain (on
+  the pendulum's sets it is not: ``docs/practice.md``), a Gaussian step around ``g`` stalls
+  between a good gain and a bad one. Given a list of gains, an exploring trial instead runs
+  one of them, drawn by Thompson sampling (Beta posteriors on each arm's rewards, a reward
+  ``R`` in [0, 2] counting ``R / 2`` successes and ``1 - R / 2`` failures, so the critic's
+  per-transition scores still credit the policy), and after each refit ``g`` becomes the arm
+  of the best posterior mean (:func:`~compskill.learning.bandit.best_arm`); the trials
+  that do not explore run it, and count for it.
 * **Learning (reward-weighted regression).** Each trial gives each explored policy a reward
   ``R = graded success + the critic's mean score of the policy's transitions`` in that
   trial, so a trial that failed later still credits a policy whose transitions did their part
@@ -39,6 +47,7 @@ from typing import Any
 import numpy as np
 
 from compskill._validation import check_int, check_real
+from compskill.learning.bandit import best_arm
 
 __all__ = ["N_FEATURES", "ResidualSearch", "check_residual"]
 
@@ -86,6 +95,19 @@ def check_residual(
     return out
 
 
+def _check_arms(gains: Any) -> np.ndarray:
+    """``gains`` as a float array of distinct gains > -1 with 0 among them (or empty)."""
+    arms = np.asarray(gains, dtype=float).reshape(-1)
+    if len(arms) and (
+        not np.all(np.isfinite(arms))
+        or np.any(arms <= -1.0)
+        or not np.any(arms == 0.0)
+        or len(np.unique(arms)) != len(arms)
+    ):
+        raise ValueError(f"gains: expected distinct numbers > -1 with 0 among them, got {arms}")
+    return arms
+
+
 @dataclass
 class ResidualSearch:
     """One reactive policy's correction and its tries (see the module docstring).
@@ -105,9 +127,12 @@ class ResidualSearch:
         Standard deviation of each explored weight, by control.
     sd_gain : float
         Standard deviation of the explored gain.
+    arms : ndarray of shape (n_arms,)
+        The gains searched as a bandit (empty: ``g`` explores by Gaussian steps).
     tries : dict of int to dict
-        By trial index: ``seed``, ``g`` and ``C`` (what it ran), ``explored`` (bool) and
-        ``reward`` (None until graded, or when none of the policy's transitions ran).
+        By trial index: ``seed``, ``g`` and ``C`` (what it ran), ``explored`` (bool),
+        ``arm`` (the index of the gain it ran among ``arms``, or None) and ``reward`` (None
+        until graded, or when none of the policy's transitions ran).
     """
 
     x_mean: np.ndarray
@@ -118,6 +143,7 @@ class ResidualSearch:
     g: np.ndarray
     sd: np.ndarray
     sd_gain: float
+    arms: np.ndarray = field(default_factory=lambda: np.zeros(0))
     tries: dict[int, dict[str, Any]] = field(default_factory=dict)
 
     @classmethod
@@ -129,9 +155,11 @@ class ResidualSearch:
         gain: float,
         rng: np.random.Generator,
         n_features: int = N_FEATURES,
+        gains: tuple[float, ...] | np.ndarray = (),
     ) -> ResidualSearch:
         """A search around fitted GP ``gp`` with gain and weights 0 and features drawn from
-        ``rng``; ``gain`` is the explored gain's standard deviation.
+        ``rng``; ``gain`` is the explored gain's standard deviation, ``gains`` the arms of a
+        gain bandit instead (each > -1, 0 among them; empty: none).
 
         The features are those of ``gp``'s kernel ``sigma^2 exp(-|z - z'|^2 / l^2)`` on its
         standardised inputs ``z``: with ``q = z / l``, ``W ~ N(0, 2 I)`` (the kernel's spectral
@@ -143,6 +171,7 @@ class ResidualSearch:
         check_real(scale, "scale", low=0.0)
         check_real(gain, "gain", low=0.0)
         D = check_int(n_features, "n_features", low=1)
+        arms = _check_arms(gains)
         x_mean = np.asarray(gp.X_mean_, dtype=float).copy()
         m = len(x_mean)
         denom = np.asarray(gp.X_scale_, dtype=float) * np.broadcast_to(
@@ -160,20 +189,42 @@ class ResidualSearch:
             g=np.zeros(n_controls),
             sd=scale * amplitude * np.sqrt(2.0 / D),
             sd_gain=float(gain),
+            arms=arms,
         )
+
+    def arm_counts(self) -> np.ndarray:
+        """Each gain arm's graded ``[successes, failures]``, shape (n_arms, 2): a try of reward
+        ``R`` counts ``R / 2`` and ``1 - R / 2``."""
+        counts = np.zeros((len(self.arms), 2))
+        for t in self.tries.values():
+            if t.get("arm") is not None and t["reward"] is not None:
+                r = min(float(t["reward"]) / 2.0, 1.0)
+                counts[int(t["arm"])] += (r, 1.0 - r)
+        return counts
+
+    def _arm_of(self, g: np.ndarray) -> int | None:
+        hit = np.flatnonzero(np.all(np.isclose(g[None, :], self.arms[:, None]), axis=1))
+        return int(hit[0]) if len(hit) else None
 
     def draw(self, index: int, seed: int, explore: bool, rng: np.random.Generator) -> None:
         """Trial ``index``'s gain and weights: ``g`` and ``C``, plus draws from ``rng`` if it
-        explores."""
+        explores (the gain: a Thompson draw among the arms, when there are arms)."""
         g, C = self.g.copy(), self.C.copy()
         if explore:
-            g += self.sd_gain * rng.standard_normal(g.shape)
-            C += self.sd * rng.standard_normal(C.shape)
+            if len(self.arms):
+                counts = self.arm_counts()
+                theta = rng.beta(1.0 + counts[:, 0], 1.0 + counts[:, 1])
+                g = np.full_like(g, self.arms[int(np.argmax(theta))])
+            else:
+                g += self.sd_gain * rng.standard_normal(g.shape)
+            if np.any(self.sd):
+                C += self.sd * rng.standard_normal(C.shape)
         self.tries[int(index)] = {
             "seed": int(seed),
             "g": g,
             "C": C,
             "explored": bool(explore),
+            "arm": self._arm_of(g) if len(self.arms) else None,
             "reward": None,
         }
 
@@ -184,24 +235,30 @@ class ResidualSearch:
         self.tries[int(index)]["reward"] = value
 
     def update(self, n_best: int) -> bool:
-        """PoWER: move ``C`` to the reward-weighted mean of the best ``n_best`` tries.
+        """PoWER: move ``C`` (and ``g``, without arms) to the reward-weighted mean of the best
+        ``n_best`` tries; with arms, ``g`` becomes the arm of the best posterior mean.
 
         Returns
         -------
         bool
-            Whether ``C`` changed (some graded try had a positive reward).
+            Whether ``g`` or ``C`` changed.
         """
         check_int(n_best, "n_best", low=1)
+        g_old = self.g.copy()
+        if len(self.arms):
+            best_gain = best_arm(self.arm_counts())
+            if best_gain is not None:
+                self.g = np.full_like(self.g, self.arms[best_gain])
         graded = [(t["reward"], -i) for i, t in self.tries.items() if t["reward"]]
         if not graded:
-            return False
+            return bool(np.any(self.g != g_old))
         best = [self.tries[-i] for _, i in sorted(graded, reverse=True)[:n_best]]
         R = np.array([t["reward"] for t in best])
-        step_g = sum(t["reward"] * (t["g"] - self.g) for t in best) / R.sum()
+        if not len(self.arms):
+            self.g = self.g + sum(t["reward"] * (t["g"] - self.g) for t in best) / R.sum()
         step_C = sum(t["reward"] * (t["C"] - self.C) for t in best) / R.sum()
-        self.g = self.g + step_g
         self.C = self.C + step_C
-        return bool(np.any(step_g) or np.any(step_C))
+        return bool(np.any(self.g != g_old) or np.any(step_C))
 
     def seeds(self, indices: list[int]) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         """The gain and weights the explored trials among ``indices`` run, by trial seed."""
@@ -234,6 +291,7 @@ class ResidualSearch:
             "g": self.g.tolist(),
             "sd": self.sd.tolist(),
             "sd_gain": self.sd_gain,
+            "arms": self.arms.tolist(),
             "tries": {
                 str(i): {**t, "g": t["g"].tolist(), "C": t["C"].tolist()}
                 for i, t in self.tries.items()
@@ -259,6 +317,7 @@ class ResidualSearch:
             **r,
             sd=np.array(d["sd"], dtype=float),
             sd_gain=float(d["sd_gain"]),
+            arms=_check_arms(d.get("arms", ())),  # saved before gain arms existed: none
             tries={
                 int(i): {
                     **t,

@@ -338,7 +338,7 @@ class Practice:
                 key = zlib.crc32(name.encode())
                 gen = np.random.default_rng([self.config.seed, SEARCH_STREAM, key])
                 searches[name] = ResidualSearch.create(
-                    pm.gp, pm.n_controls, cfg.scale, cfg.gain, gen
+                    pm.gp, pm.n_controls, cfg.scale, cfg.gain, gen, gains=cfg.gains
                 )
                 state.skill.policies[name] = replace(pm, residual=searches[name].residual())
         for index, seed in zip(indices, seeds, strict=True):
