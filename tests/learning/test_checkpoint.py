@@ -270,3 +270,29 @@ def test_resume_keeps_the_policy_versions_and_the_reactive_search(tmp_path):
         strict=True,
     ):
         np.testing.assert_array_equal(a, b)
+
+
+def test_resume_keeps_the_searched_style_mixes_and_the_gain_arms(tmp_path):
+    # two successful styles (so the styles' weights are searched per batch) and a reactive
+    # policy that searches gain arms per trial
+    demos = toy.demos()
+    for i, d in enumerate(demos):
+        if d.success and i % 2:
+            d.style = "strong2"
+    config = LearnerConfig.from_dict({**CONFIG, "window": 8}).replace(
+        {
+            "credit": {"search": True},
+            "exploration": {"reactive": True, "scale": 0.0, "gains": [-0.3, 0.3]},
+        }
+    )
+
+    def learn(run, **kw):
+        return learn_run(toy.skill(), demos, toy.WEAK, run, config=config, **kw)
+
+    whole, resumed = _whole_and_resumed(tmp_path, learn, 9)
+    mixes = whole.state.exploration.mixes
+    assert mixes is not None and len(set(mixes.of_trial.values())) > 1
+    assert resumed.state.exploration.mixes.to_dict() == mixes.to_dict()
+    np.testing.assert_array_equal(resumed.skill.demo_weights, whole.skill.demo_weights)
+    a = whole.state.exploration.residuals["drive"].to_dict()
+    assert resumed.state.exploration.residuals["drive"].to_dict() == a

@@ -1,3 +1,5 @@
+import json
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -5,6 +7,7 @@ from hypothesis import strategies as st
 
 from compskill.learning.exploration import (
     Exploration,
+    MixArms,
     PlanArms,
     RhythmArms,
     ThompsonBandit,
@@ -86,3 +89,33 @@ def test_rhythms_split_within_styles_at_the_gap():
     assert len(split_rhythms(runs, [""] * 4, 0.15)) == 2
     with pytest.raises(ValueError, match="styles: expected one per run"):
         split_rhythms(runs, ["a"], 0.15)
+
+
+def test_mixes_scale_one_style_per_arm_and_round_trip():
+    mixes = MixArms.create(["slow", "fast", "slow"], (0.3, 0.1))
+    assert mixes.styles == ["fast", "slow"]
+    np.testing.assert_array_equal(mixes.factors, [[1, 1], [0.3, 1], [0.1, 1], [1, 0.3], [1, 0.1]])
+    np.testing.assert_array_equal(mixes.weights(3, ["fast", "slow", "other"]), [1, 0.3, 1])
+    assert mixes.describe(2) == "fast=0.1, slow=1"
+    mixes.bandit.record(1, True)
+    mixes.of_trial[0] = 1
+    again = MixArms.from_dict(json.loads(json.dumps(mixes.to_dict())))
+    np.testing.assert_array_equal(again.factors, mixes.factors)
+    np.testing.assert_array_equal(again.bandit.tries, mixes.bandit.tries)
+    assert again.of_trial == {0: 1} and again.styles == mixes.styles
+    ex = Exploration(mixes=mixes)
+    assert Exploration.from_dict(json.loads(json.dumps(ex.to_dict()))).mixes.current == 0
+    assert Exploration.from_dict({**ex.to_dict(), "mixes": None}).mixes is None
+
+
+def test_mixes_are_validated():
+    with pytest.raises(ValueError, match="two styles"):
+        MixArms.create(["only"], (0.3,))
+    with pytest.raises(ValueError, match=r"cuts\[1\]"):
+        MixArms.create(["a", "b"], (0.3, 1.0))
+    with pytest.raises(IndexError, match="arm"):
+        MixArms.create(["a", "b"], (0.3,)).weights(3, ["a"])
+    bad = MixArms.create(["a", "b"], (0.3,)).to_dict()
+    bad["factors"][1][0] = -1.0
+    with pytest.raises(ValueError, match=r"mixes\.factors"):
+        MixArms.from_dict(bad)

@@ -199,6 +199,47 @@ def test_practice_searches_the_gain_arms_and_the_skill_runs_the_one_it_graded():
     assert g == search.g[0] and g in ARMS
 
 
+def _two_style_demos():
+    out = [
+        toy.demonstrate(i, 12.0 if i % 2 else 6.0, "hard" if i % 2 else "soft") for i in range(8)
+    ]
+    out += [toy.demonstrate(8 + i, 1.0, "soft") for i in range(2)]  # failures, for the critic
+    return toy.DemoSet("reach", ["pos", "vel"], ["push"], ["t0", "t1", "t2", "t3"], out)
+
+
+def test_a_searched_mix_of_the_styles_is_kept_where_its_trials_succeeded():
+    # the mentor grades a trial a success only while the policies learn less from the "hard"
+    # style than from the other: practice must find such a mix and keep it
+    cfg = dict(max_trials=24, batch_size=4, workers=1, n_subset=40, stride=2, window=8)
+    config = LearnerConfig.from_dict({**cfg, "target": 1.0}).replace({"credit": {"search": True}})
+    learner = Learner(toy.skill(), _two_style_demos(), toy.TASK, config)
+
+    def human(index, trial, ev):
+        mixes = learner.exploration.mixes
+        ok = bool(mixes.weights(mixes.current, ["hard"])[0] < 1.0)
+        return Evaluation(float(ok), ok, float(ok), dict(ev.transition_scores))
+
+    learner.learn_from_demonstrations()
+    learner.practise(human=human)
+    mixes = learner.exploration.mixes
+    assert sorted(set(mixes.of_trial.values())) != [0]  # more than one mix was tried
+    assert learner.exploration.settled
+    hard = np.array([d.style == "hard" for d in learner.demos])
+    w = learner.skill.demo_weights
+    assert np.all(w[hard] < 1.0) and np.all(w[~hard] == 1.0)
+    # the skill's policies are those refitted on the kept mix, not the demonstrations' own
+    assert not np.array_equal(
+        learner.skill.policies["drive"].gp.alpha_, learner.lfd_skill.policies["drive"].gp.alpha_
+    )
+    table = learner.skill.meta["style_mixes"]
+    assert [m["kept"] for m in table].count(True) == 1
+    assert sum(m["successes"] + m["failures"] for m in table) == len(learner.records)
+    # no per-trial credit ran: the weights are exactly the mix's
+    np.testing.assert_array_equal(
+        w, mixes.weights(mixes.bandit.best(), [d.style for d in learner.demos])
+    )
+
+
 def _learner(task=toy.TASK, reactive=False, gains=(), scale=0.1, **kw):
     cfg = dict(max_trials=16, batch_size=4, workers=1, n_subset=40, stride=2, window=8)
     cfg.update(max_fit_points=80, **kw)

@@ -277,18 +277,38 @@ class CreditConfig:
         demonstration.
     min_weight, max_weight : float, default 0.02, 5.0
         Bounds of a demonstration's weight (the mean weight is kept at 1).
+    search : bool, default False
+        Search the styles' weights as the arms of a bandit
+        (:class:`~compskill.learning.exploration.MixArms`) in place of the per-trial update:
+        each batch runs the policies refitted on one mix (every style 1, or one style's
+        weight times one of ``cuts``), drawn by Thompson sampling on the graded successes of
+        the trials that ran each, and the skill keeps the best. Needs two styles among the
+        successful demonstrations (with fewer, the per-trial update runs).
+    cuts : tuple of float, default (0.3, 0.1)
+        The factors in (0, 1) a searched mix scales one style's weight by.
     """
 
     lr: float = 0.3
     by: str = "style"
     min_weight: float = 0.02
     max_weight: float = 5.0
+    search: bool = False
+    cuts: tuple[float, ...] = (0.3, 0.1)
 
     def __post_init__(self) -> None:
         check_real(self.lr, "credit.lr", low=0.0)
         check_choice(self.by, "credit.by", ("style", "demo"))
         check_real(self.min_weight, "credit.min_weight", low=0.0, low_open=True)
         check_real(self.max_weight, "credit.max_weight", low=self.min_weight)
+        _bool(self.search, "credit.search")
+        if isinstance(self.cuts, (str, bytes)) or not isinstance(self.cuts, (tuple, list)):
+            raise TypeError(f"credit.cuts: expected a list of numbers, got {self.cuts!r}")
+        if not self.cuts:
+            raise ValueError("credit.cuts: expected at least one factor, got none")
+        self.cuts = tuple(
+            check_real(c, f"credit.cuts[{i}]", low=0.0, high=1.0, low_open=True, high_open=True)
+            for i, c in enumerate(self.cuts)
+        )
 
 
 @dataclass(slots=True)

@@ -12,6 +12,9 @@ exploration of the learner:
   the worker draws the demonstration from the Beta posteriors the learner hands it. With
   rhythms explored, a plan's tries are also counted per rhythm in use (a plan that works after
   one rhythm need not after another).
+* **Mixes** (:class:`MixArms`, ``credit.search``): the weights of the mentor's styles in the
+  policies' regression data; each batch of practice trials runs the policies refitted on one
+  mix, drawn by Thompson sampling on the graded successes of the trials that ran each.
 
 Each arm ``i`` holds its graded successes ``s_i`` and failures ``f_i``; its Thompson draw is
 ``theta_i ~ Beta(a0 + s_i, b0 + f_i)`` and the largest draw wins. The prior is Beta(1, 1), or,
@@ -37,6 +40,7 @@ from compskill.learning.policy_search import ResidualSearch
 
 __all__ = [
     "Exploration",
+    "MixArms",
     "PlanArms",
     "RhythmArms",
     "ThompsonBandit",
@@ -166,6 +170,115 @@ class PlanArms:
 
 
 @dataclass
+class MixArms:
+    """The styles' weights in the policies' data, searched as the arms of a bandit.
+
+    Arm 0 weighs every style 1 (the demonstrations as labelled); each further arm scales one
+    style's weight by one of the ``cuts`` (say 0.3: that style's demonstrations count 0.3 as
+    much as the others'), so the bandit asks, with the trials themselves, which of the
+    mentor's ways of moving the robot should learn from: the paper's "avoids learning from
+    demonstrations featuring this move because of a low success rate during the trial runs"
+    (Section IV), as a controlled comparison rather than a share of credit per trial.
+
+    Attributes
+    ----------
+    styles : list of str
+        The mentor's styles among the successful demonstrations (sorted).
+    factors : ndarray of shape (n_arms, n_styles)
+        Each arm's weight of each style.
+    current : int
+        The arm in use.
+    bandit : ThompsonBandit
+        One arm per mix.
+    of_trial : dict of int to int
+        The arm each practice trial ran.
+    """
+
+    styles: list[str]
+    factors: np.ndarray
+    current: int
+    bandit: ThompsonBandit
+    of_trial: dict[int, int] = field(default_factory=dict)
+
+    @classmethod
+    def create(cls, styles: Sequence[str], cuts: Sequence[float], prior: float = 0.0) -> MixArms:
+        """Arms for ``styles``: every style 1, then each style times each of ``cuts``.
+
+        Raises
+        ------
+        ValueError
+            If fewer than two distinct styles are given, or a cut is not in (0, 1).
+        """
+        names = sorted(set(styles))
+        if len(names) < 2:
+            raise ValueError(f"styles: a mix needs at least two styles, got {names}")
+        rows = [np.ones(len(names))]
+        for i in range(len(names)):
+            for j, c in enumerate(cuts):
+                check_real(c, f"cuts[{j}]", low=0.0, high=1.0, low_open=True, high_open=True)
+                row = np.ones(len(names))
+                row[i] = float(c)
+                rows.append(row)
+        return cls(names, np.array(rows), 0, ThompsonBandit(len(rows), prior))
+
+    def weights(self, arm: int, demo_styles: Sequence[str]) -> np.ndarray:
+        """Each demonstration's weight under ``arm`` (a style not among ``styles``: 1).
+
+        Raises
+        ------
+        IndexError
+            If ``arm`` is not an arm.
+        """
+        if not 0 <= int(arm) < len(self.factors):
+            raise IndexError(f"arm: expected an index in [0, {len(self.factors)}), got {arm!r}")
+        by_style = dict(zip(self.styles, self.factors[int(arm)], strict=True))
+        return np.array([float(by_style.get(s, 1.0)) for s in demo_styles])
+
+    def describe(self, arm: int) -> str:
+        """``"forceful=0.3, gentle=1"`` for ``arm``."""
+        return ", ".join(f"{s}={w:g}" for s, w in zip(self.styles, self.factors[arm], strict=True))
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-serialisable dict."""
+        return {
+            "styles": list(self.styles),
+            "factors": self.factors.tolist(),
+            "current": self.current,
+            "bandit": self.bandit.to_dict(),
+            "of_trial": {str(k): v for k, v in self.of_trial.items()},
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> MixArms:
+        """The arms :meth:`to_dict` wrote.
+
+        Raises
+        ------
+        ValueError
+            If the factors are not one positive row per arm and one column per style.
+        """
+        factors = np.array(d["factors"], dtype=float)
+        bandit = ThompsonBandit.from_dict(d["bandit"])
+        styles = [str(s) for s in d["styles"]]
+        if (
+            factors.shape != (bandit.n_arms, len(styles))
+            or not np.all(np.isfinite(factors))
+            or np.any(factors <= 0)
+        ):
+            raise ValueError(
+                f"mixes.factors: expected positive numbers of shape ({bandit.n_arms}, "
+                f"{len(styles)}), got shape {factors.shape}"
+            )
+        return cls(
+            styles,
+            factors,
+            int(d["current"]),
+            bandit,
+            {int(k): int(v) for k, v in d["of_trial"].items()},
+        )
+
+
+@dataclass
 class Exploration:
     """Everything practice explores: rhythms and plans by policy, and whether it is over.
 
@@ -178,6 +291,8 @@ class Exploration:
     residuals : dict of str to ResidualSearch
         The exploring reactive policies' learned corrections and their tries
         (:mod:`compskill.learning.policy_search`).
+    mixes : MixArms or None
+        The styles' weights searched (``credit.search``), or None.
     settled : bool
         Practice is over: the exploring policies keep their best arm.
     """
@@ -186,6 +301,7 @@ class Exploration:
     plans: dict[str, PlanArms] = field(default_factory=dict)
     settled: bool = False
     residuals: dict[str, ResidualSearch] = field(default_factory=dict)
+    mixes: MixArms | None = None
 
     def rhythm_key(self) -> str:
         """The rhythms in use, e.g. ``"swing=1"`` (empty when no policy explores rhythms)."""
@@ -228,6 +344,12 @@ class Exploration:
             arms.bandit.record(arms.current, success)
             arms.of_trial[index] = arms.current
 
+    def count_mix(self, index: int, success: bool) -> None:
+        """Credit the mix in use (if one is searched) with trial ``index``'s grade."""
+        if self.mixes is not None:
+            self.mixes.bandit.record(self.mixes.current, success)
+            self.mixes.of_trial[index] = self.mixes.current
+
     def count_plans(self, index: int, drawn: dict[str, np.ndarray], success: bool) -> None:
         """Credit each policy's last tried demonstration with trial ``index``'s grade.
 
@@ -258,6 +380,7 @@ class Exploration:
             "plans": {k: v.to_dict() for k, v in self.plans.items()},
             "settled": self.settled,
             "residuals": {k: v.to_dict() for k, v in self.residuals.items()},
+            "mixes": None if self.mixes is None else self.mixes.to_dict(),
         }
 
     @classmethod
@@ -268,6 +391,7 @@ class Exploration:
             {k: PlanArms.from_dict(v) for k, v in d["plans"].items()},
             bool(d["settled"]),
             {k: ResidualSearch.from_dict(v) for k, v in d.get("residuals", {}).items()},
+            None if d.get("mixes") is None else MixArms.from_dict(d["mixes"]),
         )
 
 

@@ -23,7 +23,13 @@ from compskill.evaluation import Critic, Evaluation
 from compskill.gp import GPPolicy
 from compskill.learning.adaptation import policy_transitions, switching_transitions
 from compskill.learning.config import LearnerConfig
-from compskill.learning.exploration import PlanArms, RhythmArms, ThompsonBandit, split_rhythms
+from compskill.learning.exploration import (
+    MixArms,
+    PlanArms,
+    RhythmArms,
+    ThompsonBandit,
+    split_rhythms,
+)
 from compskill.learning.policy_data import (
     PolicyData,
     contextual_rows,
@@ -382,6 +388,15 @@ class DemoFitter:
             for p in self.config.exploration.policies
             if p not in self.config.policies.one_rhythm
         }
+
+    def mix_arms(self) -> MixArms | None:
+        """The styles' weights to search (``credit.search``), or None: not asked, or fewer
+        than two styles among the successful demonstrations."""
+        cfg = self.config.credit
+        styles = {d.style for d in self.demos.successes}
+        if not cfg.search or len(styles) < 2:
+            return None
+        return MixArms.create(sorted(styles), cfg.cuts, self.config.exploration.prior)
 
     # ------------------------------------------------------------ conditions and critic
     def learn_conditions(self, net: Any, only: Sequence[str] | None = None) -> None:

@@ -147,7 +147,7 @@ class Learner:
         self.practice = Practice(self.fitter, self.definition, seed_practice)
         self.state = PracticeState(
             demo_weights=np.ones(len(demos)),
-            exploration=Exploration(plans=self.fitter.plan_arms()),
+            exploration=Exploration(plans=self.fitter.plan_arms(), mixes=self.fitter.mix_arms()),
         )
 
     # ------------------------------------------------------------ the state, by name

@@ -56,6 +56,8 @@ HumanCallback = Callable[[int, TrialResult, Evaluation], "Evaluation | None"]
 RHYTHM_STREAM = 0x5EED
 #: Mixes into the reactive policies' exploration stream (features, then tries by trial index).
 SEARCH_STREAM = 0x5EA4
+#: Stream of the experiment seed for the mixes of the styles' weights tried per batch.
+MIX_STREAM = 0x5EAB
 
 
 def failed_by_net(trial: TrialResult) -> bool:
@@ -135,6 +137,11 @@ class Practice:
                     f"practice trials {start}-{start + len(batch) - 1} try this rhythm "
                     "(Thompson sampling)",
                 )
+            mixes = state.exploration.mixes
+            if mixes is not None and not state.exploration.settled:
+                # each batch runs the policies refitted on one mix of the styles' weights
+                gen = np.random.default_rng([self.config.seed, MIX_STREAM, start])
+                self.use_mix(state, mixes.bandit.draw(gen))
             indices = list(range(start, start + len(batch)))
             self.draw_tries(state, indices, batch)
             results = run_trials(
@@ -177,13 +184,27 @@ class Practice:
             else:
                 state.versions.pop()
         exploration = state.exploration
-        if (exploration.fitted_plans() or exploration.rhythms) and not exploration.settled:
+        searched = exploration.fitted_plans() or exploration.rhythms or exploration.mixes
+        if searched and not exploration.settled:
             # practice is over: the exploring policies keep their best arm
             exploration.settled = True
             for policy in exploration.rhythms:
                 best = exploration.best_rhythm(policy)
                 if best is not None:
                     self.use_rhythm(state, policy, best, "practice is over: the best tried rhythm")
+            mixes = exploration.mixes
+            if mixes is not None and mixes.bandit.best() is not None:
+                best = mixes.bandit.best()
+                self.use_mix(state, best, refit=False)
+                state.skill.meta["style_mixes"] = [
+                    {
+                        "mix": mixes.describe(i),
+                        "successes": float(s),
+                        "failures": float(f),
+                        "kept": i == best,
+                    }
+                    for i, (s, f) in enumerate(mixes.bandit.tries)
+                ]
             state.skill.policies = self.fitter.fit_policies(state, state.skill.net)
             state.skill.demo_weights = state.demo_weights.copy()
 
@@ -295,6 +316,18 @@ class Practice:
         # the knots span the new rhythm's executions: fit afresh (hyperparameters kept)
         state.skill.policies.pop(policy, None)
         state.skill.policies = self.fitter.fit_policies(state, net)
+
+    def use_mix(self, state: PracticeState, arm: int, *, refit: bool = True) -> None:
+        """Weigh the demonstrations by mix ``arm`` of the styles' weights and (``refit``)
+        refit the policies on them, hyperparameters kept (a rollback may have put back
+        policies fitted on another mix, so the refit is made even when the arm is the one in
+        use)."""
+        mixes = state.exploration.mixes
+        mixes.current = int(arm)
+        state.demo_weights = mixes.weights(arm, [d.style for d in self.demos])
+        if refit:
+            state.skill.policies = self.fitter.fit_policies(state, state.skill.net)
+            state.skill.demo_weights = state.demo_weights.copy()
 
     def payload(self, state: PracticeState, batch: Sequence[int] = ()) -> dict[str, Any]:
         """The skill's payload for the workers, with the exploring policies' plans attached,
@@ -437,19 +470,23 @@ class Practice:
                 if cfg.critic.refit:
                     state.graded.append((index, trial, ev))
         exploration = state.exploration
-        share = attribute(
-            state.skill,
-            trial,
-            len(self.demos),
-            lambda policy, names: self.fitter.input_index(state, policy, names),
-            exploration={k: {"sources": v.sources} for k, v in exploration.fitted_plans().items()},
-        )
         exploration.count_plans(index, self._drawn_plans(state, trial), bool(ev.success))
         if not exploration.settled:
             exploration.count_rhythms(index, bool(ev.success))
+            exploration.count_mix(index, bool(ev.success))
         if cfg.adaptation.condition_spread == "all_trials":
             self._keep_firing_states(state, trial)
-        credit_trial(state, self.demos, share, float(ev.success) + ev.score, cfg.credit)
+        if exploration.mixes is None:  # (a searched mix is credited by its bandit instead)
+            share = attribute(
+                state.skill,
+                trial,
+                len(self.demos),
+                lambda policy, names: self.fitter.input_index(state, policy, names),
+                exploration={
+                    k: {"sources": v.sources} for k, v in exploration.fitted_plans().items()
+                },
+            )
+            credit_trial(state, self.demos, share, float(ev.success) + ev.score, cfg.credit)
         if ev.success:
             # kept for Eq. (4) in any case; joins the policies' data if add_trial_data
             state.trial_data.append((index, trial, max(ev.score, 1e-3)))

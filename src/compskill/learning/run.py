@@ -474,8 +474,9 @@ def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
     Keys: ``trials``, ``learned``, ``success_rate_final`` (ground truth, last window),
     ``graded_success_rate_final`` (the critic's verdicts, last window), ``added_transitions``,
     ``adaptations`` (count of audit records), ``demo_weight_by_style``, ``policy_versions``
-    (the versions of the policies practice graded) and ``rollbacks`` (refits it rolled back,
-    each described in the skill's ``meta``), and what
+    (the versions of the policies practice graded), ``rollbacks`` (refits it rolled back,
+    each described in the skill's ``meta``), ``style_mix`` (the styles' weights kept, where
+    practice searched them), and what
     :func:`evaluate_run` added (``eval_success_rate``, ``eval_trials``,
     ``lfd_only_success_rate``, ``critic_accuracy``).
     """
@@ -510,6 +511,9 @@ def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
             "rollbacks": len(skill.meta.get("rollbacks", [])),
         }
     )
+    kept = [m["mix"] for m in skill.meta.get("style_mixes", []) if m.get("kept")]
+    if kept:  # the styles' weights practice searched (credit.search) and kept
+        old["style_mix"] = kept[0]
     old["wall_s"] = float(old.get("learn_wall_s", 0.0)) + float(old.get("eval_wall_s", 0.0))
     return old
 
