@@ -2,20 +2,23 @@
 
 For each ``--demo-seeds`` value the new user's path of the README runs through the CLI:
 ``compskill record TASK --demos N --seed S``, ``compskill learn`` (the task's skill file, the
-learner's defaults or ``--config YAML``, practice seed ``--seed``) and ``compskill run RUN
+learner's defaults or ``--config YAML``, each practice seed of ``--seeds``) and ``compskill run RUN
 --trials 100 --seed 987`` (100 seeds practice never used, the learned skill beside the
 LfD-only one). It prints, per set, LfD only, the learned skill, the gain, and the trials
 practice took to reach its stop rule, then the mean gain and its spread.
 
     python benchmarks/bench_practice.py [--task pendulum] [--demo-seeds 11 12 13 14 15] \\
-        [--demos 20] [--config YAML] [--label NAME] [--out runs/bench_practice] [--json OUT]
+        [--demos 20] [--seeds 0] [--config YAML] [--label NAME] [--out runs/bench_practice] \\
+        [--json OUT]
 
-JSON: one record per set with the keys ``task``, ``demo_seed``, ``lfd_only``, ``learned``
+JSON: one record per set and practice seed (``--seeds``: the experiment seed of ``compskill
+learn``, which also draws the GP's subsets, so the LfD-only skill may differ by seed too) with
+the keys ``task``, ``demo_seed``, ``practice_seed``, ``lfd_only``, ``learned``
 (success rates over the evaluation seeds), ``gain``, ``trials_to_target`` (None when the
-stop rule was not met) and ``practice_trials``; beside them ``mean_gain``, ``std_gain`` and
-the settings. Issue 19's targets (pendulum, sets 11-15 of 20): each learned skill >= 0.90, no
-set worse than LfD only by more than 0.02. ``--quick``: 6 demonstrations, 8 trials, 10
-evaluation seeds; its figures mean nothing.
+stop rule was not met) and ``practice_trials``; beside them ``mean_gain``, ``std_gain``,
+``min_gain`` and the settings. Issue 19's targets (pendulum, sets 11-15 of 20): each learned
+skill >= 0.90, no set worse than LfD only by more than 0.02. ``--quick``: 6 demonstrations, 8
+trials, 10 evaluation seeds; its figures mean nothing.
 """
 
 from __future__ import annotations
@@ -29,8 +32,9 @@ import numpy as np
 from _common import make_parser, print_table, write_json
 
 
-def run_set(task: str, seed: int, args, out: Path) -> dict:
-    """Record, learn and evaluate one demonstration set; its figures."""
+def run_set(task: str, seed: int, practice_seed: int, args, out: Path) -> dict:
+    """Record, learn (practice seed ``practice_seed``) and evaluate one demonstration set; its
+    figures."""
     from compskill.cli import main as cli
     from compskill.learning.run import resolve_task
 
@@ -38,13 +42,14 @@ def run_set(task: str, seed: int, args, out: Path) -> dict:
     demos = out / f"demos{seed}.h5"
     n_demos, max_trials, trials = (6, 8, 10) if args.quick else (args.demos, None, 100)
     t0 = time.perf_counter()
-    code = cli(["record", task, "--demos", str(n_demos), "--seed", str(seed), "-o", str(demos)])
+    argv = ["record", task, "--demos", str(n_demos), "--seed", str(seed), "-o", str(demos)]
+    code = cli([*argv, "--force"])  # (the same set again for another practice seed)
     if code != 0:
         raise SystemExit(f"compskill record {task} --seed {seed}: exit {code}")
     spec = resolve_task(task)
-    run = out / f"run{seed}"
+    run = out / (f"run{seed}" if practice_seed == 0 else f"run{seed}_p{practice_seed}")
     argv = ["learn", spec.skill, str(demos), "--env", task, "-o", str(run), "--force"]
-    argv += ["--seed", str(args.seed), "--no-progress"]
+    argv += ["--seed", str(practice_seed), "--no-progress"]
     if args.config:
         argv += ["--config", str(args.config)]
     if max_trials is not None:
@@ -58,6 +63,7 @@ def run_set(task: str, seed: int, args, out: Path) -> dict:
     return {
         "task": task,
         "demo_seed": seed,
+        "practice_seed": practice_seed,
         "lfd_only": lfd,
         "learned": learned,
         "gain": learned - lfd,
@@ -72,7 +78,15 @@ def main() -> None:
     parser.add_argument("--task", default="pendulum", help="a task with a recording mentor")
     parser.add_argument("--demo-seeds", type=int, nargs="+", default=[11, 12, 13, 14, 15])
     parser.add_argument("--demos", type=int, default=20, help="demonstrations per set")
-    parser.add_argument("--seed", type=int, default=0, help="the practice (experiment) seed")
+    parser.add_argument(
+        "--seeds",
+        "--seed",
+        dest="seeds",
+        type=int,
+        nargs="+",
+        default=[0],
+        help="the practice (experiment) seeds: each set is learned once per seed",
+    )
     parser.add_argument("--config", type=Path, default=None, help="learner settings (YAML)")
     parser.add_argument("--label", default="defaults", help="a name for the settings")
     parser.add_argument("--out", type=Path, default=Path("runs/bench_practice"))
@@ -83,22 +97,31 @@ def main() -> None:
         parser.error(f"--demos: expected at least 2, got {args.demos}")
     if args.config is not None and not args.config.is_file():
         parser.error(f"--config: no such file: {args.config}")
-    records = [run_set(args.task, s, args, args.out / args.label) for s in args.demo_seeds]
+    if len(set(args.seeds)) != len(args.seeds) or min(args.seeds) < 0:
+        parser.error(f"--seeds: expected distinct seeds >= 0, got {args.seeds}")
+    records = [
+        run_set(args.task, s, p, args, args.out / args.label)
+        for p in args.seeds
+        for s in args.demo_seeds
+    ]
     gains = np.array([r["gain"] for r in records])
     learned = np.array([r["learned"] for r in records])
     stats = {
         "mean_gain": float(gains.mean()),
         "std_gain": float(gains.std(ddof=1)) if len(gains) > 1 else 0.0,
+        "min_gain": float(gains.min()),
         "mean_learned": float(learned.mean()),
         "min_learned": float(learned.min()),
     }
     print_table(
         records,
-        ["demo_seed", "lfd_only", "learned", "gain", "trials_to_target", "wall_s"],
-        title=f"practice on {args.task} ({args.label}): 100 unseen seeds per set",
+        ["demo_seed", "practice_seed", "lfd_only", "learned", "gain", "trials_to_target"],
+        title=f"practice on {args.task} ({args.label}): {10 if args.quick else 100} unseen "
+        "seeds per set",
     )
     print(
-        f"gain of practice: mean {stats['mean_gain']:+.2f}, std {stats['std_gain']:.2f}; "
+        f"gain of practice: mean {stats['mean_gain']:+.2f}, std {stats['std_gain']:.2f}, "
+        f"worst {stats['min_gain']:+.2f}; "
         f"learned: mean {stats['mean_learned']:.2f}, min {stats['min_learned']:.2f}"
     )
     if args.json:
@@ -107,8 +130,8 @@ def main() -> None:
             records,
             label=args.label,
             config=None if args.config is None else args.config.read_text(),
-            demos=args.demos,
-            practice_seed=args.seed,
+            demos=6 if args.quick else args.demos,
+            practice_seeds=args.seeds,
             quick=args.quick,
             **stats,
         )
