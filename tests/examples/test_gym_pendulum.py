@@ -51,6 +51,26 @@ def test_the_mentors_gentle_style_succeeds_and_the_greedy_one_mostly_falls():
         assert np.all(np.diff(d.transition) >= 0)
 
 
+def test_the_lfd_skill_balances_where_a_refinement_without_restarts_lost_the_balance():
+    # demonstration set 2 of 40, experiment seed 0: the balance GP's refinement on its subset,
+    # started only from the first fit's near-noise-free optimum, ended in the "everything is
+    # noise" optimum (length scale 0.01, a constant policy): 0 of 100 fresh trials balanced
+    from gym_pendulum_task.mentor import record_demos
+    from gym_pendulum_task.task import TASK
+
+    from compskill.learning import Learner, LearnerConfig
+    from compskill.learning.evaluate import evaluate_skill
+    from compskill.learning.run import evaluation_seeds
+    from compskill.petri import load_skill
+
+    demos = record_demos(40, 2, workers=1, progress=False)
+    learner = Learner(load_skill(TASK.skill), demos, TASK, LearnerConfig(seed=0))
+    skill = learner.learn_from_demonstrations()
+    assert learner.state.hyper["balance"]["length_scale"] > 0.1
+    out = evaluate_skill(skill, evaluation_seeds(987, 10), workers=1)
+    assert out["success_rate"] >= 0.8
+
+
 @pytest.mark.slow
 def test_the_task_learns_through_the_cli_by_reference(tmp_path):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(EXAMPLE), str(SRC)])}

@@ -23,8 +23,14 @@ The fit, in order:
    length scale, the weights and the fitted noise, i.e. on the weighted covariance of the noisy
    observations ``W^1/2 (K + noise**2 W^-1) W^1/2`` (``jitter = (noise / sigma)**2 / max(w)``);
 3. refinement (if ``optimize`` and the subset is not the subsample and has at most
-   ``max_fit_points`` points): one more L-BFGS-B run started from step 1's optimum, on the
-   subset, because the subset is the data the policy is conditioned on;
+   ``max_fit_points`` points): L-BFGS-B on the subset, because the subset is the data the
+   policy is conditioned on, started from step 1's optimum and from ``n_restarts`` seeded
+   restarts (the best optimum kept). Step 1's optimum alone is a poor start where the data are
+   nearly noise-free: its noise sits at the lower bound, the subset's covariance is then
+   numerically singular, and from there the optimiser may end in the "everything is noise"
+   optimum (length scale at its lower bound, the policy a constant), far below what a
+   restart finds; measured on a new user's Gymnasium pendulum, a balance policy that did
+   nothing in 3 of 12 fits (``docs/practice.md``);
 4. the exact GP on the subset: ``L_`` = Cholesky of ``K_SS + sigma_n**2 diag(1 / w_S)`` and
    ``alpha_ = K_y^-1 Y_S``.
 
@@ -111,7 +117,8 @@ class GPPolicy(RegressorMixin, BaseEstimator):
     optimize : bool, default True
         Fit ``sigma``, ``length_scale`` and ``noise`` by maximising the log marginal likelihood.
     n_restarts : int, default 2
-        Random restarts of the optimiser beyond the start at the given values.
+        Random restarts of the optimiser beyond the start at the given values, in the first
+        fit and in the refinement on the subset.
     noisy_selection : bool, default True
         Select on the covariance of the noisy observations (step 2 of the fit); ``False``
         selects on the noise-free kernel, as the paper's RRQR of the state stack does (the
@@ -385,7 +392,7 @@ class GPPolicy(RegressorMixin, BaseEstimator):
                 and not np.array_equal(np.sort(S), fit_idx)
             ):
                 theta, _ = fit_hyperparameters(
-                    theta, Z[S], Y[S], inv_w[S], 0, rng, p["noise_bounds"]
+                    theta, Z[S], Y[S], inv_w[S], p["n_restarts"], rng, p["noise_bounds"]
                 )
 
         sigma = float(np.exp(theta[0]))
