@@ -284,6 +284,29 @@ def test_a_refit_that_grades_worse_is_rolled_back_and_the_champion_returned():
     assert "rolled back" in learner.skill.meta["rollbacks"][0]
 
 
+def test_a_version_stopped_within_its_first_window_does_not_replace_the_champion():
+    # the first window grades 7 of 8 (below the target 0.9), every later trial a success:
+    # the stop rule fires 4 trials into the refitted version, whose 4 of 4 (Laplace 5/6) beat
+    # the champion's 7 of 8 (8/10) but are no whole window: the champion's policies return
+    def human(index, trial, ev):
+        ok = index != 0
+        return Evaluation(float(ok), ok, float(ok), dict(ev.transition_scores))
+
+    learner = _learner(target=0.9, add_trial_data=True)
+    learner.learn_from_demonstrations()
+    learner.practise(human=human)
+    assert len(learner.records) == 12 and learner.learned()
+    versions = learner.state.versions
+    assert [(v["trials"], v["outcome"]) for v in versions] == [
+        (8, "champion"),
+        (4, "rolled back"),
+    ]
+    np.testing.assert_array_equal(
+        learner.skill.policies["drive"].gp.alpha_, learner.lfd_skill.policies["drive"].gp.alpha_
+    )
+    assert "less than a window" in learner.skill.meta["rollbacks"][0]
+
+
 def test_refit_is_validated():
     with pytest.raises(ValueError, match=r"practice\.refit"):
         LearnerConfig.from_dict({"practice": {"refit": "never"}})

@@ -234,9 +234,13 @@ class Practice:
         return state.versions[-1]
 
     def _close_version(self, state: PracticeState, *, refit: bool) -> None:
-        """Grade the running version over its trials; keep it as the champion if it grades at
-        least as well as the champion, else roll the policies back to the champion's (which
-        then run the next window); then refit if ``refit`` and the version was kept."""
+        """Grade the running version over its trials; keep it as the champion if it ran a whole
+        window and grades at least as well as the champion, else roll the policies back to the
+        champion's (which then run the next window); then refit if ``refit`` and the version
+        was kept. A version that ran less than a window (practice stopped early in it) does not
+        replace a champion graded over whole windows: 4 graded successes of 4 are no evidence
+        against 17 of 20 (on a new user's task such a version, kept, lost 0.11 and 0.19 of
+        success on fresh seeds)."""
         v = self._version(state)
         ran = state.records[v["first_trial"] :]
         v["trials"] = len(ran)
@@ -249,7 +253,10 @@ class Practice:
             champ["successes"] += v["successes"]
             v["outcome"] = "champion"
             kept = True
-        elif champ is None or rate >= (1.0 + champ["successes"]) / (2.0 + champ["trials"]):
+        elif champ is None or (
+            v["trials"] >= self.config.practice.window
+            and rate >= (1.0 + champ["successes"]) / (2.0 + champ["trials"])
+        ):
             state.champion = {
                 "version": v["version"],
                 "trials": v["trials"],
@@ -281,9 +288,12 @@ class Practice:
                 search.g = np.array(pm.residual["g"], dtype=float)
         state.skill.policies = restored
         audit = state.skill.meta.setdefault("rollbacks", [])
+        short = v["trials"] < self.config.practice.window
         audit.append(
             f"after trial {len(state.records) - 1}: version {v['version']} graded "
-            f"{v['successes']}/{v['trials']}, below the champion version {champ['version']} "
+            f"{v['successes']}/{v['trials']}, "
+            + ("less than a window against" if short else "below")
+            + f" the champion version {champ['version']} "
             f"({champ['successes']}/{champ['trials']}): its policies rolled back"
         )
 
