@@ -103,3 +103,13 @@ def test_pendulum_swing_gain_quick(tmp_path):
     rows = records(tmp_path / "out.json")
     assert [r["gain"] for r in rows] == [1.0, 0.9]  # --quick: the first two gains
     assert all(r["success"].endswith("/4") for r in rows)
+
+
+def test_pendulum_fit_seed_quick(tmp_path):
+    out = run_quick("pendulum_fit_seed.py", tmp_path, "--hold-from", "1", "--json", "out.json")
+    assert "hyperparameters fitted or held" in out
+    rows = records(tmp_path / "out.json")
+    # --quick: one set, one fit seed; fitted, the balance length scale held, seed 1's held
+    assert [r["held"] for r in rows] == ["fitted", "balance 3", "all of seed 1"]
+    assert "balance l=3.0" in rows[1]["hyperparameters"]
+    assert all(r["success"].endswith("/4") for r in rows)
