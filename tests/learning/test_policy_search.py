@@ -287,7 +287,8 @@ def test_a_refit_that_grades_worse_is_rolled_back_and_the_champion_returned():
 def test_a_version_stopped_within_its_first_window_does_not_replace_the_champion():
     # the first window grades 7 of 8 (below the target 0.9), every later trial a success:
     # the stop rule fires 4 trials into the refitted version, whose 4 of 4 (Laplace 5/6) beat
-    # the champion's 7 of 8 (8/10) but are no whole window: the champion's policies return
+    # the champion's 7 of 8 (8/10) but are no whole window and make a higher rate only 0.60
+    # likely: the champion's policies return
     def human(index, trial, ev):
         ok = index != 0
         return Evaluation(float(ok), ok, float(ok), dict(ev.transition_scores))
@@ -305,6 +306,40 @@ def test_a_version_stopped_within_its_first_window_does_not_replace_the_champion
         learner.skill.policies["drive"].gp.alpha_, learner.lfd_skill.policies["drive"].gp.alpha_
     )
     assert "less than a window" in learner.skill.meta["rollbacks"][0]
+
+
+def test_a_short_version_that_is_likely_better_replaces_the_champion():
+    # the first window grades 4 of 8, every later trial a success: 4 of 4 against 4 of 8
+    # make a higher rate 0.94 likely, so the refitted version is kept though it ran only 4
+    def human(index, trial, ev):
+        ok = index >= 4
+        return Evaluation(float(ok), ok, float(ok), dict(ev.transition_scores))
+
+    learner = _learner(target=0.9, add_trial_data=True)
+    learner.learn_from_demonstrations()
+    learner.practise(human=human)
+    assert len(learner.records) == 12 and learner.learned()
+    assert [(v["trials"], v["outcome"]) for v in learner.state.versions] == [
+        (8, "champion"),
+        (4, "champion"),
+    ]
+    assert not np.array_equal(
+        learner.skill.policies["drive"].gp.alpha_, learner.lfd_skill.policies["drive"].gp.alpha_
+    )
+
+
+def test_prob_better_is_exact_and_complementary():
+    from compskill.learning.bandit import prob_better
+
+    assert prob_better(0, 0, 0, 0) == pytest.approx(0.5)
+    assert prob_better(8, 0, 15, 5) == pytest.approx(0.9086, abs=1e-4)
+    rng = np.random.default_rng(0)
+    p, q = rng.beta(5, 1, 200_000), rng.beta(18, 4, 200_000)
+    assert prob_better(4, 0, 17, 3) == pytest.approx(np.mean(p > q), abs=5e-3)
+    for s1, f1, s0, f0 in [(3, 2, 2, 3), (0, 5, 1, 0), (10, 10, 7, 1)]:
+        assert prob_better(s1, f1, s0, f0) + prob_better(s0, f0, s1, f1) == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="than_failures"):
+        prob_better(1, 1, 1, -1)
 
 
 def test_refit_is_validated():

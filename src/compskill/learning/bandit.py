@@ -15,10 +15,11 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from scipy.special import betaln
 
 from compskill._validation import check_int, check_real
 
-__all__ = ["ThompsonBandit", "best_arm"]
+__all__ = ["ThompsonBandit", "best_arm", "prob_better"]
 
 
 def best_arm(tries: np.ndarray) -> int | None:
@@ -39,6 +40,34 @@ def best_arm(tries: np.ndarray) -> int | None:
         return None
     mean = np.where(n > 0, (1.0 + tries[:, 0]) / (2.0 + n), -1.0)
     return int(np.lexsort((-n, -mean))[0])
+
+
+def prob_better(successes: int, failures: int, than_successes: int, than_failures: int) -> float:
+    """``P(p > q)`` for ``p ~ Beta(1 + successes, 1 + failures)`` and ``q ~ Beta(1 +
+    than_successes, 1 + than_failures)``: how sure the graded counts make it that the first
+    arm's success rate is the higher.
+
+    Exact for integer counts: with ``p ~ Beta(a, b)``, ``q ~ Beta(c, d)``,
+    ``P(p > q) = sum_{i=0}^{a-1} B(c + i, b + d) / ((b + i) B(1 + i, b) B(c, d))`` (the
+    standard closed form for two Beta variables, summed in log space).
+
+    Raises
+    ------
+    TypeError, ValueError
+        If a count is not an integer >= 0.
+    """
+    a, b, c, d = (
+        1 + check_int(v, name, low=0)
+        for v, name in (
+            (successes, "successes"),
+            (failures, "failures"),
+            (than_successes, "than_successes"),
+            (than_failures, "than_failures"),
+        )
+    )
+    i = np.arange(a)
+    log_terms = betaln(c + i, b + d) - np.log(b + i) - betaln(1 + i, b) - betaln(c, d)
+    return float(np.clip(np.exp(log_terms).sum(), 0.0, 1.0))
 
 
 class ThompsonBandit:

@@ -37,6 +37,7 @@ from compskill.learning.adaptation import (
     policy_transitions,
     switching_transitions,
 )
+from compskill.learning.bandit import prob_better
 from compskill.learning.config import LearnerConfig
 from compskill.learning.credit import attribute, credit_trial
 from compskill.learning.evaluate import demo_weight_by_style
@@ -58,6 +59,9 @@ RHYTHM_STREAM = 0x5EED
 SEARCH_STREAM = 0x5EA4
 #: Stream of the experiment seed for the mixes of the styles' weights tried per batch.
 MIX_STREAM = 0x5EAB
+#: How likely a version graded on less than a window must make it that its success rate
+#: beats the champion's before it replaces the champion (:meth:`Practice._close_version`).
+SHORT_VERSION_CONFIDENCE = 0.9
 
 
 def failed_by_net(trial: TrialResult) -> bool:
@@ -237,10 +241,12 @@ class Practice:
         """Grade the running version over its trials; keep it as the champion if it ran a whole
         window and grades at least as well as the champion, else roll the policies back to the
         champion's (which then run the next window); then refit if ``refit`` and the version
-        was kept. A version that ran less than a window (practice stopped early in it) does not
-        replace a champion graded over whole windows: 4 graded successes of 4 are no evidence
-        against 17 of 20 (on a new user's task such a version, kept, lost 0.11 and 0.19 of
-        success on fresh seeds)."""
+        was kept. A version that ran less than a window (practice stopped early in it)
+        replaces the champion only if its grades make a higher success rate likely, at least
+        :data:`SHORT_VERSION_CONFIDENCE` (:func:`~compskill.learning.bandit.prob_better`): 4
+        graded successes of 4 against 17 of 20 are not enough (0.60; on a new user's task such
+        a version, kept, lost 0.11 and 0.19 on fresh seeds), 8 of 8 against 15 of 20 are
+        (0.91; on pendulum set 15 that version gives 0.95, its champion 0.83)."""
         v = self._version(state)
         ran = state.records[v["first_trial"] :]
         v["trials"] = len(ran)
@@ -254,8 +260,17 @@ class Practice:
             v["outcome"] = "champion"
             kept = True
         elif champ is None or (
-            v["trials"] >= self.config.practice.window
-            and rate >= (1.0 + champ["successes"]) / (2.0 + champ["trials"])
+            rate >= (1.0 + champ["successes"]) / (2.0 + champ["trials"])
+            and (
+                v["trials"] >= self.config.practice.window
+                or prob_better(
+                    v["successes"],
+                    v["trials"] - v["successes"],
+                    champ["successes"],
+                    champ["trials"] - champ["successes"],
+                )
+                >= SHORT_VERSION_CONFIDENCE
+            )
         ):
             state.champion = {
                 "version": v["version"],
@@ -292,7 +307,11 @@ class Practice:
         audit.append(
             f"after trial {len(state.records) - 1}: version {v['version']} graded "
             f"{v['successes']}/{v['trials']}, "
-            + ("less than a window against" if short else "below")
+            + (
+                f"less than a window and not {SHORT_VERSION_CONFIDENCE:g} likely better than"
+                if short
+                else "below"
+            )
             + f" the champion version {champ['version']} "
             f"({champ['successes']}/{champ['trials']}): its policies rolled back"
         )
