@@ -17,7 +17,9 @@ SCRIPT = textwrap.dedent(
     from compskill.parallel import LocalExecutor
 
     def job(i):
-        print(os.getpid(), flush=True)
+        # one write of the whole line: two workers' print() of a number and then its newline
+        # can interleave on an unbuffered stdout ("12" "34" "\\n" "\\n")
+        os.write(1, f"{os.getpid()}\\n".encode())
         time.sleep(120)
 
     if __name__ == "__main__":
