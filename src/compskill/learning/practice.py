@@ -238,11 +238,11 @@ class Practice:
         return state.versions[-1]
 
     def _close_version(self, state: PracticeState, *, refit: bool) -> None:
-        """Grade the running version over its trials; keep it as the champion if it ran a whole
-        window and grades at least as well as the champion, else roll the policies back to the
-        champion's (which then run the next window); then refit if ``refit`` and the version
-        was kept. A version that ran less than a window (practice stopped early in it)
-        replaces the champion only if its grades make a higher success rate likely, at least
+        """Grade the running version over its trials; keep it as the champion if it grades at
+        least as well as the champion, else roll the policies back to the champion's (which
+        then run the next window); then refit if ``refit`` and the version was kept. A version
+        that ran less than a window (practice stopped early in it) replaces the champion only
+        if its grades also make a higher success rate likely, at least
         :data:`SHORT_VERSION_CONFIDENCE` (:func:`~compskill.learning.bandit.prob_better`): 4
         graded successes of 4 against 17 of 20 are not enough (0.60; on a new user's task such
         a version, kept, lost 0.11 and 0.19 on fresh seeds), 8 of 8 against 15 of 20 are
