@@ -17,7 +17,7 @@ from compskill import __version__
 __all__ = ["build_parser", "main"]
 
 # Command modules, in the order they appear in ``compskill --help``.
-_COMMANDS: tuple[str, ...] = ("demo", "record", "learning", "filter", "net", "net_demo")
+_COMMANDS: tuple[str, ...] = ("demo", "record", "data", "learning", "filter", "net", "net_demo")
 
 
 def build_parser() -> argparse.ArgumentParser:
