@@ -69,6 +69,17 @@ def test_export_then_import_gives_the_same_file(tmp_path, fmt, capsys):
 
 
 @pytest.mark.parametrize("fmt", FORMATS)
+def test_relative_paths(tmp_path, fmt, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    _pendulum_set().save("demos.h5")
+    out = "demos.hdf5" if fmt == "robomimic" else "ds"
+    assert main(["data", "export", "demos.h5", "--format", fmt, "-o", out]) == 0
+    dataset = f"{out}/compskill/pendulum-demos-v0" if fmt == "minari" else out
+    assert _import(dataset, fmt, "back.h5") == 0
+    assert demo_sets_equal(_pendulum_set(), load_demos("back.h5")) == []
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
 def test_import_of_another_task_is_refused(tmp_path, fmt, capsys):
     dataset = _exported(tmp_path, fmt)
     back = tmp_path / "back.h5"
@@ -353,3 +364,17 @@ def test_from_capture_of_a_missing_file(tmp_path, capsys):
         ]
     )
     assert code == 2 and "none.csv" in capsys.readouterr().err
+
+
+def test_minari_dataset_id(tmp_path, capsys):
+    src = tmp_path / "demos.h5"
+    _pendulum_set().save(src)
+    args = ["data", "export", str(src), "--format", "minari", "-o", str(tmp_path / "root")]
+    assert main([*args, "--dataset-id", "lab/swing-demos-v3"]) == 0
+    assert "minari.load_dataset('lab/swing-demos-v3')" in capsys.readouterr().out
+    assert _import(tmp_path / "root" / "lab" / "swing-demos-v3", "minari", tmp_path / "b.h5") == 0
+    assert main([*args, "--dataset-id", "not an id!"]) == 2
+    assert "dataset_id: Malformed dataset ID" in capsys.readouterr().err
+    lerobot = ["data", "export", str(src), "--format", "lerobot", "-o", str(tmp_path / "lr")]
+    assert main([*lerobot, "--dataset-id", "x-v0"]) == 2
+    assert "dataset_id: only the minari format takes one" in capsys.readouterr().err

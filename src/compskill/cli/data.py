@@ -131,7 +131,9 @@ def run_export(args: argparse.Namespace) -> int:
         return _fail("export", exc)
     print(f"wrote {len(demos)} demonstrations of {demos.task!r} as {args.format} to {path}")
     if args.format == "minari":
-        dataset_id = path.relative_to(out).as_posix()
+        from compskill.data.minari_format import default_dataset_id
+
+        dataset_id = args.dataset_id or default_dataset_id(demos.task)
         print(
             f'load: MINARI_DATASETS_PATH={out} python -c "import minari; '
             f"minari.load_dataset('{dataset_id}')\""

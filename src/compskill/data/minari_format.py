@@ -160,7 +160,7 @@ def export_minari(
             )
         )
         episode_meta.append({EXTENSION_KEY: json.dumps(demo_labels(demo))})
-    target = Path(root) / dataset_id
+    target = Path(root).absolute() / dataset_id  # minari joins a relative path to itself
     with write_directory(target, force=force) as tmp:
         storage = MinariStorage.new(
             tmp / "data",
