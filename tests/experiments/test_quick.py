@@ -113,3 +113,13 @@ def test_pendulum_fit_seed_quick(tmp_path):
     assert [r["held"] for r in rows] == ["fitted", "balance 3", "all of seed 1"]
     assert "balance l=3.0" in rows[1]["hyperparameters"]
     assert all(r["success"].endswith("/4") for r in rows)
+
+
+def test_capture_sources_quick(tmp_path):
+    out = run_quick("capture_sources.py", tmp_path, "--json", "out.json")
+    assert "their camera captures" in out
+    rows = records(tmp_path / "out.json")
+    # --quick: the mentor's own set and the 60 Hz smoothed capture, 4 starts each
+    assert [r["demonstrations"] for r in rows] == ["mentor's own", "capture 60 Hz, smoothed"]
+    assert all(r["lfd_only"].endswith("/4") for r in rows)
+    assert rows[1]["mean_abs_error"].startswith("cart_pos ")
