@@ -7,10 +7,11 @@ back with ``compskill data from-capture`` (RTS-smoothed, or causal) and learns t
 each set alone (step 3, no practice), run on ``--starts`` fresh seeds. Hybrids on the first
 rate's capture say which part matters: on its time grid and with its labels, the mentor's own
 states and controls, its states with the mentor's controls, and the mentor's states with its
-controls; ``--rates`` tries faster cameras (delay one frame each).
+controls; ``--rates`` tries faster cameras (delay one frame each), and ``--cuts-ms`` the
+mentor's own set without its first moments (which a capture starting with the motion misses).
 
     python experiments/capture_sources.py [--demos 20] [--seed 0] [--starts 100] \\
-        [--rates 60 240] [--json OUT]
+        [--rates 60 240] [--cuts-ms 17] [--json OUT]
 
 Answer: docs/data_formats.md ("From a motion capture"). ``--quick``: 11 demonstrations, 4
 starts, the mentor's set and the first rate's smoothed capture only.
@@ -29,11 +30,13 @@ from _common import make_parser, print_table, write_json
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples" / "capture"))
 
+from make_capture import LEAD_IN  # the example's module, on the path just above
+
 
 def _aligned(captured, mentor):
     """Each captured demonstration's rows and the mentor's steps at the same times."""
     for got, ref in zip(captured, mentor, strict=True):
-        k = np.round((got.times + got.metadata["t0"]) / 1e-3).astype(int)
+        k = np.round((got.times + got.metadata["t0"] - LEAD_IN) / 1e-3).astype(int)
         keep = k < ref.n_steps
         yield got, ref, np.flatnonzero(keep), k[keep]
 
@@ -70,6 +73,27 @@ def _hybrid(captured, mentor, *, states_from: str, controls_from: str):
     )
 
 
+def _cut(demos, ms: int):
+    """The set with each demonstration's first ``ms`` steps (of 1 ms) left out."""
+    from compskill.data import Demonstration, DemoSet
+
+    out = [
+        Demonstration(
+            times=d.times[ms:] - d.times[ms],
+            states=d.states[ms:],
+            controls=d.controls[ms:],
+            transition=d.transition[ms:],
+            success=d.success,
+            score=d.score,
+            style=d.style,
+            seed=d.seed,
+            transition_scores=d.transition_scores,
+        )
+        for d in demos
+    ]
+    return DemoSet(demos.task, demos.state_names, demos.control_names, demos.transition_names, out)
+
+
 def _errors(captured, mentor) -> str:
     err = [
         np.abs(
@@ -91,9 +115,16 @@ def main() -> None:
     parser.add_argument(
         "--rates", type=float, nargs="+", default=[60.0], help="the camera's frame rates (Hz)"
     )
+    parser.add_argument(
+        "--cuts-ms",
+        type=int,
+        nargs="*",
+        default=[17],
+        help="also learn from the mentor's own set with its first N ms left out",
+    )
     args = parser.parse_args()
     if args.quick:
-        args.demos, args.starts = 11, 4  # seed 0: the 11th fails (the critic needs one)
+        args.demos, args.starts, args.cuts_ms = 11, 4, []  # seed 0: the 11th fails
     if args.demos < 2 or args.starts < 1:
         parser.error("--demos >= 2 and --starts >= 1 expected")
 
@@ -111,6 +142,8 @@ def main() -> None:
     seeds = evaluation_seeds(987, args.starts)
     mentor = record_demos(args.demos, args.seed, workers=args.workers, progress=False)
     sets = {"mentor's own": mentor}
+    for cut in args.cuts_ms:
+        sets[f"mentor's own, first {cut} ms cut"] = _cut(mentor, cut)
     for r, rate in enumerate(args.rates):
         with tempfile.TemporaryDirectory() as tmp:
             csvs = write_capture(mentor, Path(tmp), args.seed, rate)

@@ -1,8 +1,9 @@
 """Make motion-capture files of a mentor's pendulum demonstrations, as a camera would record them.
 
 The pendulum's mentor records its demonstrations (``compskill record pendulum``); each one is
-replayed in the task's MuJoCo model and watched by a fixed camera (:mod:`compskill.sensing`:
-60 Hz, one frame late, 1.5 px noise, whole pixels) that detects the pole as a segment. Its two
+replayed in the task's MuJoCo model, after a quarter second of rest, and watched by a fixed
+camera (:mod:`compskill.sensing`: 60 Hz, one frame late, 1.5 px noise, whole pixels) that
+detects the pole as a segment. Its two
 end points, back-projected onto the swing plane, give the cart's position and the pole's angle;
 the force the mentor applied is logged with each frame (as a handle's force sensor would).
 Each demonstration becomes ``capture_NNN.csv`` (columns ``t`` = the frame's arrival time,
@@ -34,6 +35,9 @@ from compskill.sensing import PinholeCamera, Segment, SegmentCamera
 
 RATE = 60.0
 DELAY_FRAMES = 1.0
+#: The camera runs this long (s) with the mentor at rest before the motion starts, as a
+#: recording does; the labels' ``start`` is the motion's first moment on the capture's clock.
+LEAD_IN = 0.25
 #: The plane the pole swings in (the pole body sits 6 cm in front of the rail).
 PLANE_POINT = (0.0, -0.06, 0.0)
 PLANE_NORMAL = (0.0, 1.0, 0.0)
@@ -62,7 +66,8 @@ def camera() -> PinholeCamera:
 def capture_rows(
     model: mujoco.MjModel, demo: Demonstration, rng: np.random.Generator, rate: float = RATE
 ) -> list[tuple[float, float, float, float]]:
-    """``(arrival time, cart_x, pole_angle, force)`` of every frame of one demonstration."""
+    """``(arrival time, cart_x, pole_angle, force)`` of every frame of one demonstration,
+    :data:`LEAD_IN` seconds of rest (the first state held, no force) before it."""
     data = mujoco.MjData(model)
     qx = model.jnt_qposadr[model.joint("slider").id]
     qt = model.jnt_qposadr[model.joint("hinge").id]
@@ -71,13 +76,15 @@ def capture_rows(
     )
     angle_true = np.arctan2(demo.states[:, 3], demo.states[:, 2])
     dt = float(np.median(np.diff(demo.times)))
+    lead = round(LEAD_IN / dt)
     rows, last = [], None
-    for k in range(demo.n_steps):
-        data.time = float(demo.times[k])
+    for step in range(-lead, demo.n_steps):
+        k = max(step, 0)
+        data.time = LEAD_IN + step * dt
         data.qpos[qx] = demo.states[k, 0]
         data.qpos[qt] = angle_true[k]
         mujoco.mj_forward(model, data)
-        if k == 0:
+        if step == -lead:
             cam.reset(data, rng)
         for frame in cam.tick(data):
             if not frame.seen.all():
@@ -89,8 +96,9 @@ def capture_rows(
             if last is not None:  # unwrap: the pole turns through +-pi on the way up
                 angle = last + (angle - last + math.pi) % (2 * math.pi) - math.pi
             last = angle
-            kc = min(demo.n_steps - 1, max(0, round(frame.capture_time / dt)))
-            rows.append((frame.arrival_time, float(root[0]), angle, float(demo.controls[kc, 0])))
+            kc = round((frame.capture_time - LEAD_IN) / dt)
+            force = float(demo.controls[min(kc, demo.n_steps - 1), 0]) if kc >= 0 else 0.0
+            rows.append((frame.arrival_time, float(root[0]), angle, force))
     return rows
 
 
@@ -99,7 +107,10 @@ def transition_starts(demo: Demonstration, names: list[str]) -> list[list]:
     tr = demo.transition.astype(int)
     change = np.flatnonzero(np.diff(tr)) + 1
     starts = np.concatenate([[0], change])
-    return [[names[tr[i]] if tr[i] >= 0 else None, float(demo.times[i])] for i in starts]
+    return [
+        [names[tr[i]] if tr[i] >= 0 else None, round(LEAD_IN + float(demo.times[i]), 6)]
+        for i in starts
+    ]
 
 
 def write_capture(demos: DemoSet, out: Path, seed: int, rate: float = RATE) -> list[Path]:
@@ -124,6 +135,8 @@ def write_capture(demos: DemoSet, out: Path, seed: int, rate: float = RATE) -> l
             "style": demo.style,
             "seed": int(demo.seed),
             "transition_scores": {k: round(float(v), 6) for k, v in demo.transition_scores.items()},
+            "start": LEAD_IN,
+            "end": round(LEAD_IN + float(demo.times[-1]), 6),
             "transitions": transition_starts(demo, demos.transition_names),
         }
         paths.append(path)

@@ -134,6 +134,15 @@ def test_existing_output_is_kept_without_force(tmp_path, fmt, capsys):
     assert main([*args, "--force"]) == 0 and len(load_demos(back)) == 2
 
 
+def test_export_onto_its_input_is_refused(tmp_path, capsys):
+    src = tmp_path / "demos.h5"
+    _pendulum_set().save(src)
+    before = src.read_bytes()
+    args = ["data", "export", str(src), "--format", "robomimic", "-o", str(src), "--force"]
+    assert main(args) == 2 and "is the input" in capsys.readouterr().err
+    assert src.read_bytes() == before
+
+
 def test_export_of_a_bad_file_names_it(tmp_path, capsys):
     bad = tmp_path / "bad.h5"
     bad.write_text("not hdf5")
@@ -259,6 +268,29 @@ def test_from_capture_builds_the_task_demonstrations(tmp_path, capsys):
     assert set(b.transition.tolist()) == {1}
 
 
+def test_from_capture_crops_to_start_and_end(tmp_path, capsys):
+    doc = _labels(tmp_path)
+    labels = yaml.safe_load(doc.read_text())
+    labels["demos"]["a.csv"].update(start=0.2, end=0.8)
+    doc.write_text(yaml.safe_dump(labels))
+    code, out = _from_capture(tmp_path, labels=doc)
+    assert code == 0, capsys.readouterr().err
+    a, b = load_demos(out)
+    motion = a.times + a.metadata["t0"]
+    assert a.times[0] == 0.0 and 0.2 <= motion[0] < 0.2 + 1e-3 and motion[-1] <= 0.8 + 1e-9
+    assert b.metadata["t0"] < 0.05  # uncropped: from the first sample's measurement (t = 0)
+
+
+def test_from_capture_smoothed_rows_start_at_the_first_measurement(tmp_path):
+    """Smoothed rows start when the first sample was measured (t = 0), causal ones when it
+    arrived (1/60 s later), as the robot would have had it."""
+    for folder, extra, t0 in (("smoothed", [], 0.0), ("causal", ["--causal"], 1 / 60)):
+        (tmp_path / folder).mkdir()
+        code, out = _from_capture(tmp_path / folder, extra=extra)
+        assert code == 0
+        assert load_demos(out)[0].metadata["t0"] == pytest.approx(t0, abs=1e-6)
+
+
 def test_from_capture_causal_is_the_live_estimate(tmp_path):
     code, out = _from_capture(tmp_path, extra=["--causal"])
     assert code == 0
@@ -324,6 +356,49 @@ def test_from_capture_causal_is_the_live_estimate(tmp_path):
                 }
             },
             r"demos.a.csv.transitions: start times must increase",
+        ),
+        (
+            {
+                "demos": {
+                    "a.csv": {
+                        "success": True,
+                        "score": 0.5,
+                        "start": 0.5,
+                        "end": 0.5,
+                        "transitions": [["t1", 0.0]],
+                    },
+                    "b.csv": {"success": True, "score": 0.9, "transitions": [["t1", 0.0]]},
+                }
+            },
+            r"demos.a.csv.end: must be after start",
+        ),
+        (
+            {
+                "demos": {
+                    "a.csv": {
+                        "success": True,
+                        "score": 0.5,
+                        "start": 5.0,
+                        "transitions": [["t1", 0.0]],
+                    },
+                    "b.csv": {"success": True, "score": 0.9, "transitions": [["t1", 0.0]]},
+                }
+            },
+            r"demos.a.csv: no estimate between start and end",
+        ),
+        (
+            {
+                "demos": {
+                    "a.csv": {
+                        "success": True,
+                        "score": 0.5,
+                        "start": "soon",
+                        "transitions": [["t1", 0.0]],
+                    },
+                    "b.csv": {"success": True, "score": 0.9, "transitions": [["t1", 0.0]]},
+                }
+            },
+            r"demos.a.csv.start: expected a time in seconds",
         ),
         ({"meas_std": {"cart_x": -1}}, r"meas_std: expected a mapping of channel to a number > 0"),
         ({"meas_std": {"wheel": 0.1}}, r"meas_std: no channels \['wheel'\]"),

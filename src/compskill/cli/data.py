@@ -121,6 +121,9 @@ def run_export(args: argparse.Namespace) -> int:
     from compskill.data.formats import export_demos
 
     out = Path(args.output)
+    src = Path(args.demos)
+    if src.exists() and out.exists() and out.resolve() == src.resolve():
+        return _fail("export", f"--output: {out} is the input")
     problem = output_problem(out)
     if problem is not None:
         return _fail("export", f"--output: {problem}")

@@ -27,18 +27,24 @@ task's variables and how the mentor judged each capture::
         style: gentle             # optional (default "")
         seed: 7                   # optional (default 0)
         transition_scores: {t1: 0.9}    # optional
+        start: 0.25               # optional: the demonstration's first and last moments on
+        end: 4.4                  # the CSV's clock (default: all the capture covers)
         transitions:              # [name, start time] in order, on the CSV's clock; each is
-          - [t0, 0.0]             # active until the next starts, the last until the end;
-          - [t1, 0.85]            # the name ``null`` marks a stretch with none active
-          - [t3, 2.4]
+          - [t0, 0.25]            # active until the next starts, the last until the end;
+          - [t1, 1.1]             # the name ``null`` marks a stretch with none active
+          - [t3, 2.65]
 
-The demonstration's times start at 0 at the filter's first output row (the first sample's
-arrival). A recorded demonstration is filtered offline, so by default each row holds the
-RTS-smoothed estimate (the filter of Eq. (11)-(13) forward, then backward, from all samples);
-``smooth=False`` keeps the causal, delay-compensating estimate from the samples arrived by
-then, as the robot would have it live. On the pendulum example (60 Hz, one frame late, 1.5 px
-noise; ``examples/capture``) the smoothed pole velocity is off by 0.13 rad/s on average, the
-causal one by 0.8 rad/s (order 2, per-channel noise given).
+A recorded demonstration is filtered offline, so by default each row holds the RTS-smoothed
+estimate (the filter of Eq. (11)-(13) forward, then backward, from all samples), its rows from
+the first sample's measurement time to the last's; ``smooth=False`` keeps the causal,
+delay-compensating estimate from the samples arrived by then, as the robot would have it live,
+its rows from the first arrival. The demonstration's times start at 0 at its first row (at or
+after ``start``). Record the mentor at rest for a moment before the motion and give ``start``:
+the learned skill starts from rest, and the first moments matter (dropping the first 17 ms of
+each of the pendulum mentor's own 20 demonstrations takes the skill learned from them from 98
+to 73 of 100 fresh starts; ``experiments/capture_sources.py``). On the pendulum example (60 Hz,
+one frame late, 1.5 px noise; ``examples/capture``) the smoothed pole velocity is off by
+0.17 rad/s on average, the causal one by 0.9 rad/s (order 2, per-channel noise given).
 """
 
 from __future__ import annotations
@@ -58,7 +64,16 @@ from compskill.data.demos import MAX_DEMOS, Demonstration, DemoSet
 __all__ = ["demos_from_capture", "load_capture_labels", "parse_expression"]
 
 _EXPR = re.compile(r"^\s*(?:(?P<fn>d|cos|sin)\(\s*(?P<arg>[^()\s]+)\s*\)|(?P<name>[^()\s]+))\s*$")
-_LABEL_KEYS = {"success", "score", "style", "seed", "transition_scores", "transitions"}
+_LABEL_KEYS = {
+    "success",
+    "score",
+    "style",
+    "seed",
+    "transition_scores",
+    "transitions",
+    "start",
+    "end",
+}
 
 
 def parse_expression(text: Any, where: str) -> tuple[str, str]:
@@ -159,6 +174,19 @@ def _check_labels(doc: Any) -> dict[str, Any]:
             starts.append(float(span[1]))
         if any(b <= a for a, b in itertools.pairwise(starts)):
             raise ValueError(f"{where}.transitions: start times must increase, got {starts}")
+        for key in ("start", "end"):
+            value = labels.get(key)
+            if value is not None and (
+                not isinstance(value, int | float)
+                or isinstance(value, bool)
+                or not math.isfinite(value)
+            ):
+                raise ValueError(f"{where}.{key}: expected a time in seconds, got {value!r}")
+        if labels.get("start") is not None and labels.get("end") is not None:
+            if labels["end"] <= labels["start"]:
+                raise ValueError(
+                    f"{where}.end: must be after start = {labels['start']}, got {labels['end']}"
+                )
     return doc
 
 
@@ -287,11 +315,14 @@ def demos_from_capture(
             if unknown:
                 raise ValueError(f"meas_std: no channels {unknown} in the capture")
             noise = np.array([doc.get("meas_std", {}).get(c, meas_std) for c in channels], float)
+            # Smoothed, every estimate uses every sample, so the rows may start at the first
+            # sample's measurement time rather than its arrival (the delay's span of motion
+            # more at the start); causal rows keep the arrival clock, as the robot would.
             est = filter_samples(
-                t,
+                t - delay if smooth else t,
                 Y,
                 rate_in=rate_in,
-                delay=delay,
+                delay=0.0 if smooth else delay,
                 rate_out=rate_out,
                 order=order,
                 meas_std=noise,
@@ -304,12 +335,21 @@ def demos_from_capture(
             raise ValueError(f"{path}: d(...) needs a filter order >= 1, got order {order}")
         lab = doc["demos"][path.name]
         where = f"demos.{path.name}"
+        start = -math.inf if lab.get("start") is None else lab["start"] - 1e-9
+        end = math.inf if lab.get("end") is None else lab["end"] + 1e-9
+        rows = np.flatnonzero((est.t >= start) & (est.t <= end))
+        if rows.size == 0:
+            raise ValueError(
+                f"{where}: no estimate between start and end (the capture's rows span "
+                f"{est.t[0]:g} to {est.t[-1]:g} s)"
+            )
+        t_out, x, v = est.t[rows], x[rows], v[rows]
         try:
             demo = Demonstration(
-                times=est.t - est.t[0],
+                times=t_out - t_out[0],
                 states=np.stack([_evaluate(fn, x[:, j], v[:, j]) for fn, j in s_cols], axis=1),
                 controls=np.stack([_evaluate(fn, x[:, j], v[:, j]) for fn, j in c_cols], axis=1),
-                transition=_transition_index(est.t, lab["transitions"], transition_names, where),
+                transition=_transition_index(t_out, lab["transitions"], transition_names, where),
                 success=lab["success"],
                 score=lab["score"],
                 style=lab.get("style", ""),
@@ -321,7 +361,7 @@ def demos_from_capture(
                     "rate_in": float(rate_in),
                     "delay": float(delay),
                     "smooth": bool(smooth),
-                    "t0": float(est.t[0]),
+                    "t0": float(t_out[0]),
                 },
             )
         except (TypeError, ValueError) as exc:
