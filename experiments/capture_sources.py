@@ -8,10 +8,11 @@ each set alone (step 3, no practice), run on ``--starts`` fresh seeds. Hybrids o
 rate's capture say which part matters: on its time grid and with its labels, the mentor's own
 states and controls, its states with the mentor's controls, and the mentor's states with its
 controls; ``--rates`` tries faster cameras (delay one frame each), and ``--cuts-ms`` the
-mentor's own set without its first moments (which a capture starting with the motion misses).
+mentor's own set without its first moments (which a capture starting with the motion misses),
+and ``--lead-in`` a camera that watches the mentor at rest before each motion.
 
     python experiments/capture_sources.py [--demos 20] [--seed 0] [--starts 100] \\
-        [--rates 60 240] [--cuts-ms 17] [--json OUT]
+        [--rates 60 240] [--cuts-ms 17] [--lead-in 0.25] [--json OUT]
 
 Answer: docs/data_formats.md ("From a motion capture"). ``--quick``: 11 demonstrations, 4
 starts, the mentor's set and the first rate's smoothed capture only.
@@ -30,13 +31,12 @@ from _common import make_parser, print_table, write_json
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples" / "capture"))
 
-from make_capture import LEAD_IN  # the example's module, on the path just above
-
 
 def _aligned(captured, mentor):
     """Each captured demonstration's rows and the mentor's steps at the same times."""
     for got, ref in zip(captured, mentor, strict=True):
-        k = np.round((got.times + got.metadata["t0"] - LEAD_IN) / 1e-3).astype(int)
+        start = got.metadata.get("start") or 0.0  # the motion's start on the capture's clock
+        k = np.round((got.times + got.metadata["t0"] - start) / 1e-3).astype(int)
         keep = k < ref.n_steps
         yield got, ref, np.flatnonzero(keep), k[keep]
 
@@ -61,7 +61,7 @@ def _hybrid(captured, mentor, *, states_from: str, controls_from: str):
                 style=got.style,
                 seed=got.seed,
                 transition_scores=got.transition_scores,
-                metadata={"t0": got.metadata["t0"]},
+                metadata={"t0": got.metadata["t0"], "start": got.metadata["start"]},
             )
         )
     return DemoSet(
@@ -116,6 +116,12 @@ def main() -> None:
         "--rates", type=float, nargs="+", default=[60.0], help="the camera's frame rates (Hz)"
     )
     parser.add_argument(
+        "--lead-in",
+        type=float,
+        default=0.0,
+        help="seconds the camera watches the mentor at rest before each motion (default 0)",
+    )
+    parser.add_argument(
         "--cuts-ms",
         type=int,
         nargs="*",
@@ -146,7 +152,7 @@ def main() -> None:
         sets[f"mentor's own, first {cut} ms cut"] = _cut(mentor, cut)
     for r, rate in enumerate(args.rates):
         with tempfile.TemporaryDirectory() as tmp:
-            csvs = write_capture(mentor, Path(tmp), args.seed, rate)
+            csvs = write_capture(mentor, Path(tmp), args.seed, rate, args.lead_in)
             labels = Path(tmp) / "labels.yaml"
             for smooth in (True, False) if r == 0 and not args.quick else (True,):
                 kind = "smoothed" if smooth else "causal"
@@ -175,7 +181,7 @@ def main() -> None:
         records.append(
             {
                 "demonstrations": name,
-                "mean_abs_error": "-" if demos is mentor else _errors(demos, mentor),
+                "mean_abs_error": _errors(demos, mentor) if "t0" in demos[0].metadata else "-",
                 "lfd_only": f"{round(out['success_rate'] * len(seeds))}/{len(seeds)}",
                 "lfd_only_success_rate": out["success_rate"],
                 "wall_s": round(time.perf_counter() - t0, 1),
@@ -196,6 +202,8 @@ def main() -> None:
             seed=args.seed,
             starts=args.starts,
             fit_seed=args.fit_seed,
+            rates=args.rates,
+            lead_in=args.lead_in,
         )
 
 

@@ -1,9 +1,9 @@
 """Make motion-capture files of a mentor's pendulum demonstrations, as a camera would record them.
 
 The pendulum's mentor records its demonstrations (``compskill record pendulum``); each one is
-replayed in the task's MuJoCo model, after a quarter second of rest, and watched by a fixed
-camera (:mod:`compskill.sensing`: 60 Hz, one frame late, 1.5 px noise, whole pixels) that
-detects the pole as a segment. Its two
+replayed in the task's MuJoCo model (after ``--lead-in`` seconds of rest, none by default) and
+watched by a fixed camera (:mod:`compskill.sensing`: 60 Hz, one frame late, 1.5 px noise,
+whole pixels) that detects the pole as a segment. Its two
 end points, back-projected onto the swing plane, give the cart's position and the pole's angle;
 the force the mentor applied is logged with each frame (as a handle's force sensor would).
 Each demonstration becomes ``capture_NNN.csv`` (columns ``t`` = the frame's arrival time,
@@ -35,9 +35,10 @@ from compskill.sensing import PinholeCamera, Segment, SegmentCamera
 
 RATE = 60.0
 DELAY_FRAMES = 1.0
-#: The camera runs this long (s) with the mentor at rest before the motion starts, as a
-#: recording does; the labels' ``start`` is the motion's first moment on the capture's clock.
-LEAD_IN = 0.25
+#: By default the camera starts with the motion; ``--lead-in S`` runs it S seconds with the
+#: mentor at rest first, as a recording may (the labels' ``start`` is then the motion's first
+#: moment on the capture's clock).
+LEAD_IN = 0.0
 #: The plane the pole swings in (the pole body sits 6 cm in front of the rail).
 PLANE_POINT = (0.0, -0.06, 0.0)
 PLANE_NORMAL = (0.0, 1.0, 0.0)
@@ -64,10 +65,14 @@ def camera() -> PinholeCamera:
 
 
 def capture_rows(
-    model: mujoco.MjModel, demo: Demonstration, rng: np.random.Generator, rate: float = RATE
+    model: mujoco.MjModel,
+    demo: Demonstration,
+    rng: np.random.Generator,
+    rate: float = RATE,
+    lead_in: float = LEAD_IN,
 ) -> list[tuple[float, float, float, float]]:
     """``(arrival time, cart_x, pole_angle, force)`` of every frame of one demonstration,
-    :data:`LEAD_IN` seconds of rest (the first state held, no force) before it."""
+    ``lead_in`` seconds of rest (the first state held, no force) before it."""
     data = mujoco.MjData(model)
     qx = model.jnt_qposadr[model.joint("slider").id]
     qt = model.jnt_qposadr[model.joint("hinge").id]
@@ -76,11 +81,11 @@ def capture_rows(
     )
     angle_true = np.arctan2(demo.states[:, 3], demo.states[:, 2])
     dt = float(np.median(np.diff(demo.times)))
-    lead = round(LEAD_IN / dt)
+    lead = round(lead_in / dt)
     rows, last = [], None
     for step in range(-lead, demo.n_steps):
         k = max(step, 0)
-        data.time = LEAD_IN + step * dt
+        data.time = lead * dt + step * dt
         data.qpos[qx] = demo.states[k, 0]
         data.qpos[qt] = angle_true[k]
         mujoco.mj_forward(model, data)
@@ -96,24 +101,27 @@ def capture_rows(
             if last is not None:  # unwrap: the pole turns through +-pi on the way up
                 angle = last + (angle - last + math.pi) % (2 * math.pi) - math.pi
             last = angle
-            kc = round((frame.capture_time - LEAD_IN) / dt)
+            kc = round(frame.capture_time / dt) - lead
             force = float(demo.controls[min(kc, demo.n_steps - 1), 0]) if kc >= 0 else 0.0
             rows.append((frame.arrival_time, float(root[0]), angle, force))
     return rows
 
 
-def transition_starts(demo: Demonstration, names: list[str]) -> list[list]:
-    """``[name or None, start time]`` of each stretch of the demonstration's active transition."""
+def transition_starts(demo: Demonstration, names: list[str], lead_in: float) -> list[list]:
+    """``[name or None, start time]`` of each stretch of the demonstration's active transition,
+    on the capture's clock."""
     tr = demo.transition.astype(int)
     change = np.flatnonzero(np.diff(tr)) + 1
     starts = np.concatenate([[0], change])
     return [
-        [names[tr[i]] if tr[i] >= 0 else None, round(LEAD_IN + float(demo.times[i]), 6)]
+        [names[tr[i]] if tr[i] >= 0 else None, round(lead_in + float(demo.times[i]), 6)]
         for i in starts
     ]
 
 
-def write_capture(demos: DemoSet, out: Path, seed: int, rate: float = RATE) -> list[Path]:
+def write_capture(
+    demos: DemoSet, out: Path, seed: int, rate: float = RATE, lead_in: float = LEAD_IN
+) -> list[Path]:
     """Write one CSV per demonstration and ``labels.yaml`` into ``out``; return the CSVs."""
     from compskill.learning.tasks import get_task
 
@@ -127,7 +135,7 @@ def write_capture(demos: DemoSet, out: Path, seed: int, rate: float = RATE) -> l
         with open(path, "w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(["t", "cart_x", "pole_angle", "force"])
-            for row in capture_rows(model, demo, rng, rate):
+            for row in capture_rows(model, demo, rng, rate, lead_in):
                 w.writerow([f"{v:.9g}" for v in row])
         labels[path.name] = {
             "success": bool(demo.success),
@@ -135,9 +143,9 @@ def write_capture(demos: DemoSet, out: Path, seed: int, rate: float = RATE) -> l
             "style": demo.style,
             "seed": int(demo.seed),
             "transition_scores": {k: round(float(v), 6) for k, v in demo.transition_scores.items()},
-            "start": LEAD_IN,
-            "end": round(LEAD_IN + float(demo.times[-1]), 6),
-            "transitions": transition_starts(demo, demos.transition_names),
+            "start": lead_in,
+            "end": round(lead_in + float(demo.times[-1]), 6),
+            "transitions": transition_starts(demo, demos.transition_names, lead_in),
         }
         paths.append(path)
     env.close()
@@ -154,6 +162,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--rate", type=float, default=RATE, help=f"the camera's frame rate (default {RATE:g} Hz)"
     )
+    p.add_argument(
+        "--lead-in",
+        type=float,
+        default=LEAD_IN,
+        help="seconds the camera runs with the mentor at rest before the motion (default 0)",
+    )
     p.add_argument("-o", "--output", type=Path, required=True, help="folder for the captures")
     args = p.parse_args(argv)
     from compskill.tasks.pendulum.mentor import record_demos
@@ -161,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
     demos = record_demos(args.demos, args.seed, workers=args.workers, progress=False)
     args.output.mkdir(parents=True, exist_ok=True)
     demos.save(args.output / "mentor_demos.h5")
-    paths = write_capture(demos, args.output, args.seed, args.rate)
+    paths = write_capture(demos, args.output, args.seed, args.rate, args.lead_in)
     print(
         f"wrote {len(paths)} captures and labels.yaml to {args.output} "
         f"(the mentor's own demonstrations: {args.output / 'mentor_demos.h5'})"

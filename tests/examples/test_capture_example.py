@@ -12,7 +12,7 @@ from compskill.cli import main
 from compskill.data import load_demos
 
 SCRIPT = Path(__file__).resolve().parents[2] / "examples" / "capture" / "make_capture.py"
-LEAD_IN = 0.25  # make_capture.LEAD_IN: the rest before the motion
+LEAD_IN = 0.25  # --lead-in: the rest the camera sees before the motion
 
 
 @pytest.mark.slow
@@ -28,6 +28,8 @@ def test_capture_example_recovers_the_demonstrations(tmp_path):
             "3",
             "--workers",
             "1",
+            "--lead-in",
+            str(LEAD_IN),
             "-o",
             str(out),
         ],
@@ -67,7 +69,7 @@ def test_capture_example_recovers_the_demonstrations(tmp_path):
             (ref.success, ref.score, ref.style, ref.seed)
         )
         k = np.round((got.times + got.metadata["t0"] - LEAD_IN) / 1e-3).astype(int)
-        assert k[0] == 0  # the demonstration starts with the motion (the lead-in cut)
+        assert k[0] == 0  # the demonstration starts with the motion (the rest before it cut)
         keep = k < ref.n_steps
         err = np.abs(got.states[keep] - ref.states[k[keep]]).mean(axis=0)
         # measured (seed 3, these 2; seed 0, 20): 0.003 m, 0.06 m/s, 0.006, 0.007, 0.15-0.17 rad/s

@@ -362,6 +362,7 @@ def demos_from_capture(
                     "delay": float(delay),
                     "smooth": bool(smooth),
                     "t0": float(t_out[0]),
+                    "start": None if lab.get("start") is None else float(lab["start"]),
                 },
             )
         except (TypeError, ValueError) as exc:
