@@ -55,6 +55,15 @@ def test_minari_external_link_is_refused(tmp_path, capsys):
     assert "main_data.hdf5:/episode_0/actions: a link to '/etc/passwd'" in err
 
 
+def test_minari_group_cycle_is_refused(tmp_path, capsys):
+    path = _minari(tmp_path)
+    with h5py.File(path / "data" / "main_data.hdf5", "a") as f:
+        f["episode_0"]["back"] = f["episode_0"]  # a hard link to its own group
+    assert "main_data.hdf5:/episode_0/back: links to a group already" in _import(
+        path, "minari", tmp_path, capsys
+    )
+
+
 @pytest.mark.parametrize("text", ["{not json", "[1, 2]"])
 def test_minari_bad_metadata(tmp_path, capsys, text):
     path = _minari(tmp_path)

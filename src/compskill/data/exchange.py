@@ -299,12 +299,18 @@ def check_hdf5_contents(path: str | os.PathLike[str], where: str) -> None:
         raise ValueError(f"{where}: not an HDF5 file ({exc})") from exc
     reader = _DatasetReader(path.stat().st_size)
     with f:
-        stack = [(f, "")]
+        stack, seen = [(f, "")], {f.id}
         while stack:
             group, prefix = stack.pop()
             for name in group:
                 obj = reader.member(group, name, f"{where}:{prefix}/{name}")
                 if isinstance(obj, h5py.Group):
+                    if obj.id in seen:  # a hard link back up the tree: walked once
+                        raise ValueError(
+                            f"{where}:{prefix}/{name}: links to a group already in the file's "
+                            "tree (linked twice, or a cycle)"
+                        )
+                    seen.add(obj.id)
                     stack.append((obj, f"{prefix}/{name}"))
                 elif isinstance(obj, h5py.Dataset):
                     for budget in ("left", "room"):
