@@ -3,6 +3,7 @@ bad input (another task, missing features, wrong rates, bad labels) refused with
 field named, nothing written."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -408,8 +409,6 @@ def test_from_capture_causal_is_the_live_estimate(tmp_path):
 def test_from_capture_bad_labels_are_named(tmp_path, capsys, change, message):
     code, out = _from_capture(tmp_path, labels=_labels(tmp_path, **change))
     assert code == 2
-    import re
-
     assert re.search(message, capsys.readouterr().err), message
     assert not out.exists()
 

@@ -106,7 +106,7 @@ def _fail(command: str, message: object) -> int:
 def _output_ok(command: str, out: Path, force: bool, inputs: list[Path]) -> int | None:
     for path in inputs:
         if path.exists() and out.exists() and out.resolve() == path.resolve():
-            return _fail(command, f"--output: {out} is an input")
+            return _fail(command, f"--output: {out} is the input file {path}")
     if out.exists() and not force:
         return _fail(command, f"--output: {out} exists (use --force to overwrite)")
     problem = output_problem(out)
@@ -121,12 +121,10 @@ def run_export(args: argparse.Namespace) -> int:
     from compskill.data.formats import export_demos
 
     out = Path(args.output)
-    src = Path(args.demos)
-    if src.exists() and out.exists() and out.resolve() == src.resolve():
-        return _fail("export", f"--output: {out} is the input")
-    problem = output_problem(out)
-    if problem is not None:
-        return _fail("export", f"--output: {problem}")
+    # (an existing output: each format's own rule, --force checked by export_demos)
+    refused = _output_ok("export", out, True, [Path(args.demos)])
+    if refused is not None:
+        return refused
     try:
         demos = load_demos(args.demos)
         path = export_demos(demos, args.format, out, force=args.force, dataset_id=args.dataset_id)

@@ -284,9 +284,9 @@ def demos_from_capture(
     from compskill.petri.definition import load_skill
 
     spec = as_task(task)
-    doc = labels if isinstance(labels, Mapping) else load_capture_labels(labels)
-    if isinstance(labels, Mapping):
-        doc = _check_labels(dict(labels))
+    doc = (
+        _check_labels(dict(labels)) if isinstance(labels, Mapping) else load_capture_labels(labels)
+    )
     captures = [Path(p) for p in captures]
     if not captures:
         raise ValueError("captures: expected at least one capture file, got none")

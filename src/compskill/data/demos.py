@@ -369,20 +369,25 @@ class _DatasetReader:
         obj = self.member(group, name, f"{where}.{name}")
         if not isinstance(obj, h5py.Dataset):
             raise ValueError(f"{where}.{name}: expected a dataset, got a {type(obj).__name__}")
+        self.admit(obj, f"{where}.{name}")
+        return obj[()]
+
+    def admit(self, obj: h5py.Dataset, where: str) -> None:
+        """Count ``obj``'s bytes against both bounds; a ValueError naming ``where`` for a size
+        the file cannot hold or compskill does not read."""
         if obj.nbytes > self.left:
             raise ValueError(
-                f"{where}.{name}: declares {obj.nbytes:,} bytes (shape {obj.shape}), more than "
+                f"{where}: declares {obj.nbytes:,} bytes (shape {obj.shape}), more than "
                 "the file can hold"
             )
         if obj.nbytes > self.room:
             raise ValueError(
-                f"{where}.{name}: declares {obj.nbytes:,} bytes (shape {obj.shape}), which "
+                f"{where}: declares {obj.nbytes:,} bytes (shape {obj.shape}), which "
                 f"takes the file's datasets past the {MAX_DEMO_BYTES:,} bytes compskill reads "
                 "from one demonstration file once decompressed (MAX_DEMO_BYTES)"
             )
         self.left -= obj.nbytes
         self.room -= obj.nbytes
-        return obj[()]
 
 
 def _flag(value: Any, where: str) -> bool:

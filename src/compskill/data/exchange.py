@@ -33,14 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from compskill.data.demos import (
-    FORMAT,
-    FORMAT_VERSION,
-    MAX_DEMO_BYTES,
-    MAX_DEMOS,
-    Demonstration,
-    DemoSet,
-)
+from compskill.data.demos import FORMAT, FORMAT_VERSION, MAX_DEMOS, Demonstration, DemoSet
 
 __all__ = [
     "EXTENSION_KEY",
@@ -313,20 +306,7 @@ def check_hdf5_contents(path: str | os.PathLike[str], where: str) -> None:
                     seen.add(obj.id)
                     stack.append((obj, f"{prefix}/{name}"))
                 elif isinstance(obj, h5py.Dataset):
-                    for budget in ("left", "room"):
-                        if obj.nbytes > getattr(reader, budget):
-                            raise ValueError(
-                                f"{where}:{prefix}/{name}: declares {obj.nbytes:,} bytes (shape "
-                                f"{obj.shape}), more than "
-                                + (
-                                    "the file can hold"
-                                    if budget == "left"
-                                    else f"the {MAX_DEMO_BYTES:,} bytes compskill reads "
-                                    "(MAX_DEMO_BYTES)"
-                                )
-                            )
-                    reader.left -= obj.nbytes
-                    reader.room -= obj.nbytes
+                    reader.admit(obj, f"{where}:{prefix}/{name}")
 
 
 def task_period(task: Any) -> float:
