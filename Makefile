@@ -7,13 +7,15 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.compskill-installed
 DEMO_OUT ?= runs/demo
 
-.PHONY: demo demo-vision demo-pendulum test test-experiments lint venv clean
+.PHONY: demo demo-vision demo-pendulum demo-ball-in-cup test test-experiments lint venv clean
 
 venv: $(STAMP)
 
-$(STAMP): pyproject.toml constraints.txt
+# examples/ball_in_cup is a task plug-in installed as a user's package would be: compskill
+# finds it by its entry point (`compskill demo --task ball_in_cup`).
+$(STAMP): pyproject.toml constraints.txt examples/ball_in_cup/pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[dev,ray,formats]"
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[dev,ray,formats]" -e examples/ball_in_cup
 	touch $(STAMP)
 
 # The nunchaku flip end to end; the README's results table and GIF are regenerated from it.
@@ -27,6 +29,10 @@ demo-vision: $(STAMP)
 # The inverted-pendulum swing-up, the earlier main job.
 demo-pendulum: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/compskill demo --task pendulum --out runs/demo-pendulum --force
+
+# Ball-in-a-cup on DeepMind Control's model, a task added through the plug-in interface only.
+demo-ball-in-cup: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/compskill demo --task ball_in_cup --out runs/demo-ball-in-cup --force
 
 # The suite on every core (at most 4 workers; the nunchaku tests that share recorded
 # demonstrations on one of them): `.venv/bin/python -m pytest` runs it in one process.
