@@ -1,18 +1,19 @@
-"""The nunchaku main job over several demonstration seeds: one run's figure is one draw.
+"""A task's main job over several demonstration seeds: one run's figure is one draw.
 
-Runs ``compskill demo`` (the nunchaku job; ``--vision``: the robot's camera, else the paper's
-senses) once per ``--seeds`` value, each recording its own demonstrations with the simulated
-mentor, learning (150 practice trials) and evaluating on 100 seeds that learning never used
-(``evaluation_seeds(seed + 1, 100)``), and prints each run's success rates beside the mean, the
-smallest and the spread. Issue 16's target: every seed >= 0.85, mean >= 0.90.
+Runs ``compskill demo --task TASK`` once per ``--seeds`` value, each recording its own
+demonstrations with the simulated mentor, learning and evaluating on 100 seeds that learning
+never used (``evaluation_seeds(seed + 1, 100)``), and prints each run's success rates beside
+the mean, the smallest and the spread. The default task is the nunchaku (``--vision``: on the
+robot's camera, else the paper's senses; issue 16's target: every seed >= 0.85, mean >= 0.90);
+``--task ball_in_cup`` runs the plug-in of ``examples/ball_in_cup`` (its target: >= 0.90).
 
-    python benchmarks/bench_demo_seeds.py [--seeds 2027 2028 2029] [--vision] \\
-        [--out runs/bench_demo_seeds] [--json OUT] [--quick]
+    python benchmarks/bench_demo_seeds.py [--task nunchaku] [--seeds 2027 2028 2029] \\
+        [--vision] [--out runs/bench_demo_seeds] [--json OUT] [--quick]
 
 Each run writes its whole folder under ``--out`` (``seed<N>/``: report, plots, the skill); the
-changed nunchakus, the skill file's forms and the videos are left out (``--robust 0
---forms-trials 0 --no-video``): the main job itself measures those. ``--quick``: 6
-demonstrations, 8 practice trials, 4 evaluation seeds; its figures mean nothing.
+videos are left out (``--no-video``), and for the nunchaku the changed nunchakus and the skill
+file's forms (``--robust 0 --forms-trials 0``): the main job itself measures those. ``--quick``:
+6 demonstrations, 8 practice trials, 4 evaluation seeds; its figures mean nothing.
 """
 
 from __future__ import annotations
@@ -26,15 +27,21 @@ import numpy as np
 from _common import make_parser, print_table, write_json
 
 
-def run_seed(seed: int, out: Path, *, vision: bool, quick: bool, workers: int | None) -> dict:
+def run_seed(
+    seed: int, out: Path, *, task: str, vision: bool, quick: bool, workers: int | None
+) -> dict:
     """One main job; its summary's figures."""
     from compskill.cli import main as cli
 
-    argv = ["demo", "--seed", str(seed), "--out", str(out), "--force"]
-    argv += ["--robust", "0", "--forms-trials", "0", "--no-video"]
-    argv += ["--vision"] if vision else ["--no-vision"]
+    argv = ["demo", "--task", task, "--seed", str(seed), "--out", str(out), "--force"]
+    argv += ["--no-video"]
+    nunchaku = task == "nunchaku"
+    if nunchaku:
+        argv += ["--robust", "0", "--forms-trials", "0"]
+        argv += ["--vision"] if vision else ["--no-vision"]
     if quick:
-        argv += ["--demos", "6", "--max-trials", "8", "--trials", "4", "--mentor-trials", "4"]
+        argv += ["--demos", "6", "--max-trials", "8", "--trials", "4"]
+        argv += ["--mentor-trials", "4"] if nunchaku else []
     if workers is not None:
         argv += ["--workers", str(workers)]
     t0 = time.perf_counter()
@@ -47,6 +54,8 @@ def run_seed(seed: int, out: Path, *, vision: bool, quick: bool, workers: int | 
         "eval_success_rate": summary["eval_success_rate"],
         "lfd_only_success_rate": summary["lfd_only_success_rate"],
         "replay_success_rate": summary["replay_success_rate"],
+        "practice_trials": summary.get("trials"),
+        "learned": summary.get("learned"),
         "practice_caught": summary.get("success_rate_final"),
         "demo_weight_by_style": summary.get("demo_weight_by_style"),
         "wall_s": time.perf_counter() - t0,
@@ -55,18 +64,34 @@ def run_seed(seed: int, out: Path, *, vision: bool, quick: bool, workers: int | 
 
 def main() -> None:
     parser = make_parser(__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, nargs="+", default=[2027, 2028, 2029])
+    parser.add_argument("--task", default="nunchaku", help="the task's main job (default nunchaku)")
     parser.add_argument(
-        "--vision", action="store_true", help="the job on the robot's camera (demo --vision)"
+        "--seeds",
+        type=int,
+        nargs="+",
+        default=None,
+        help="demonstration seeds (default: 2027 2028 2029 for the nunchaku, else 0 1 2)",
+    )
+    parser.add_argument(
+        "--vision", action="store_true", help="the nunchaku job on the robot's camera"
     )
     parser.add_argument("--out", type=Path, default=Path("runs/bench_demo_seeds"))
     parser.add_argument("--workers", type=int, default=None)
     args = parser.parse_args()
+    if args.seeds is None:
+        args.seeds = [2027, 2028, 2029] if args.task == "nunchaku" else [0, 1, 2]
     if len(set(args.seeds)) != len(args.seeds) or any(s < 0 for s in args.seeds):
         parser.error(f"--seeds: expected distinct seeds >= 0, got {args.seeds}")
+    if args.vision and args.task != "nunchaku":
+        parser.error("--vision: the nunchaku's camera job only")
     records = [
         run_seed(
-            s, args.out / f"seed{s}", vision=args.vision, quick=args.quick, workers=args.workers
+            s,
+            args.out / f"seed{s}",
+            task=args.task,
+            vision=args.vision,
+            quick=args.quick,
+            workers=args.workers,
         )
         for s in args.seeds
     ]
@@ -77,20 +102,30 @@ def main() -> None:
         "max": float(rates.max()),
         "std": float(rates.std(ddof=1)) if len(rates) > 1 else 0.0,
     }
+    senses = f" ({'camera' if args.vision else 'touch and wrist load'})"
     print_table(
         records,
-        ["seed", "eval_success_rate", "lfd_only_success_rate", "replay_success_rate", "wall_s"],
-        title=f"nunchaku main job ({'camera' if args.vision else 'touch and wrist load'}) "
+        [
+            "seed",
+            "eval_success_rate",
+            "lfd_only_success_rate",
+            "replay_success_rate",
+            "practice_trials",
+            "wall_s",
+        ],
+        title=f"{args.task} main job{senses if args.task == 'nunchaku' else ''} "
         "by demonstration seed, 100 unseen evaluation seeds each",
     )
+    target = "each >= 0.85, mean >= 0.90" if args.task == "nunchaku" else "each >= 0.90"
     print(
         f"mean {stats['mean']:.2f}, min {stats['min']:.2f}, max {stats['max']:.2f}, "
-        f"std {stats['std']:.2f} over {len(rates)} seeds; target: each >= 0.85, mean >= 0.90"
+        f"std {stats['std']:.2f} over {len(rates)} seeds; target: {target}"
     )
     if args.json:
         write_json(
             args.json,
             records,
+            task=args.task,
             seeds=args.seeds,
             eval_success_rate=rates.tolist(),
             vision=args.vision,
