@@ -40,8 +40,9 @@ so that the filter has an estimate at ``t = 0`` (``r + 1`` complete frames).
 
 ``info``: ``time`` (s since the episode's start), ``in_cup`` (dm_control's ``catch``
 criterion), ``ball_true`` and ``ball_vel_true`` (the true relative position and world
-velocity), ``cup_true`` (the cup's true joint positions and velocities), ``string_slack`` (the string shorter than its length), ``applied`` (the controls
-after the actuators' range), ``failure`` (None, or ``"unstable"`` if the simulation blew up).
+velocity), ``cup_true`` (the cup's true joint positions and velocities), ``string_slack`` (the
+string shorter than its length), ``applied`` (the controls after the actuators' range),
+``failure`` (None, or ``"unstable"`` if the simulation blew up).
 The reward is dm_control's: 1 while the ball is in the cup, else 0. An episode is truncated
 after ``max_episode_seconds``; it terminates only on a simulation failure.
 """

@@ -3,7 +3,8 @@ task beside compskill's generic plots.
 
 Once a run folder has been evaluated (``evaluation.jsonl``): a plot of one learned trial (the
 ball's height over the anchor, true and as the camera's filter estimated it, the cup's x and
-the transitions that ran) and GIFs of a learned success and of an LfD-only failure.
+the transitions that ran) and GIFs (real time) of the shortest learned success and of the
+shortest LfD-only failure.
 """
 
 from __future__ import annotations
@@ -34,13 +35,20 @@ def _rows(path: Path) -> list[dict[str, Any]]:
 
 
 def _picks(rows: list[dict[str, Any]]) -> list[tuple[str, int, str]]:
+    """The shortest learned success and the shortest LfD-only failure (short GIFs)."""
+
+    def shortest(skill: str, success: bool) -> int | None:
+        found = [r for r in rows if r["skill"] == skill and bool(r["success"]) == success]
+        if not found:
+            return None
+        return int(min(found, key=lambda r: float(r.get("duration_s") or 0.0))["seed"])
+
     picks = []
-    ok = [r for r in rows if r["skill"] == "learned" and r["success"]]
-    bad = [r for r in rows if r["skill"] == "lfd_only" and not r["success"]]
-    if ok:
-        picks.append(("skill", int(ok[0]["seed"]), "learned_success"))
-    if bad:
-        picks.append(("lfd_skill", int(bad[0]["seed"]), "lfd_only_failure"))
+    ok, bad = shortest("learned", True), shortest("lfd_only", False)
+    if ok is not None:
+        picks.append(("skill", ok, "learned_success"))
+    if bad is not None:
+        picks.append(("lfd_skill", bad, "lfd_only_failure"))
     return picks
 
 
@@ -108,10 +116,10 @@ def _gif(out: Path, folder: str, seed: int, name: str) -> Path:
     skill = LearnedSkill.load(out / folder)
     env = get_task(skill.task).make_env(render_mode="rgb_array")
     try:
-        res = skill.executor(env=env).run(seed, render_every=4)  # 25 fps at 100 Hz
+        res = skill.executor(env=env).run(seed, render_every=5)  # 20 fps at 100 Hz
     finally:
         env.close()
-    return write_video(res.frames, out / "videos" / f"{name}.gif", fps=25)
+    return write_video(res.frames, out / "videos" / f"{name}.gif", fps=20)
 
 
 def write_report(out: str | Path, *, video: bool = True) -> list[Path]:
