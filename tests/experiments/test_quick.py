@@ -123,3 +123,22 @@ def test_capture_sources_quick(tmp_path):
     assert [r["demonstrations"] for r in rows] == ["mentor's own", "capture 60 Hz, smoothed"]
     assert all(r["lfd_only"].endswith("/4") for r in rows)
     assert rows[1]["mean_abs_error"].startswith("cart_pos ")
+
+
+def test_ball_in_cup_camera_quick(tmp_path):
+    pytest.importorskip("compskill_ball_in_cup")
+    out = run_quick("ball_in_cup_camera.py", tmp_path, "--json", "out.json")
+    assert "catch law on what the robot senses" in out
+    rows = records(tmp_path / "out.json")
+    # --quick: the truth, then 60 and 100 Hz one frame late, each through the filter and held
+    assert [(r["sees"], r["rate_hz"]) for r in rows] == [
+        ("truth", "-"),
+        ("filter", 60.0),
+        ("hold", 60.0),
+        ("filter", 100.0),
+        ("hold", 100.0),
+    ]
+    assert all(
+        r["starts"] == 3 and 0 <= r["catches_no_blunder"] <= r["starts_no_blunder"] <= 3
+        for r in rows
+    )
