@@ -1,13 +1,9 @@
 # The learner settings of the ball-in-a-cup main job (compskill learn ... --config learner.yaml).
-# Everything else is compskill's default; why each of these, measured, is in
-# docs/adding_a_skill.md ("Tuning the learner for the task").
-critic:
-  # A trial whose net reached PF_fail is a failure whatever the success model says: the
-  # mentor succeeds in 9 of 10 demonstrations, too few failures for the critic alone.
-  net_verdict: true
+# Everything else is compskill's default; docs/adding_a_skill.md ("The learner's settings")
+# measures why.
 credit:
   # The styles' weights searched as the arms of a bandit: the per-trial credit raised the
-  # jerk style, which the robot's motors cannot perform, to the 5.0 cap.
+  # jerk style, which the robot's motors cannot perform, from 1 to 2.36 and lowered pump's.
   search: true
   cuts: [0.1, 0.02]
 practice:
