@@ -10,7 +10,7 @@ an overall score, per-transition scores and the style.
 Transitions (the names of ``ball_in_cup.yaml``, in its order): ``t0`` start, ``t1`` catch (the
 ball flies above the cup), ``t2`` hold a ball that fell into the cup while swinging, ``t3``
 swing, ``t4`` hold the caught ball, ``t5`` missed, ``t6`` timeout, ``t7`` success (held for
-:data:`HOLD_SECONDS`), ``t8`` dropped. Every recorded step is in ``t1``-``t4``;
+:data:`HOLD_PHASE_SECONDS`), ``t8`` dropped. Every recorded step is in ``t1``-``t4``;
 ``metadata["outcome"]`` is the transition that ended the demonstration.
 
 Control laws (the mentor's; compskill never sees them, only their commands)
@@ -23,15 +23,18 @@ is driven through its springs: ``F = k q + c q_dot + m a_ref`` for a wanted acce
   with a light pull back to the middle, and the cup rises while the ball passes under it and
   drops while it is out to a side (``A_z cos 2 phi``): two pumps a swing, as on a playground
   swing. The ball climbs over two or three swings until its string goes slack above the cup.
-* ``jerk`` (swing, t3): one hard pull up and to the side at up to :data:`JERK_FORCE_SCALE` times
-  the robot's motor range, then the cup steps aside to let the ball fly past it: a toss a
-  person's wrist makes, which the robot's motors cannot.
+* ``jerk`` (swing, t3): one hard pull straight up at up to :data:`JERK_FORCE_SCALE` times the
+  robot's motor range, so that the string throws the ball up, then the cup brakes and steps
+  aside to let the ball fly past it: a toss a person's wrist makes, which the robot's motors
+  cannot.
 * catch (t1), once the ball flies free on a path whose top is above
   :attr:`MentorParams.go_height`: the cup's x goes a little ahead of the ball's
   (``lead`` seconds of its horizontal velocity) and moves with it, so that the ball drops into
   the cup from above: ``a = kp (x_ball + lead v_ball - x) + kd (v_ball - v)``; the cup's
   height is held. Now and then (:data:`BLUNDER_RATE`) the mentor blunders and aims the catch
   :data:`WIDE_AIM` off the ball: a demonstration set then holds failures to learn from.
+* hold (t4, or t2 for a ball that fell in while swinging): the catch's law goes on for
+  :data:`HOLD_PHASE_SECONDS` once the ball is in the cup.
 
 Imperfection: the reaction delay, a low-pass tremor on the commands and every gain drawn at
 random for each demonstration (:data:`STYLES`).
@@ -193,10 +196,18 @@ def draw_params(style: str, rng: np.random.Generator) -> MentorParams:
 
 def mentor_env_kwargs(style: str, env_kwargs: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """The body the mentor demonstrates ``style`` with: the robot's (``env_kwargs``) with the
-    motor range the style plans with (the ``jerk`` style's hand is stronger)."""
+    motor range the style plans with (the ``jerk`` style's hand is stronger).
+
+    Raises
+    ------
+    ValueError
+        If ``style`` is not a key of :data:`STYLES`.
+    """
+    if style not in STYLES:
+        raise ValueError(f"style: expected one of {sorted(STYLES)}, got {style!r}")
     kw = dict(env_kwargs or {})
     robot = float(kw.get("ctrl_limit", 1.0))
-    scale = STYLES[style]["force_scale"][0] if style in STYLES else 1.0
+    scale = STYLES[style]["force_scale"][0]
     kw["ctrl_limit"] = robot * scale
     return kw
 
@@ -296,7 +307,7 @@ class CupMentor:
         gain = min(max(p.k_energy * (p.energy - energy), -1.0), 1.0)
         rest = self._rest_z if self._rest_z is not None else z
         if p.style == "jerk":
-            return self._jerk(x, z, vx, vz, rx, rz, gain, rest)
+            return self._jerk(x, z, vx, vz, rx, rest)
         vref = -p.k_swing * math.sin(phi) * gain - 0.3 * x
         # velocity tracking through the spring: 5 N per m/s of error
         ux = self._force(x, vx, 0.0) + 5.0 * (vref - vx) / self.cup.gear
@@ -304,8 +315,9 @@ class CupMentor:
         uz = self._hold(z, vz, zref, 100.0, 4.0)
         return np.array([ux, uz])
 
-    def _jerk(self, x, z, vx, vz, rx, rz, gain, rest) -> np.ndarray:
-        """One hard pull up, then the cup steps aside and lets the ball fly past it."""
+    def _jerk(self, x, z, vx, vz, rx, rest) -> np.ndarray:
+        """One hard pull up, then the cup steps aside and lets the ball fly past it (the energy
+        is not aimed at: one pull gives what it gives)."""
         p = self.params
         lim = self.limit
         if self._jerk_started is None:
