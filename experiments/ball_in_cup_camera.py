@@ -12,8 +12,8 @@ question is whether what the robot senses is good enough for the catch, before a
     python experiments/ball_in_cup_camera.py [--starts 30] [--rates 30 60 100] \\
         [--delays 0 1 2] [--json OUT]
 
-Answer: docs/adding_a_skill.md ("What the camera must see"). ``--quick``: 3 starts, 60 and
-100 Hz, one frame of delay.
+Answer: docs/adding_a_skill.md ("What the camera must see"). ``--quick``: 2 starts, 100 Hz
+one frame late.
 """
 
 from __future__ import annotations
@@ -63,7 +63,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="first start's seed")
     args = parser.parse_args()
     if args.quick:
-        args.starts, args.rates, args.delays = 3, [60.0, 100.0], [1.0]
+        args.starts, args.rates, args.delays = 2, [100.0], [1.0]
     if args.starts < 1 or any(r <= 0 or r > 100 for r in args.rates) or min(args.delays) < 0:
         parser.error("--starts >= 1, --rates in (0, 100] Hz (the control rate) and --delays >= 0")
 

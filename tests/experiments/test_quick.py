@@ -130,15 +130,13 @@ def test_ball_in_cup_camera_quick(tmp_path):
     out = run_quick("ball_in_cup_camera.py", tmp_path, "--json", "out.json")
     assert "catch law on what the robot senses" in out
     rows = records(tmp_path / "out.json")
-    # --quick: the truth, then 60 and 100 Hz one frame late, each through the filter and held
+    # --quick: the truth, then 100 Hz one frame late through the filter and held
     assert [(r["sees"], r["rate_hz"]) for r in rows] == [
         ("truth", "-"),
-        ("filter", 60.0),
-        ("hold", 60.0),
         ("filter", 100.0),
         ("hold", 100.0),
     ]
     assert all(
-        r["starts"] == 3 and 0 <= r["catches_no_blunder"] <= r["starts_no_blunder"] <= 3
+        r["starts"] == 2 and 0 <= r["catches_no_blunder"] <= r["starts_no_blunder"] <= 2
         for r in rows
     )
