@@ -205,6 +205,21 @@ def test_bad_mentor_arguments_are_named():
         mentor.record_demos(2, 0, jerk_share=1.5, workers=1, progress=False)
     with pytest.raises(ValueError, match="camera_rate"):
         mentor.record_demos(2, 0, env_kwargs={"camera_rate": -1.0}, workers=1, progress=False)
+    with pytest.raises(TypeError, match="rng"):
+        mentor.draw_params("pump", 0)
+    with pytest.raises(TypeError, match="style"):
+        mentor.draw_params(["pump"], np.random.default_rng(0))
+    with pytest.raises(TypeError, match=r"env_kwargs\['ctrl_limit'\]"):
+        mentor.demonstrate(0, env_kwargs={"ctrl_limit": "x"})
+
+
+def test_a_motor_range_the_mentors_jerk_cannot_have_is_named_before_any_worker():
+    # the robot's range is within the environment's, but three times it is not
+    with pytest.raises(ValueError, match=r"env_kwargs\['ctrl_limit'\].*jerk"):
+        mentor.record_demos(2, 0, env_kwargs={"ctrl_limit": 40.0}, progress=False)
+    # with no jerk demonstrations the same range is fine
+    kw = mentor.mentor_env_kwargs("pump", {"ctrl_limit": 40.0})
+    assert kw["ctrl_limit"] == 40.0
 
 
 def test_record_demos_matches_the_skill_file():
@@ -226,6 +241,9 @@ def test_replay_runs_open_loop_and_is_judged():
     assert all(isinstance(r["success"], bool) for r in rows)
     with pytest.raises(ValueError, match="successful"):
         replay_trials([d for d in demos.demos if not d.success], [1])
+    for seed in (1.7, -1, True):
+        with pytest.raises(ValueError, match=r"seeds\[1\]"):
+            replay_trials(demos.demos, [11, seed])
 
 
 def test_a_blown_up_simulation_terminates_the_episode():

@@ -3,10 +3,11 @@
 # Heights are the ball's over the string's anchor at the cup's bottom (ball_z, m): it hangs at
 # -0.3; the rim is at +0.116, and the ball rests in the cup at about +0.04. "In the cup" is the
 # ball's centre inside the cup's walls below the rim as the camera sees it (|ball_x| < 0.03,
-# 0 < ball_z < 0.1); success is the ball held there for 0.7 s (P3): the judge asks for half a
-# second in dm_control's target, which the ball reaches once it has settled. The net has no way back from a miss: t5 and t8 end the trial, and
-# the learner may add a recovery transition back to swinging.
-# Stop motions (t5, t6) have priority 1 so that they win any conflict; among the rest the
+# 0 < ball_z < 0.1); success is the ball held there for 0.7 s (t4, or t2, into P3; then t7 if
+# it is still in): the judge asks for half a second in dm_control's target, which the ball
+# reaches once it has settled. The net has no way back from a miss: t5 and t8 end the trial,
+# and the learner may add a recovery transition back to swinging.
+# Stop motions (t5, t6, t8) have priority 1 so that they win any conflict; among the rest the
 # first declared wins (compskill.petri.apn), so the catches t1 and t2 come before the swing t3,
 # whose condition holds all the time the ball is below the top of its circle.
 format: compskill-skill

@@ -91,10 +91,14 @@ def replay_trials(
     Raises
     ------
     ValueError
-        If no demonstration is successful.
+        If no demonstration is successful, or a seed is not an int >= 0.
     """
     from compskill.parallel import map_jobs
 
+    seeds = list(seeds)
+    for i, seed in enumerate(seeds):
+        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+            raise ValueError(f"seeds[{i}]: expected an int >= 0, got {seed!r}")
     ok = [d for d in demos if d.success]
     if not ok:
         raise ValueError("demos: no successful demonstration to replay")

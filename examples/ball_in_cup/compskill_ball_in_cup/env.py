@@ -26,7 +26,7 @@ What the robot senses (the observation, in the order of :data:`OBSERVATION_NAMES
 
 The camera is compskill's commodity camera model (:class:`compskill.sensing.SegmentCamera`):
 fixed, 1.6 m in front of the plane the ball moves in, 1280 x 960 px, 45 deg horizontal field
-of view (1.1 mm a pixel at the plane); it sees the string as a segment from the cup's anchor to
+of view (1.0 mm a pixel at the plane); it sees the string as a segment from the cup's anchor to
 the ball, at ``camera_rate`` (default 100 Hz) with a random phase, ``camera_delay_frames`` late
 (default one frame), with ``camera_noise_px`` of Gaussian pixel noise (default 1.5 px) and
 whole pixels; a point hidden by the cup is lost. :class:`compskill.sensing.SegmentTracker`
@@ -61,7 +61,7 @@ from gymnasium import spaces
 from compskill.sensing import HeldFrames, PinholeCamera, Segment, SegmentCamera, SegmentTracker
 from compskill_ball_in_cup.model import CupModel, load_model
 
-__all__ = ["CONTROL_NAMES", "OBSERVATION_NAMES", "BallInCupEnv"]
+__all__ = ["CONTROL_NAMES", "MAX_CTRL_LIMIT", "OBSERVATION_NAMES", "BallInCupEnv"]
 
 OBSERVATION_NAMES: tuple[str, ...] = (
     "cup_x",
@@ -80,6 +80,8 @@ CONTROL_NAMES: tuple[str, ...] = ("x", "z")
 
 #: Gravity (m/s^2), the model's.
 G = 9.81
+#: The largest motor range (control units; gear 5, so 500 N) an environment accepts.
+MAX_CTRL_LIMIT = 100.0
 
 #: Default standard deviations of the cup's encoder readings (m, m, m/s, m/s).
 DEFAULT_PROPRIO_NOISE: tuple[float, float, float, float] = (1e-4, 1e-4, 2e-3, 2e-3)
@@ -112,14 +114,14 @@ class BallInCupEnv(gym.Env):
         own range). A stronger body (a person's hand) has a larger one.
     camera_rate : float, default 100
         Frame rate (Hz), in [1, control_rate]. (At 60 Hz the mentor's own catch law, fed the
-        estimate instead of the truth, catches 21 of 30 balls; at 100 Hz 27 of 30, as on the
-        truth: ``docs/adding_a_skill.md``.)
+        estimate one frame late instead of the truth, catches 20 of 32 balls; at 100 Hz 28 of
+        32, against 29 on the truth: ``docs/adding_a_skill.md``.)
     camera_delay_frames : float, default 1
         Processing delay in frames, >= 0.
     camera_noise_px : float, default 1.5
         Gaussian pixel noise (px), >= 0.
     camera_size : (int, int), default (1280, 960)
-        The image's width and height (px, 16-8192 each); with the default 45 deg, 1.1 mm a
+        The image's width and height (px, 16-8192 each); with the default 45 deg, 1.0 mm a
         pixel in the ball's plane.
     filter_order : int, default 2
         Taylor order of the dual-rate filter, in [0, 4].
@@ -186,7 +188,7 @@ class BallInCupEnv(gym.Env):
         self.max_episode_seconds = _real(
             max_episode_seconds, "max_episode_seconds", 0.0, 600.0, low_open=True
         )
-        self.ctrl_limit = _real(ctrl_limit, "ctrl_limit", 0.0, 100.0, low_open=True)
+        self.ctrl_limit = _real(ctrl_limit, "ctrl_limit", 0.0, MAX_CTRL_LIMIT, low_open=True)
         self.model.actuator_ctrlrange[:] = [-self.ctrl_limit, self.ctrl_limit]
         self.camera_rate = _real(camera_rate, "camera_rate", 1.0, 1.0 / self.dt)
         self.camera_delay_frames = _real(camera_delay_frames, "camera_delay_frames", 0.0, 100.0)

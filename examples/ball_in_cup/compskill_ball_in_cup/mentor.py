@@ -52,7 +52,12 @@ import numpy as np
 
 from compskill.data import Demonstration, DemoSet
 from compskill.data.recording import check_env_kwargs, demo_seeds, run_jobs
-from compskill_ball_in_cup.env import CONTROL_NAMES, OBSERVATION_NAMES, BallInCupEnv
+from compskill_ball_in_cup.env import (
+    CONTROL_NAMES,
+    MAX_CTRL_LIMIT,
+    OBSERVATION_NAMES,
+    BallInCupEnv,
+)
 
 __all__ = [
     "BLUNDER_RATE",
@@ -131,9 +136,9 @@ class MentorParams:
     tremor : float
         Standard deviation of the tremor on the commands (control units).
     aim : float
-        The catch's aim off the ball (m): 0, or :data:`WIDE_AIM` in a blunder (one catch in
-        :data:`BLUNDER_RATE`), so that a demonstration set holds the failures the critic
-        learns from.
+        The catch's aim off the ball (m): 0, or :data:`WIDE_AIM` in a blunder (drawn for a
+        demonstration with probability :data:`BLUNDER_RATE`), so that a demonstration set
+        holds the failures the critic learns from.
     """
 
     style: str
@@ -183,9 +188,15 @@ def draw_params(style: str, rng: np.random.Generator) -> MentorParams:
 
     Raises
     ------
+    TypeError
+        If ``style`` is not a string or ``rng`` not a ``numpy.random.Generator``.
     ValueError
         If ``style`` is not a key of :data:`STYLES`.
     """
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
+    if not isinstance(style, str):
+        raise TypeError(f"style: expected one of {sorted(STYLES)}, got {style!r}")
     if style not in STYLES:
         raise ValueError(f"style: expected one of {sorted(STYLES)}, got {style!r}")
     values = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in STYLES[style].items()}
@@ -200,15 +211,28 @@ def mentor_env_kwargs(style: str, env_kwargs: Mapping[str, Any] | None = None) -
 
     Raises
     ------
+    TypeError
+        If ``style`` is not a string or ``env_kwargs["ctrl_limit"]`` not a number.
     ValueError
-        If ``style`` is not a key of :data:`STYLES`.
+        If ``style`` is not a key of :data:`STYLES`, or the style's motor range (``ctrl_limit``
+        times its ``force_scale``) is beyond the environment's (100).
     """
+    if not isinstance(style, str):
+        raise TypeError(f"style: expected one of {sorted(STYLES)}, got {style!r}")
     if style not in STYLES:
         raise ValueError(f"style: expected one of {sorted(STYLES)}, got {style!r}")
     kw = dict(env_kwargs or {})
-    robot = float(kw.get("ctrl_limit", 1.0))
+    robot = kw.get("ctrl_limit", 1.0)
+    if isinstance(robot, bool) or not isinstance(robot, int | float | np.integer | np.floating):
+        raise TypeError(f"env_kwargs['ctrl_limit']: expected a number, got {robot!r}")
     scale = STYLES[style]["force_scale"][0]
-    kw["ctrl_limit"] = robot * scale
+    if not 0.0 < float(robot) * scale <= MAX_CTRL_LIMIT:
+        raise ValueError(
+            f"env_kwargs['ctrl_limit']: the {style} style plans with {scale:g} times it, which "
+            f"must be in (0, {MAX_CTRL_LIMIT:g}]; expected a ctrl_limit in "
+            f"(0, {MAX_CTRL_LIMIT / scale:g}], got {robot!r}"
+        )
+    kw["ctrl_limit"] = float(robot) * scale
     return kw
 
 
@@ -392,8 +416,9 @@ def demonstrate(
         style = "jerk" if rng.uniform() < share else "pump"
     params = draw_params(style, rng)
     robot_kwargs = check_env_kwargs(env_kwargs)
+    mentor_kwargs = mentor_env_kwargs(style, robot_kwargs)  # names a bad ctrl_limit
     robot_limit = float(robot_kwargs.get("ctrl_limit", 1.0))
-    env = BallInCupEnv(**mentor_env_kwargs(style, robot_kwargs))
+    env = BallInCupEnv(**mentor_kwargs)
     try:
         return _rollout(env, params, robot_limit, rng, int(seed), int(env_seed), perceive)
     finally:
@@ -577,7 +602,7 @@ def record_demos(
     Returns
     -------
     DemoSet
-        ``task="ball_in_cup"``, the env's observation and control names, ``t0``-``t5``.
+        ``task="ball_in_cup"``, the env's observation and control names, ``t0``-``t8``.
 
     Raises
     ------
@@ -593,6 +618,8 @@ def record_demos(
     seeds = demo_seeds(seed, n_demos)
     kwargs = check_env_kwargs(env_kwargs)
     BallInCupEnv(**kwargs).close()  # a bad argument is named here, before any worker starts
+    for style in [s for s, p in (("pump", 1.0 - share), ("jerk", share)) if p > 0.0]:
+        mentor_env_kwargs(style, kwargs)  # and a motor range the mentor's body cannot have
     jobs = [(s, kwargs, share) for s in seeds]
     demos = run_jobs(_job, jobs, workers=workers, progress=progress, desc="ball-in-cup demos")
     return DemoSet(

@@ -10,8 +10,9 @@ Policy inputs
     estimate's uncertainty or age, which say how good the estimate is, not what to do.
 Safety
     The controls are clipped to the robot's motor range (the model's [-1, 1]); a trial stops
-    if the cup leaves its joints' working range (0.3 m from rest: the springs need 6 N there,
-    more than the motors have).
+    if the cup leaves its joints' working range (``cup_x`` within 0.3 m of the springs' zero,
+    where they need 6 N, more than the motors have; ``cup_z`` in (-0.4, 0.25) m, the cup
+    hanging at rest at -0.064).
 Judge
     dm_control's ``catch`` success (``info["in_cup"]``) held over the last
     :data:`~compskill_ball_in_cup.mentor.HOLD_SECONDS` of the trial.
@@ -39,7 +40,8 @@ SENSED = ("cup_x", "cup_z", "cup_vx", "cup_vz", "ball_x", "ball_z", "ball_vx", "
 
 
 def safety(env: Any) -> SafetyLimits:
-    """The motors' range, and the cup within 0.3 m of its rest on both joints."""
+    """The motors' range, and the cup in its joints' working range (``cup_x`` in (-0.3, 0.3),
+    ``cup_z`` in (-0.4, 0.25) m from the springs' zero)."""
     lim = float(env.ctrl_limit)
     return SafetyLimits(
         [-lim, -lim], [lim, lim], state_bounds={"cup_x": (-0.3, 0.3), "cup_z": (-0.4, 0.25)}
