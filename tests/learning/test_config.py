@@ -33,6 +33,25 @@ def test_flat_and_nested_dicts_build_the_same_config():
     assert LearnerConfig.from_dict(json.loads(json.dumps(a.to_dict()))) == a
 
 
+def test_the_styles_weights_are_searched_by_default_but_not_in_a_run_saved_before():
+    assert LearnerConfig().credit.search is True and LearnerConfig().critic.net_verdict is True
+    # a run folder's config.json written before credit.search existed resumes as it began
+    for saved in ({"practice": {"max_trials": 12}, "credit": {"lr": 0.2}}, {"max_trials": 12}):
+        cfg = LearnerConfig.from_saved(saved)
+        assert cfg.credit.search is False and cfg.practice.max_trials == 12
+        assert cfg.critic.net_verdict is False
+    old_flat = LearnerConfig.from_saved({"credit": "demo", "demo_lr": 0.2})
+    assert old_flat.credit == CreditConfig(by="demo", lr=0.2, search=False)
+    # what a run saves now comes back exactly, whichever the setting
+    for search in (True, False):
+        cfg = LearnerConfig().replace(
+            {"credit": {"search": search}, "critic": {"net_verdict": not search}}
+        )
+        assert LearnerConfig.from_saved(json.loads(json.dumps(cfg.to_dict()))) == cfg
+    with pytest.raises(TypeError, match="settings"):
+        LearnerConfig.from_saved([("credit", {})])
+
+
 def test_replace_keeps_what_it_does_not_name():
     base = LearnerConfig(practice=PracticeConfig(window=30, target=0.95))
     cfg = base.replace({"practice": {"max_trials": 7}}, seed=2)

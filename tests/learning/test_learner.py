@@ -286,7 +286,7 @@ def test_exploring_primitive_tries_demonstrations_and_keeps_the_best():
         dict(
             max_trials=24, batch_size=4, workers=1, window=30, max_fit_points=80, explore=("drive",)
         )
-    )
+    ).replace({"credit": {"search": False}})  # the per-trial credit of the tried exemplars
     learner = Learner(toy.contextual_skill(), demos, toy.PRIMITIVE, cfg)
     lfd = learner.learn_from_demonstrations()
     assert lfd.runtime_policies()["drive"].exemplars is None  # the LfD skill predicts
@@ -517,7 +517,8 @@ def _rhythm_config(**kw):
 
 def test_exploring_rhythms_weights_down_the_style_the_robot_cannot_execute():
     demos = _two_rhythm_demos()
-    cfg = _rhythm_config(explore=("drive",))
+    # the per-trial credit of the style whose rhythm ran
+    cfg = _rhythm_config(explore=("drive",)).replace({"credit": {"search": False}})
     learner = Learner(toy.contextual_skill(), demos, toy.TASK, cfg)
     lfd = learner.learn_from_demonstrations()
     rhythms = learner.exploration.rhythms["drive"]

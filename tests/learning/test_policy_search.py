@@ -388,7 +388,7 @@ class _Lenient:
 def test_a_trial_the_net_ended_as_a_failure_is_never_graded_a_success(net_verdict):
     # toy.WEAK: many trials end in the failure place PF_fail through t3
     learner = _learner(toy.WEAK, max_trials=8, target=1.0)
-    assert learner.config.critic.net_verdict is False  # the default
+    assert learner.config.critic.net_verdict is True  # the default
     learner.config.critic.net_verdict = net_verdict
     learner.learn_from_demonstrations()
     learner.state.skill.critic = _Lenient(learner.state.skill.critic)

@@ -95,7 +95,7 @@ def run_learn(args: argparse.Namespace) -> int:
                     f"--resume: {args.resume} is not a run folder (no config.json)"
                 )
             out, skill, demos, spec = args.resume, None, None, None
-            config = LearnerConfig.from_dict(run_config(args.resume)["learner"])
+            config = LearnerConfig.from_saved(run_config(args.resume)["learner"])
             if not has_checkpoint(out):  # interrupted while learning from the demonstrations
                 print(
                     f"compskill learn: {out} has no checkpoint yet: learning from the "

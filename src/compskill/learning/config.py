@@ -277,13 +277,15 @@ class CreditConfig:
         demonstration.
     min_weight, max_weight : float, default 0.02, 5.0
         Bounds of a demonstration's weight (the mean weight is kept at 1).
-    search : bool, default False
+    search : bool, default True
         Search the styles' weights as the arms of a bandit
         (:class:`~compskill.learning.exploration.MixArms`) in place of the per-trial update:
         each batch runs the policies refitted on one mix (every style 1, or one style's
         weight times one of ``cuts``), drawn by Thompson sampling on the graded successes of
         the trials that ran each, and the skill keeps the best. Needs two styles among the
-        successful demonstrations (with fewer, the per-trial update runs).
+        successful demonstrations (with fewer, the per-trial update runs). False: the
+        per-trial update alone (``lr``), which can feed a failing style
+        (``docs/practice.md``).
     cuts : tuple of float, default (0.3, 0.1)
         The factors in (0, 1) a searched mix scales one style's weight by.
     """
@@ -292,7 +294,7 @@ class CreditConfig:
     by: str = "style"
     min_weight: float = 0.02
     max_weight: float = 5.0
-    search: bool = False
+    search: bool = True
     cuts: tuple[float, ...] = (0.3, 0.1)
 
     def __post_init__(self) -> None:
@@ -323,17 +325,16 @@ class CriticConfig:
     refit : bool, default False
         After each batch in which the human graded trials, refit the critic on the
         demonstrations and every trial the human graded, with the human's grades as labels.
-    net_verdict : bool, default False
+    net_verdict : bool, default True
         A trial whose net reached one of the skill's failure places, or that the safety layer
         stopped, is graded a failure whatever the critic's success model says (the mentor's
         definition names those outcomes failures); its score and per-transition scores stay
-        the critic's. Off by default: on the pendulum's demonstration sets the failures it
-        adds adapt the net (Eq. (3)/(4)) and lowered the skill (``docs/practice.md``).
+        the critic's. False: the critic's success model alone grades every trial.
     """
 
     human_trials: int | None = None
     refit: bool = False
-    net_verdict: bool = False
+    net_verdict: bool = True
 
     def __post_init__(self) -> None:
         if self.human_trials is not None:
@@ -449,6 +450,30 @@ class LearnerConfig:
     def to_dict(self) -> dict[str, Any]:
         """The nested dict (JSON- and YAML-serialisable) that :meth:`from_dict` reads."""
         return dataclasses.asdict(self)
+
+    @classmethod
+    def from_saved(cls, settings: Mapping[str, Any]) -> LearnerConfig:
+        """The settings a run folder saved (its ``config.json``'s ``learner``), as
+        :meth:`from_dict` reads them, but a setting the saving version did not write takes
+        that version's default, so a resumed run goes on as it began: ``credit.search`` and
+        ``critic.net_verdict`` were False before they were written (and before they became
+        the defaults).
+
+        Raises
+        ------
+        TypeError, ValueError
+            As :meth:`from_dict`.
+        """
+        if not isinstance(settings, Mapping):
+            raise TypeError(f"settings: expected a mapping, got {type(settings).__name__}")
+        saved = dict(settings)
+        for part, name in (("credit", "search"), ("critic", "net_verdict")):
+            given = saved.get(part)
+            if isinstance(given, str) and part in _FLAT:  # flat, of an earlier version
+                saved[part] = {_FLAT[part][1]: given, name: False}
+            elif given is None or (isinstance(given, Mapping) and name not in given):
+                saved[part] = {**(given or {}), name: False}
+        return cls.from_dict(saved)
 
     def replace(self, settings: Mapping[str, Any] | None = None, **kw: Any) -> LearnerConfig:
         """A copy with ``settings`` (nested or flat, as :meth:`from_dict`) and ``kw`` applied."""

@@ -379,7 +379,7 @@ def learn_run(
         definition = load_skill(out / "definition.yaml")
         demos_file = run_demos(out, cfg)
         demo_set = load_demos(demos_file)
-        config = LearnerConfig.from_dict(cfg["learner"])
+        config = LearnerConfig.from_saved(cfg["learner"])
     else:
         check_run_folder(out, overwrite=overwrite)
         spec = resolve_task(task) if isinstance(task, str) else task

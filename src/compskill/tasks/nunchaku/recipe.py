@@ -28,6 +28,8 @@ from compskill.data import DemoSet
 from compskill.evaluation import Evaluation
 from compskill.learning.config import (
     AdaptationConfig,
+    CreditConfig,
+    CriticConfig,
     ExplorationConfig,
     LearnerConfig,
     PolicyConfig,
@@ -122,6 +124,10 @@ def learner_config(*, vision: bool = False, **overrides: Any) -> LearnerConfig:
             add_trial_data=True,  # as when the README's nunchaku figures were measured
         ),
         exploration=ExplorationConfig(policies=("release",)),
+        # the per-trial credit of the styles and the critic's verdict alone, as when the
+        # README's nunchaku figures were measured (the defaults: measured on the pendulum)
+        credit=CreditConfig(search=False),
+        critic=CriticConfig(net_verdict=False),
         adaptation=AdaptationConfig(
             condition_n_std=3.0, condition_spread="all_trials", blame="labelled"
         ),
