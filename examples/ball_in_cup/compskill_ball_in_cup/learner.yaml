@@ -1,6 +1,7 @@
 # The learner settings of the ball-in-a-cup main job (compskill learn ... --config learner.yaml).
-# Everything else is compskill's default; docs/adding_a_skill.md ("The learner's settings")
-# measures why.
+# critic.net_verdict and credit.search are compskill's defaults too, named here because this
+# task's figures were measured with them; what this file does not name is compskill's default.
+# docs/adding_a_skill.md ("The learner's settings") measures why.
 critic:
   # A trial that ended in the failure place is a failure whatever the critic says: without
   # it, on the demonstrations of seed 2 the critic graded practice past 90 % after 44 trials
