@@ -106,7 +106,9 @@ def learner_config(*, vision: bool = False, **overrides: Any) -> LearnerConfig:
     ``always``); decisions every millisecond (a Bernoulli draw of lambda_2 that fails delays
     the release by one decision period, and the catch's margin is about 5 ms); 150 practice
     trials at most, 95 % over the last 30 to call the skill learned, the policies refitted
-    after every batch on the demonstrations and the successful trials.
+    after every batch on the demonstrations and the successful trials; the styles credited
+    per trial and every trial graded by the critic alone (``credit.search`` and
+    ``critic.net_verdict`` off, not the learner's defaults).
 
     Raises
     ------
