@@ -15,7 +15,7 @@ import pytest
 
 from compskill.learning.checkpoint import has_checkpoint
 from compskill.learning.learner import LearnerConfig
-from compskill.learning.run import learn_run, load_records
+from compskill.learning.run import learn_run, load_records, summarise
 
 from . import toy
 
@@ -176,10 +176,14 @@ def _state(learner):
     return state
 
 
-def test_resume_keeps_an_exploring_policys_tries(tmp_path):
+@pytest.mark.parametrize("search", [True, False])
+def test_resume_keeps_an_exploring_policys_tries(tmp_path, search):
+    # two successful styles: their weights searched per batch, or credited per trial (the
+    # nunchaku recipe's way)
     from .test_learner import _mixed_gain_demos
 
     config = LearnerConfig.from_dict({**CONFIG, "max_trials": 12, "explore": ("drive",)})
+    config = config.replace({"credit": {"search": search}})
 
     def learn(run, **kw):
         return learn_run(
@@ -290,8 +294,19 @@ def test_resume_keeps_the_searched_style_mixes_and_the_gain_arms(tmp_path):
         return learn_run(toy.skill(), demos, toy.WEAK, run, config=config, **kw)
 
     whole, resumed = _whole_and_resumed(tmp_path, learn, 9)
+    saved = json.loads((tmp_path / "whole" / "config.json").read_text())["learner"]
+    assert LearnerConfig.from_saved(saved) == config  # what a run saves comes back whole
     mixes = whole.state.exploration.mixes
     assert mixes is not None and len(set(mixes.of_trial.values())) > 1
+    # the summary gives the kept mix's weights, whichever mix the last trial ran
+    kept = mixes.weights(mixes.bandit.best(), ["strong", "strong2"])
+    trials = tmp_path / "whole" / "trials.jsonl"
+    rows = [json.loads(line) for line in trials.read_text().splitlines()]
+    rows[-1]["demo_weight_by_style"] = {"strong": 0.3, "strong2": 1.0}  # another mix
+    trials.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    summary = summarise(tmp_path / "whole")
+    assert summary["demo_weight_by_style"] == {"strong": kept[0], "strong2": kept[1]}
+    assert summary["style_mix"] == mixes.describe(mixes.bandit.best())
     assert resumed.state.exploration.mixes.to_dict() == mixes.to_dict()
     np.testing.assert_array_equal(resumed.skill.demo_weights, whole.skill.demo_weights)
     a = whole.state.exploration.residuals["drive"].to_dict()

@@ -39,7 +39,10 @@ def test_the_styles_weights_are_searched_by_default_but_not_in_a_run_saved_befor
     for saved in ({"practice": {"max_trials": 12}, "credit": {"lr": 0.2}}, {"max_trials": 12}):
         cfg = LearnerConfig.from_saved(saved)
         assert cfg.credit.search is False and cfg.practice.max_trials == 12
-        assert cfg.critic.net_verdict is False
+        assert cfg.critic.net_verdict is False and cfg.practice.refit == "batch"
+    # a setting the saved dict names, flat or nested, is kept
+    assert LearnerConfig.from_saved({"refit": "window"}).practice.refit == "window"
+    assert LearnerConfig.from_saved({"critic": {"net_verdict": True}}).critic.net_verdict
     old_flat = LearnerConfig.from_saved({"credit": "demo", "demo_lr": 0.2})
     assert old_flat.credit == CreditConfig(by="demo", lr=0.2, search=False)
     # what a run saves now comes back exactly, whichever the setting

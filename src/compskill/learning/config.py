@@ -413,6 +413,13 @@ _FLAT = {
 }
 # the flat dicts of earlier versions counted the kept samples in steps of 1 kHz data
 _FLAT_STRIDE_PERIOD = 0.001
+# Settings added after runs were saved without them, with the value those runs ran with
+# (LearnerConfig.from_saved): each differs from today's default.
+_SAVED_BEFORE: dict[tuple[str, str], Any] = {
+    ("credit", "search"): False,
+    ("critic", "net_verdict"): False,
+    ("practice", "refit"): "batch",
+}
 
 
 @dataclass(slots=True)
@@ -454,10 +461,11 @@ class LearnerConfig:
     @classmethod
     def from_saved(cls, settings: Mapping[str, Any]) -> LearnerConfig:
         """The settings a run folder saved (its ``config.json``'s ``learner``), as
-        :meth:`from_dict` reads them, but a setting the saving version did not write takes
-        that version's default, so a resumed run goes on as it began: ``credit.search`` and
-        ``critic.net_verdict`` were False before they were written (and before they became
-        the defaults).
+        :meth:`from_dict` reads them, but the settings whose defaults changed after earlier
+        versions saved runs without them (:data:`_SAVED_BEFORE`) take the value those
+        versions ran with, so a resumed run goes on as it began: ``credit.search`` and
+        ``critic.net_verdict`` False, ``practice.refit`` ``"batch"`` (the refit after every
+        batch; since then it skips the last batch's refit).
 
         Raises
         ------
@@ -467,12 +475,15 @@ class LearnerConfig:
         if not isinstance(settings, Mapping):
             raise TypeError(f"settings: expected a mapping, got {type(settings).__name__}")
         saved = dict(settings)
-        for part, name in (("credit", "search"), ("critic", "net_verdict")):
+        for (part, name), value in _SAVED_BEFORE.items():
+            flat = [k for k, (p, n) in _FLAT.items() if (p, n) == (part, name)]
+            if any(k in saved for k in flat if k != part):
+                continue  # given by its flat name
             given = saved.get(part)
             if isinstance(given, str) and part in _FLAT:  # flat, of an earlier version
-                saved[part] = {_FLAT[part][1]: given, name: False}
+                saved[part] = {_FLAT[part][1]: given, name: value}
             elif given is None or (isinstance(given, Mapping) and name not in given):
-                saved[part] = {**(given or {}), name: False}
+                saved[part] = {**(given or {}), name: value}
         return cls.from_dict(saved)
 
     def replace(self, settings: Mapping[str, Any] | None = None, **kw: Any) -> LearnerConfig:

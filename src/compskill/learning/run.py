@@ -473,10 +473,11 @@ def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
 
     Keys: ``trials``, ``learned``, ``success_rate_final`` (ground truth, last window),
     ``graded_success_rate_final`` (the critic's verdicts, last window), ``added_transitions``,
-    ``adaptations`` (count of audit records), ``demo_weight_by_style``, ``policy_versions``
-    (the versions of the policies practice graded), ``rollbacks`` (refits it rolled back,
-    each described in the skill's ``meta``), ``style_mix`` (the styles' weights kept, where
-    practice searched them), and what
+    ``adaptations`` (count of audit records), ``demo_weight_by_style`` (the mean weight per
+    style: the skill's own where practice searched the styles' mixes, else that of the last
+    practice trial), ``policy_versions`` (the versions of the policies practice graded),
+    ``rollbacks`` (refits it rolled back, each described in the skill's ``meta``),
+    ``style_mix`` (the styles' weights kept, where practice searched them), and what
     :func:`evaluate_run` added (``eval_success_rate``, ``eval_trials``,
     ``lfd_only_success_rate``, ``critic_accuracy``).
     """
@@ -491,6 +492,7 @@ def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
     skill = LearnedSkill.load(run / "skill")
     lfd = load_skill(run / "lfd_skill" / "skill.yaml")
     added = [t for t in skill.net.transitions if t not in lfd.net.transitions]
+    kept = [m["mix"] for m in skill.meta.get("style_mixes", []) if m.get("kept")]
     old.update(
         {
             "task": cfg["task"],
@@ -504,18 +506,28 @@ def summarise(run: str | os.PathLike[str]) -> dict[str, Any]:
             else 0.0,
             "added_transitions": added,
             "adaptations": len(skill.net.audit) - len(lfd.net.audit),
-            "demo_weight_by_style": records[-1]["demo_weight_by_style"]
-            if records
-            else skill.weight_by_style(),
+            "demo_weight_by_style": _weight_by_style(records, skill, bool(kept)),
             "policy_versions": len(skill.meta.get("policy_versions", [])),
             "rollbacks": len(skill.meta.get("rollbacks", [])),
         }
     )
-    kept = [m["mix"] for m in skill.meta.get("style_mixes", []) if m.get("kept")]
     if kept:  # the styles' weights practice searched (credit.search) and kept
         old["style_mix"] = kept[0]
     old["wall_s"] = float(old.get("learn_wall_s", 0.0)) + float(old.get("eval_wall_s", 0.0))
     return old
+
+
+def _weight_by_style(records: list[dict[str, Any]], skill: LearnedSkill, searched: bool):
+    """The mean weight of each style's successful demonstrations when practice ended: the
+    last trial's, or where practice searched the styles' mixes the kept mix's (the last trial
+    may have run another; a mix weighs every demonstration of a style alike)."""
+    if not records:
+        return skill.weight_by_style()
+    last = records[-1]["demo_weight_by_style"]
+    if not searched:
+        return last
+    kept = skill.weight_by_style()
+    return {s: kept[s] for s in last}
 
 
 def evaluation_seeds(seed: int, trials: int) -> list[int]:
