@@ -6,20 +6,24 @@
      from the successful demonstrations weighted by their scores (:mod:`compskill.gp`), and
      learns the switching conditions from the states at which the mentor fired them (Eq. (4)).
 4.   It fits the critic on all labelled demonstrations (:class:`~compskill.evaluation.Critic`).
-5-6. :meth:`Learner.practise` runs trials in batches; the critic grades each one, and an
-     optional ``human`` callback may override the grade (step 6).
+5-6. :meth:`Learner.practise` runs trials in batches; the critic grades each one (a trial the
+     net ended in a failure place, or the safety layer stopped, is a failure:
+     ``critic.net_verdict``), and an optional ``human`` callback may override the grade (step 6).
 7-9. On a graded failure, the weakest switching transition (lowest per-transition score among
      those that moved the token between places) is adapted: Eq. (3), and Eq. (4) once its
      lambda falls below the floor. When failures keep ending through the same stop-motion
      transition out of a place that was entered from another one, a recovery transition back
      to that earlier place is added, with its own policy (first trained on the data of the
      earlier place's policy, then on its own successful executions).
-10-11. On a graded success, the trial's data joins the policies' data with the critic's score as
-     weight, and the policies are refitted after the batch (hyperparameters kept, subset
-     reselected, so the conditioned subset stays small).
-     Every trial is attributed to the demonstrations that shaped it, by the share of each
-     demonstration in the GP kernel weights along the trial's states; the demonstration
-     weights then move multiplicatively: down after failures, up after successes.
+10-11. The policies are refitted on the demonstrations as they are weighted (hyperparameters
+     kept, subset reselected, so the conditioned subset stays small), after every window of
+     trials with rollback (``practice.refit``); with ``policies.add_trial_data`` a graded
+     success's data joins them with the critic's score as weight. The demonstrations'
+     weights: by default each batch runs one mix of the mentor's styles' weights, drawn by
+     Thompson sampling on the graded successes, and the best mix is kept
+     (``credit.search``); otherwise every trial is attributed to the demonstrations that
+     shaped it, by the share of each demonstration in the GP kernel weights along the
+     trial's states, and their weights move multiplicatively against a running baseline.
 12.  The skill is learned once the graded success rate over the last ``window`` trials reaches
      ``target``, or the trial budget runs out.
 

@@ -2,10 +2,12 @@
 
 Each batch runs with the skill as it stands (and, for exploring rhythms, one rhythm drawn by
 Thompson sampling); its trials are then learned from in trial order: the critic grades each
-(step 5), an optional human callback may override the grade (step 6); the trial is attributed
-to the demonstrations that shaped it and their weights move (credit, step 11); a failure adapts
-the net (Eq. (3)/(4), recovery transitions; steps 7-9) and a success joins the policies' data
-(step 10). The policies are refitted (hyperparameters kept) after every ``window`` trials
+(step 5), an optional human callback may override the grade (step 6); the demonstrations'
+weights move (step 11: each batch runs one searched mix of the styles' weights,
+``credit.search``, or the trial is attributed to the demonstrations that shaped it and their
+weights move, the per-trial credit); a failure adapts the net (Eq. (3)/(4), recovery
+transitions; steps 7-9) and, with ``policies.add_trial_data``, a success joins the policies'
+data (step 10). The policies are refitted (hyperparameters kept) after every ``window`` trials
 (``PracticeConfig.refit``, default): each version of the policies is graded over the window
 it ran, a refit that grades worse than the best version so far is rolled back, and the skill
 returned holds the best version's policies, so practice never returns policies that grade
