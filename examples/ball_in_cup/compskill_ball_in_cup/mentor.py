@@ -57,6 +57,7 @@ from compskill_ball_in_cup.env import (
     MAX_CTRL_LIMIT,
     OBSERVATION_NAMES,
     BallInCupEnv,
+    _real,
 )
 
 __all__ = [
@@ -222,17 +223,10 @@ def mentor_env_kwargs(style: str, env_kwargs: Mapping[str, Any] | None = None) -
     if style not in STYLES:
         raise ValueError(f"style: expected one of {sorted(STYLES)}, got {style!r}")
     kw = dict(env_kwargs or {})
-    robot = kw.get("ctrl_limit", 1.0)
-    if isinstance(robot, bool) or not isinstance(robot, int | float | np.integer | np.floating):
-        raise TypeError(f"env_kwargs['ctrl_limit']: expected a number, got {robot!r}")
     scale = STYLES[style]["force_scale"][0]
-    if not 0.0 < float(robot) * scale <= MAX_CTRL_LIMIT:
-        raise ValueError(
-            f"env_kwargs['ctrl_limit']: the {style} style plans with {scale:g} times it, which "
-            f"must be in (0, {MAX_CTRL_LIMIT:g}]; expected a ctrl_limit in "
-            f"(0, {MAX_CTRL_LIMIT / scale:g}], got {robot!r}"
-        )
-    kw["ctrl_limit"] = float(robot) * scale
+    name = f"env_kwargs['ctrl_limit'] (the {style} style plans with {scale:g} times it)"
+    robot = _real(kw.get("ctrl_limit", 1.0), name, 0.0, MAX_CTRL_LIMIT / scale, low_open=True)
+    kw["ctrl_limit"] = robot * scale
     return kw
 
 
