@@ -142,7 +142,7 @@ def true_states(folder: str, seeds: list[int], g: dict, delays: np.ndarray) -> n
     from compskill.learning.skill import build_executor
 
     skill = _skill_released_at(folder, SkillElapsed(g["t_end"] + delays[-1] / 1000))
-    env = _RecordTruth(get_task(skill.task).make_env())
+    env = _RecordTruth(get_task(skill.task).make_env(info_detail="full"))
     ex = build_executor(skill.task, skill.net, skill.policies, env, decision_period=0.001)
     rows = []
     for seed in seeds:

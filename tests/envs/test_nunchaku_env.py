@@ -231,3 +231,36 @@ def test_rgb_array_render():
     assert frame.std() > 0
     env.close()
     assert env._renderer is None
+
+
+def test_outcome_info_is_the_full_info_without_the_state():
+    """``info_detail="outcome"`` leaves the same episode, observations and outcome entries,
+    without the ground-truth state; a bad value is a named error."""
+    full, short = NunchakuFlipEnv(), NunchakuFlipEnv(info_detail="outcome")
+    of, inf_f = full.reset(seed=3)
+    os_, inf_s = short.reset(seed=3)
+    state_keys = {"stick1_pose", "stick2_angle", "stick2_tip", "chain_angles", "chain_rates"}
+    state_keys |= {"hand_pose", "contacts"}
+    for n in range(400):
+        a = HOLD if n < 200 else OPEN  # held, then released: the flight's entries move
+        of, _, _, _, inf_f = full.step(a)
+        os_, _, _, _, inf_s = short.step(a)
+        np.testing.assert_array_equal(of, os_)
+        assert set(inf_f) - set(inf_s) == state_keys
+        assert {k: inf_f[k] for k in inf_s} == inf_s
+    assert inf_s["phase"] in ("flight", "failed")
+    with pytest.raises(ValueError, match="info_detail"):
+        NunchakuFlipEnv(info_detail="some")
+
+
+def test_contacts_name_every_pair_and_the_hand_state_is_the_steps():
+    env = NunchakuFlipEnv()
+    _, info = env.reset(seed=0)
+    keys = ("stick1_hand", "chain_hand", "stick2_hand", "stick1_fingers", "stick2_fingers")
+    assert tuple(info["contacts"]) == (*keys, "sticks")
+    ph = env.physics
+    for _ in range(50):
+        _, _, _, _, info = env.step(HOLD)
+        assert ph.hand_state == ph._hand_state()
+    assert info["contacts"]["stick1_fingers"]  # the closed hand holds stick 1
+    np.testing.assert_array_equal(info["hand_pose"], ph.hand_pose())

@@ -54,10 +54,30 @@ from compskill.tasks.nunchaku._model import (
 
 __all__ = ["PHASES", "CatchRule", "NunchakuPhysics"]
 
+
+def _span(idx: np.ndarray) -> slice | np.ndarray:
+    """``idx`` as a slice when its indices are consecutive (a view: no copy, a third of the
+    cost of the fancy index on MjData's arrays at every tick), else ``idx`` itself."""
+    idx = np.asarray(idx)
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return idx
+
+
 PHASES = ("held", "flight", "caught", "success", "failed")
 _CLOSURE_FULL = np.pi  # tendon length (sum of the two finger joint angles) of a closed finger
 _CLOSE_TARGET = 3.4  # tendon target of a full command: past closed, so that the fingers squeeze
 _HOLD_GAIN = 20.0  # 1/s, the velocity loop that holds J1 and J5
+#: What :meth:`NunchakuPhysics.contacts` reports: its key, the pair of geom roles (fist 1,
+#: finger 2, stick 1 3, chain 4, stick 2 5; see ``_classify_geoms``).
+_CONTACT_PAIRS = (
+    ("stick1_hand", (1, 3)),
+    ("chain_hand", (1, 4)),
+    ("stick2_hand", (1, 5)),
+    ("stick1_fingers", (2, 3)),
+    ("stick2_fingers", (2, 5)),
+    ("sticks", (3, 5)),
+)
 
 
 @dataclass(frozen=True)
@@ -121,6 +141,8 @@ class NunchakuPhysics:
             [m.jnt_dofadr[m.joint(f"chain{i}").id] for i in range(self.params.n_links)]
             + [m.jnt_dofadr[m.joint("stick2_hinge").id]]
         )
+        self._q_arm, self._v_arm = _span(self._arm_qpos), _span(self._arm_dof)
+        self._q_chain, self._v_chain = _span(self._chain), _span(self._chain_v)
         self.hand_body = m.body("hand").id
         self.stick1_body = m.body("stick1").id
         self.stick2_body = m.body("stick2").id
@@ -140,7 +162,9 @@ class NunchakuPhysics:
                 for j in (1, 2)
             ]
         )
+        self._s_touch, self._s_tendons = _span(self._finger_touch), _span(self._tendons)
         self._geom_role = self._classify_geoms()
+        self._pair_bit = self._contact_bits()
         self._i_back = self._sens["back"].start
         hg = self.hand_geometry
         self.x_palm = hg.half_depth
@@ -187,6 +211,16 @@ class NunchakuPhysics:
                 role[g] = 5
         return role
 
+    def _contact_bits(self) -> np.ndarray:
+        """``ngeom x ngeom`` table: the bit of :data:`_CONTACT_PAIRS` a geom pair's contact
+        sets (0 for the pairs :meth:`contacts` does not report)."""
+        role = self._geom_role
+        bits = np.zeros((len(role), len(role)), dtype=np.int64)
+        for k, (_, (a, b)) in enumerate(_CONTACT_PAIRS):
+            pair = np.outer(role == a, role == b)
+            bits[pair | pair.T] |= 1 << k
+        return bits
+
     def _reset_fsm(self) -> None:
         self.phase = "held"
         self.t_release: float | None = None
@@ -226,6 +260,7 @@ class NunchakuPhysics:
         self._write_weld(self.params.grasp_offset - self.params.stick_length / 2)
         d.eq_active[self.grip] = 1
         mujoco.mj_forward(m, d)
+        self._hs = self._hand_state()
         self._q_hold = np.array(q_arm, dtype=float)
         self._reset_fsm()
 
@@ -256,18 +291,24 @@ class NunchakuPhysics:
         return bool(self.data.eq_active[self.grip])
 
     def arm_q(self) -> np.ndarray:
-        return self.data.qpos[self._arm_qpos].copy()
+        return self.data.qpos[self._q_arm].copy()
 
     def arm_dq(self) -> np.ndarray:
-        return self.data.qvel[self._arm_dof].copy()
+        return self.data.qvel[self._v_arm].copy()
 
     def arm_tau(self) -> np.ndarray:
-        return self.data.qfrc_actuator[self._arm_dof].copy()
+        return self.data.qfrc_actuator[self._v_arm].copy()
+
+    @property
+    def hand_state(self) -> tuple[float, float, float, float, float, float]:
+        """:meth:`_hand_state` as of the last :meth:`step`, :meth:`reset` or :meth:`set_state`
+        (computed once there: the grasp rule, the observation and ``info`` all read it)."""
+        return self._hs
 
     def _hand_state(self) -> tuple[float, float, float, float, float, float]:
         """``(x, z, pitch, vx, vz, pitch_rate)`` of the fist centre from the joint state."""
-        _, q2, q3, q4, _, q6 = self.data.qpos[self._arm_qpos].tolist()
-        _, w2, w3, w4, _, w6 = self.data.qvel[self._arm_dof].tolist()
+        _, q2, q3, q4, _, q6 = self.data.qpos[self._q_arm].tolist()
+        _, w2, w3, w4, _, w6 = self.data.qvel[self._v_arm].tolist()
         a, b = q2 + q3, q2 + q3 + q4
         wa, wb = w2 + w3, w2 + w3 + w4
         s2, c2, sa, ca, sb, cb = (
@@ -297,7 +338,8 @@ class NunchakuPhysics:
 
     def stick2_angle(self) -> float:
         """World angle of stick 2's axis (from the chain towards its free end)."""
-        return float(self.data.qpos[self._s1 + 2] + self.data.qpos[self._chain].sum())
+        qpos = self.data.qpos
+        return float(qpos[self._s1 + 2] + qpos[self._q_chain].sum())
 
     def stick2_tip(self) -> np.ndarray:
         """(x, z) of stick 2's chain end."""
@@ -305,20 +347,21 @@ class NunchakuPhysics:
         return np.array([p[0], p[2]])
 
     def chain_angles(self) -> np.ndarray:
-        return self.data.qpos[self._chain].copy()
+        return self.data.qpos[self._q_chain].copy()
 
     def chain_rates(self) -> np.ndarray:
-        return self.data.qvel[self._chain_v].copy()
+        return self.data.qvel[self._v_chain].copy()
 
     def closure(self) -> float:
         """Measured hand closure in [0, 1] (mean finger tendon length over the closed length)."""
-        c = float(self.data.ten_length[self._tendons].sum()) / (_CLOSURE_FULL * self._n_fingers)
+        c = float(self.data.ten_length[self._s_tendons].sum()) / (_CLOSURE_FULL * self._n_fingers)
         return min(max(c, 0.0), 1.0)
 
     def relative_angle(self) -> float:
         """Stick 1's in-plane angle relative to the fist (continuous, radians)."""
-        q = self.data.qpos[self._arm_qpos].tolist()
-        return float(self.data.qpos[self._s1 + 2]) - (q[1] + q[2] + q[3] + q[5])
+        qpos = self.data.qpos
+        q = qpos[self._q_arm].tolist()
+        return float(qpos[self._s1 + 2]) - (q[1] + q[2] + q[3] + q[5])
 
     def flip(self) -> float:
         """Rotation of stick 1 relative to the fist since the release (radians, signed)."""
@@ -330,7 +373,7 @@ class NunchakuPhysics:
         """Touch (N) and wrist force/torque (N, N m) readings, noise free."""
         s = self.data.sensordata
         return {
-            "touch_fingers": float(s[self._finger_touch].sum()),
+            "touch_fingers": float(s[self._s_touch].sum()),
             "touch_palm": float(s[self._sens["palm"]][0]),
             "touch_back": float(s[self._sens["back"]][0]),
             "force": s[self._sens["wrist_force"]].copy(),
@@ -338,29 +381,15 @@ class NunchakuPhysics:
         }
 
     def contacts(self) -> dict[str, bool]:
-        """Which parts of the nunchaku touch the fist or the fingers now."""
+        """Which parts of the nunchaku touch the fist or the fingers now (each of
+        ``stick1_hand, chain_hand, stick2_hand, stick1_fingers, stick2_fingers, sticks``)."""
         d = self.data
-        out = {
-            "stick1_hand": False,
-            "chain_hand": False,
-            "stick2_hand": False,
-            "stick1_fingers": False,
-        }
         n = d.ncon
-        if n == 0:
-            return out
-        geoms = d.contact.geom[:n]
-        r = self._geom_role[geoms]
-        lo, hi = r.min(axis=1), r.max(axis=1)
-        pairs = set((lo * 8 + hi).tolist())
-        pairs = {(c // 8, c % 8) for c in pairs}
-        out["stick1_hand"] = (1, 3) in pairs
-        out["chain_hand"] = (1, 4) in pairs
-        out["stick2_hand"] = (1, 5) in pairs
-        out["stick1_fingers"] = (2, 3) in pairs
-        out["stick2_fingers"] = (2, 5) in pairs
-        out["sticks"] = (3, 5) in pairs
-        return out
+        bits = 0
+        if n:  # one table look-up a contact (it runs every tick, for the info)
+            g = d.contact.geom[:n]
+            bits = int(np.bitwise_or.reduce(self._pair_bit[g[:, 0], g[:, 1]]))
+        return {key: bool(bits >> k & 1) for k, (key, _) in enumerate(_CONTACT_PAIRS)}
 
     # ------------------------------------------------------------------ stepping
     def step(self, dq_cmd: np.ndarray, hand_cmd: float) -> None:
@@ -372,13 +401,14 @@ class NunchakuPhysics:
         d = self.data
         ctrl = self._ctrl
         ctrl[:6] = dq_cmd
-        q = d.qpos[self._arm_qpos]
+        q = d.qpos[self._q_arm]
         ctrl[0] = -_HOLD_GAIN * (q[0] - self._q_hold[0])
         ctrl[4] = -_HOLD_GAIN * (q[4] - self._q_hold[4])
         ctrl[6:] = min(max(hand_cmd, 0.0), 1.0) * _CLOSE_TARGET
         d.ctrl[:] = ctrl
         self.hand_cmd = hand_cmd
         mujoco.mj_step(self.model, d)
+        self._hs = self._hand_state()
         self._update(hand_cmd)
 
     def _update(self, hand_cmd: float) -> None:
@@ -397,7 +427,8 @@ class NunchakuPhysics:
                 self.rel0 = self.relative_angle()
             return
         if self.phase == "flight":
-            flip = abs(self.flip())
+            # self.flip() from the fist's pitch of this step (the same sums, computed once)
+            flip = abs(float(d.qpos[self._s1 + 2]) - self._hs[2] - self.rel0)
             self.max_flip = max(self.max_flip, flip)
             back = float(d.sensordata[self._i_back])
             if back > self.back_peak:
@@ -431,12 +462,19 @@ class NunchakuPhysics:
         self.failure = why
 
     def _too_far(self) -> bool:
-        hx, hz = self._hand_state()[:2]
+        hx, hz = self._hs[:2]
         sx, sz = self.data.qpos[self._s1 : self._s1 + 2].tolist()
         return math.hypot(sx - hx, sz - hz) > self.rule.drop_distance
 
-    def capture_slack(self) -> tuple[float, float]:
+    def capture_slack(
+        self, hand: tuple[float, float, float, float, float, float] | None = None
+    ) -> tuple[float, float]:
         """How well stick 1 sits for a catch now.
+
+        Parameters
+        ----------
+        hand : tuple of 6 float, optional
+            The fist's state (:meth:`_hand_state`) if already known; default computed.
 
         Returns
         -------
@@ -447,7 +485,7 @@ class NunchakuPhysics:
             The stick's axis coordinate (from its centre) level with the fist centre.
         """
         rule, d = self.rule, self.data
-        hx, hz, pitch, hvx, hvz, hw = self._hand_state()
+        hx, hz, pitch, hvx, hvz, hw = self._hand_state() if hand is None else hand
         sx, sz, th = d.qpos[self._s1 : self._s1 + 3].tolist()
         svx, svz, sw = d.qvel[self._s1v : self._s1v + 3].tolist()
         ux, uz = math.sin(pitch), math.cos(pitch)  # the fist's tall axis
@@ -476,7 +514,7 @@ class NunchakuPhysics:
         return float(slack), float(t)
 
     def _catch_point(self) -> float | None:
-        slack, t = self.capture_slack()
+        slack, t = self.capture_slack(self._hs)
         return t if slack >= 0.0 else None
 
     def outcome(self) -> dict[str, object]:
@@ -532,3 +570,4 @@ class NunchakuPhysics:
         self._q_hold = q_hold.copy()
         self._bad0 = int(self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number)
         mujoco.mj_forward(self.model, self.data)
+        self._hs = self._hand_state()

@@ -37,12 +37,15 @@ Episode end
     ``terminated`` on success or on a named failure (``info["failure"]`` in ``dropped``,
     ``missed_catch``, ``unstable``); ``truncated`` at ``max_time`` with ``failure="timed_out"``.
 ``info`` (ground truth, never in the observation)
-    ``time, phase, success, failure, held, flip`` (rad, stick 1 relative to the fist since the
-    release), ``max_flip, back_peak`` (largest back-of-fist touch during the flight, N),
-    ``t_release, t_catch, catch_point, stick1_pose`` (x, z, angle),
+    ``time, phase, success, failure, is_success, held, flip`` (rad, stick 1 relative to the
+    fist since the release), ``max_flip, back_peak`` (largest back-of-fist touch during the
+    flight, N), ``t_release, t_catch, catch_point``: the trial's outcome so far; and, unless
+    ``info_detail="outcome"``, the state: ``stick1_pose`` (x, z, angle),
     ``stick2_angle, stick2_tip, chain_angles, chain_rates`` (hinge angles and rates of the links
     and of stick 2, each relative to its parent), ``hand_pose`` (x, z, pitch) and ``contacts``
-    (which parts of the nunchaku touch the fist or the fingers).
+    (which parts of the nunchaku touch the fist or the fingers). The state part costs about an
+    eighth of a step (``docs/benchmarks/executor.md``); the learner's tasks, whose judge reads
+    the outcome only, leave it out.
 """
 
 from __future__ import annotations
@@ -65,7 +68,7 @@ from compskill.tasks.nunchaku._model import (
     NunchakuParams,
 )
 from compskill.tasks.nunchaku._names import ACTION_NAMES, OBSERVATION_NAMES
-from compskill.tasks.nunchaku._physics import CatchRule, NunchakuPhysics
+from compskill.tasks.nunchaku._physics import CatchRule, NunchakuPhysics, _span
 from compskill.tasks.nunchaku.vision import CAMERA_OBSERVATION_NAMES, CameraSettings, StickVision
 
 __all__ = [
@@ -130,6 +133,9 @@ class NunchakuFlipEnv(gym.Env):
         Rendered frame size.
     camera : CameraSettings or mapping, optional
         A camera on the sticks (the ``-v1`` observation); default none (``-v0``).
+    info_detail : {"full", "outcome"}, default "full"
+        What ``info`` holds each step: the outcome and the ground-truth state, or the outcome
+        only (the module docstring).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 50}
@@ -151,6 +157,7 @@ class NunchakuFlipEnv(gym.Env):
         width: int = 320,
         height: int = 240,
         camera: CameraSettings | Mapping[str, Any] | None = None,
+        info_detail: str = "full",
     ) -> None:
         if render_mode is not None:
             check_choice(render_mode, "render_mode", self.metadata["render_modes"])
@@ -162,6 +169,7 @@ class NunchakuFlipEnv(gym.Env):
             torque_limits=tuple(AUBO_TORQUE_LIMITS if torque_limits is None else torque_limits),
             speed_scale=speed_scale,
         )
+        self.info_detail = check_choice(info_detail, "info_detail", ("full", "outcome"))
         self.sensor_noise = check_real(sensor_noise, "sensor_noise", low=0.0)
         self.max_time = check_real(max_time, "max_time", low=0.0, low_open=True)
         self.start_pose = as_float_array(start_pose, "start_pose", shape=(3,))
@@ -187,15 +195,20 @@ class NunchakuFlipEnv(gym.Env):
             low=np.append(-caps, 0.0), high=np.append(caps, 1.0), dtype=np.float64
         )
         self._low, self._high = self.action_space.low.copy(), self.action_space.high.copy()
+        self._action_shape = self.action_space.shape
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(names),), dtype=np.float64)
         self._renderer: Any = None
-        self._obs = np.zeros(len(OBSERVATION_NAMES))
+        self._obs = np.zeros(len(names))  # the camera's entries after the 29 of -v0
         sens = self.physics._sens
-        self._palm_back = np.array([sens["palm"].start, sens["back"].start])
-        self._wrist = np.r_[
-            np.arange(sens["wrist_force"].start, sens["wrist_force"].stop),
-            np.arange(sens["wrist_torque"].start, sens["wrist_torque"].stop),
-        ]
+        # palm, back, wrist force and torque: observation entries 20-27
+        self._touch_wrist = _span(
+            np.r_[
+                sens["palm"].start,
+                sens["back"].start,
+                np.arange(sens["wrist_force"].start, sens["wrist_force"].stop),
+                np.arange(sens["wrist_torque"].start, sens["wrist_torque"].stop),
+            ]
+        )
 
     # ------------------------------------------------------------------ gymnasium API
     def reset(
@@ -216,8 +229,8 @@ class NunchakuFlipEnv(gym.Env):
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.asarray(action, dtype=np.float64)
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
+        if a.shape != self._action_shape:
+            raise ValueError(f"action: expected shape {self._action_shape}, got {a.shape}")
         if not math.isfinite(a.sum()):
             raise ValueError("action: expected finite values")
         a = np.minimum(np.maximum(a, self._low), self._high)
@@ -253,21 +266,21 @@ class NunchakuFlipEnv(gym.Env):
         ph = self.physics
         d = ph.data
         o = self._obs
-        o[0:6] = d.qpos[ph._arm_qpos]
-        o[6:12] = d.qvel[ph._arm_dof]
-        o[12:18] = d.qfrc_actuator[ph._arm_dof]
+        o[0:6] = d.qpos[ph._q_arm]
+        o[6:12] = d.qvel[ph._v_arm]
+        o[12:18] = d.qfrc_actuator[ph._v_arm]
         o[18] = ph.closure()
         sd = d.sensordata
-        o[19] = sd[ph._finger_touch].sum()
-        o[20:22] = sd[self._palm_back]
-        o[22:28] = sd[self._wrist]
+        o[19] = sd[ph._s_touch].sum()
+        o[20:28] = sd[self._touch_wrist]
         fx, fy, fz = o[22:25].tolist()
         o[28] = math.sqrt(fx * fx + fy * fy + fz * fz)
+        if self.vision is not None:  # its own noise is the camera's
+            o[29:] = self.vision.observed(ph.time, ph.hand_state)
         out = o.copy()
         if self.sensor_noise > 0:
-            out += self.sensor_noise * _NOISE_STD * self.np_random.standard_normal(len(out))
-        if self.vision is not None:  # its own noise is the camera's
-            out = np.concatenate([out, self.vision.observe(ph.time, ph._hand_state())])
+            n = len(_NOISE_STD)
+            out[:n] += self.sensor_noise * _NOISE_STD * self.np_random.standard_normal(n)
         return out
 
     def _info(self) -> dict[str, Any]:
@@ -275,12 +288,14 @@ class NunchakuFlipEnv(gym.Env):
         info: dict[str, Any] = {"time": ph.time}
         info.update(ph.outcome())
         info["is_success"] = info["success"]
+        if self.info_detail == "outcome":
+            return info
         info["stick1_pose"] = ph.stick1_pose()
         info["stick2_angle"] = ph.stick2_angle()
         info["stick2_tip"] = ph.stick2_tip()
         info["chain_angles"] = ph.chain_angles()
         info["chain_rates"] = ph.chain_rates()
-        info["hand_pose"] = ph.hand_pose()
+        info["hand_pose"] = np.array(ph.hand_state[:3])
         info["contacts"] = ph.contacts()
         return info
 

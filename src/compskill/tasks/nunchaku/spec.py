@@ -174,11 +174,16 @@ def _nunchaku_judge() -> NunchakuJudge:
     return NunchakuJudge()
 
 
+#: The robot's environment for the learner: 5 s trials; ``info`` holds the outcome the judge
+#: reads, not the ground-truth state of every tick (``NunchakuFlipEnv``'s ``info_detail``:
+#: that state costs about an eighth of a step).
+_ENV_KWARGS = {"max_time": 5.0, "info_detail": "outcome"}
+
 #: The nunchaku task (``max_seconds`` equals the environment's default ``max_time``, 5 s).
 NUNCHAKU = TaskSpec(
     name="nunchaku",
     env_id="compskill/NunchakuFlip-v0",
-    env_kwargs={"max_time": 5.0},
+    env_kwargs=_ENV_KWARGS,
     observation_names=tuple(OBSERVATION_NAMES),
     policy_inputs={
         "default": (*_ARM, "hand_closure"),
@@ -221,7 +226,7 @@ CATCH_INPUTS: tuple[str, ...] = (
 NUNCHAKU_VISION = TaskSpec(
     name="nunchaku_vision",
     env_id="compskill/NunchakuFlip-v1",
-    env_kwargs={"max_time": 5.0},
+    env_kwargs=_ENV_KWARGS,
     observation_names=(*OBSERVATION_NAMES, *CAMERA_OBSERVATION_NAMES),
     policy_inputs={**NUNCHAKU.policy_inputs, "regrasp": CATCH_INPUTS},
     skill=str(Path(__file__).with_name("nunchaku_flip_vision.yaml")),

@@ -244,12 +244,18 @@ class StickVision:
         hand : tuple of 6 float
             ``(x, z, pitch, vx, vz, pitch_rate)`` of the fist from the arm's joint state.
         """
+        return np.array(self.observed(time, hand))
+
+    def observed(
+        self, time: float, hand: tuple[float, float, float, float, float, float]
+    ) -> list[float]:
+        """:meth:`observe` as a list of floats (the environment writes it into its buffer)."""
         tr = self.tracker
         last = tr.last_capture_time
         age = time - (self._t0 if math.isnan(last) else last)
         if not tr.ready:
             unknown = [0.0] * 6 + [UNKNOWN_STD]
-            return np.array([*unknown, *unknown, age, 0.0])
+            return [*unknown, *unknown, age, 0.0]
         if tr.version != self._version:
             self._rows = self._stick_table()
             self._version = tr.version
@@ -278,4 +284,4 @@ class StickVision:
                 std,
             )
         out += (age, 1.0)
-        return np.array(out)
+        return out
