@@ -12,7 +12,7 @@ from compskill.tasks.nunchaku._physics import NunchakuPhysics
 from compskill.tasks.nunchaku._plan import PLAN_NAMES, Plan, plan_bounds, rollout
 from compskill.tasks.nunchaku._replay import _shift_release
 from compskill.tasks.nunchaku._search import search_plan
-from compskill.tasks.nunchaku._swing import SwingParams, SwingUp
+from compskill.tasks.nunchaku._swing import SwingParams, SwingUp, track_angles
 from compskill.tasks.nunchaku.env import ACTION_NAMES, OBSERVATION_NAMES, NunchakuFlipEnv
 
 # with pytest-xdist, on the worker that holds the shared recordings (tests/nunchaku_demos.py)
@@ -261,3 +261,19 @@ def test_replay_trials_replay_the_successes_in_turn_on_the_given_starts():
         mentor.replay_trials([failed], [1])
     with pytest.raises(ValueError, match=r"seeds\[0\]"):
         mentor.replay_trials([ok], [-1])
+
+
+def test_a_plans_command_is_track_angles_on_its_reference():
+    """Plan.command_at precomputes the feed-forward: the same numbers as track_angles on the
+    reference's step, at every step, for joint angles near and far from it."""
+    env, _, _, caps = _triggered()
+    ph = env.physics
+    plan = Plan(np.array(PLAN_LIBRARY[0]), ph.arm_q(), ph.arm_dq())
+    rng = np.random.default_rng(0)
+    n = len(plan.q_ref)
+    for k in [*range(0, n, 37), n - 3, n - 2, n - 1, n + 5]:
+        q = plan.q_ref[min(k, n - 1)] + rng.normal(0.0, 0.05 if k % 2 else 2.0, 6)
+        want = track_angles(q, plan.q_ref[min(k, n - 1)], plan.q_ref[min(k + 1, n - 1)], caps)
+        if k >= n - 2:
+            want = track_angles(q, plan.q_ref[-1], plan.q_ref[-1], caps)
+        np.testing.assert_array_equal(plan.command_at(q, k, caps), want)

@@ -17,6 +17,7 @@ call).
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Callable, Sequence
 from typing import Protocol, runtime_checkable
 
@@ -214,13 +215,18 @@ class ContextualPolicy:
         self.n_controls = check_int(n_controls, "n_controls", low=1)
         self.input_index = _indices(input_index, "input_index")
         self._knots = np.zeros((len(self.knot_times), self.n_controls))
+        self._steps = np.zeros((max(len(self.knot_times) - 1, 0), self.n_controls))
         self._out = np.zeros(self.n_controls)
-        self._dt = np.diff(self.knot_times)
+        # plain floats for the per-tick look-up (bisect on a list: a fifth of searchsorted's
+        # cost on a 300-knot swing)
+        self._kt = self.knot_times.tolist()
+        self._dt = np.diff(self.knot_times).tolist()
 
     def start(self, x: np.ndarray, t: float) -> None:
         """Plan the motion from the state at which the transition fired."""
         theta = self.g(x if self.input_index is None else x[self.input_index])
         self._knots[:] = np.reshape(theta, self._knots.shape)
+        np.subtract(self._knots[1:], self._knots[:-1], out=self._steps)
 
     @property
     def knots(self) -> np.ndarray:
@@ -228,15 +234,15 @@ class ContextualPolicy:
         return self._knots.copy()
 
     def __call__(self, x: np.ndarray, tau: float) -> np.ndarray:
-        kt = self.knot_times
+        kt = self._kt
         if tau <= kt[0]:
             self._out[:] = self._knots[0]
         elif tau >= kt[-1]:
             self._out[:] = self._knots[-1]
         else:
-            i = int(np.searchsorted(kt, tau)) - 1
+            i = bisect.bisect_left(kt, tau) - 1
             a = (tau - kt[i]) / self._dt[i]
-            np.multiply(self._knots[i + 1] - self._knots[i], a, out=self._out)
+            np.multiply(self._steps[i], a, out=self._out)
             self._out += self._knots[i]
         return self._out
 

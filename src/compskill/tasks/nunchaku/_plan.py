@@ -30,7 +30,7 @@ from scipy.interpolate import CubicSpline
 
 from compskill.tasks.nunchaku._kinematics import WORKSPACE, hand_fk, hand_ik
 from compskill.tasks.nunchaku._physics import NunchakuPhysics
-from compskill.tasks.nunchaku._swing import DT, track_angles
+from compskill.tasks.nunchaku._swing import _KP, DT, track_angles
 from compskill.tasks.nunchaku._tracking import START_FLIP, CatchTracker, stick_state_of
 
 __all__ = [
@@ -94,6 +94,9 @@ class Plan:
         self.q_ref, _ = hand_ik(ref)
         self.q_ref[:, 0] = q0[0]
         self.q_ref[:, 4] = q0[4]
+        # track_angles' feed-forward (q_ref[k + 1] - q_ref[k]) / DT of every step, computed
+        # once: the robot's policy asks for one step a tick
+        self._feed_forward = (self.q_ref[1:] - self.q_ref[:-1]) / DT
 
     def command(self, ph: NunchakuPhysics, k: int, caps: np.ndarray) -> np.ndarray:
         """Joint velocity commands at step ``k`` after the trigger."""
@@ -103,7 +106,9 @@ class Plan:
         """:meth:`command` from given joint angles ``q`` (e.g. the robot's sensed ones)."""
         if k >= len(self.q_ref) - 2:
             return track_angles(q, self.q_ref[-1], self.q_ref[-1], caps)
-        return track_angles(q, self.q_ref[k], self.q_ref[k + 1], caps)
+        # track_angles(q, q_ref[k], q_ref[k + 1], caps), the same arithmetic
+        cmd = self._feed_forward[k] + _KP * (self.q_ref[k] - q)
+        return np.minimum(np.maximum(cmd, -caps, out=cmd), caps, out=cmd)
 
 
 @dataclass

@@ -72,6 +72,7 @@ class NunchakuPlanPrimitive(MotionPrimitive):
                 f"state_names: the nunchaku plan needs q1..q6 and dq1..dq6, got {names}"
             ) from None
         theta = self.check_params(theta)
+        qi = np.array(qi)  # an index array: a list is converted at every tick's x[qi]
         plan = Plan(theta, x[qi], x[dqi])
         release, close = float(plan.theta[0]), float(theta[1])
         caps = self.caps
