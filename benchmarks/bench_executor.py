@@ -13,11 +13,14 @@ beside the environment step's own cost measured in the same run, and one policy 
     ``--vision-demos-file``: the successful ``back_and_forth`` ones, and for the critic the
     failed attempts of the first two with the release 60 ms early and late). The camera and
     the dual-rate filter run inside ``env.step``, so the step of ``-v1`` is timed against that
-    of ``-v0`` on the same replayed controls, and their difference is the camera's and the
+    of ``-v0`` on the same replayed controls, tick by tick in lockstep (each task's environment
+    as the executor gets it), and the median of their differences is the camera's and the
     filter's part of a tick. ``tick_us`` is net + filter +
     policy + safety: the executor's median plus that difference (issue 16's target: <= 20 us);
     ``realtime_factor`` is simulated over wall-clock time of whole unprofiled trials, physics
-    included (target >= 5). The policy query is t4's reactive catch (``regrasp``) on a
+    included (target >= 5), and ``realtime_factor_cpu`` the same over this process's CPU time
+    (less sensitive to other work on a shared machine, though not to the cache it shares).
+    The policy query is t4's reactive catch (``regrasp``) on a
     demonstration's catching state; LfD-only trials rarely reach t4, so its cost is timed apart.
 
     python benchmarks/bench_executor.py [--tasks pendulum nunchaku_vision] [--trials 10]
@@ -92,19 +95,23 @@ def pendulum_record(args, n_trials: int) -> dict:
     }
 
 
-def _replay_step_us(env_id: str, demo, n: int) -> float:
-    """Median ``env.step`` of ``env_id`` over the first ``n`` controls of ``demo`` replayed."""
-    import gymnasium as gym
-
-    env = gym.make(env_id).unwrapped
-    env.reset(seed=demo.seed)
-    times = []
-    for u in demo.controls[:n]:
-        t0 = time.perf_counter()
-        env.step(u)
-        times.append(time.perf_counter() - t0)
-    env.close()
-    return float(np.median(times) * 1e6)
+def _paired_steps_us(specs, demo, n: int) -> np.ndarray:
+    """``env.step`` times (us) of the tasks ``specs``' environments (their ``env_kwargs``, as
+    the executor gets them), shape (len(specs), ticks): the first ``n`` controls of ``demo``
+    replayed on all of them in lockstep, so that each tick's times are taken at the same
+    moment of a shared machine."""
+    envs = [spec.make_env() for spec in specs]
+    for env in envs:
+        env.reset(seed=demo.seed)
+    times = np.zeros((len(envs), min(n, len(demo.controls))))
+    for i, u in enumerate(demo.controls[: times.shape[1]]):
+        for k, env in enumerate(envs):
+            t0 = time.perf_counter()
+            env.step(u)
+            times[k, i] = time.perf_counter() - t0
+    for env in envs:
+        env.close()
+    return times * 1e6
 
 
 def nunchaku_vision_record(args, n_trials: int) -> dict:
@@ -112,6 +119,7 @@ def nunchaku_vision_record(args, n_trials: int) -> dict:
     from compskill.data import DemoSet, load_demos
     from compskill.tasks.nunchaku.mentor import mistimed_attempts, record_feedback_demos
     from compskill.tasks.nunchaku.recipe import composite_skill, learner_config, practice_demos
+    from compskill.tasks.nunchaku.spec import NUNCHAKU, NUNCHAKU_VISION
 
     if args.vision_demos_file:
         recorded = load_demos(args.vision_demos_file)
@@ -138,16 +146,18 @@ def nunchaku_vision_record(args, n_trials: int) -> dict:
 
     seeds = trial_seeds(args.seed + 1, n_trials)
     profiled = _profiled(executor, seeds)
-    wall, sim = 0.0, 0.0
+    wall, cpu, sim = 0.0, 0.0, 0.0
     for seed in seeds:  # unprofiled: the whole loop, physics and camera included
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = executor.run(seed)
         wall += time.perf_counter() - t0
+        cpu += time.process_time() - c0
         sim += len(res.times) * float(executor.env.dt)
     demo = next(d for d in demos if d.success)
     n_steps = 500 if args.quick else 3000
-    v0 = _replay_step_us("compskill/NunchakuFlip-v0", demo, n_steps)
-    v1 = _replay_step_us("compskill/NunchakuFlip-v1", demo, n_steps)
+    v0_us, v1_us = _paired_steps_us((NUNCHAKU, NUNCHAKU_VISION), demo, n_steps)
+    v0, v1 = float(np.median(v0_us)), float(np.median(v1_us))
+    camera = float(np.median(v1_us - v0_us))
     t4 = demos.transition_names.index("t4")
     catching = np.flatnonzero(demo.transition == t4)
     policy = skill.runtime_policies()["regrasp"]
@@ -156,9 +166,10 @@ def nunchaku_vision_record(args, n_trials: int) -> dict:
         **profiled,
         "env_step_median_us": v1,
         "env_step_v0_median_us": v0,
-        "camera_filter_us": v1 - v0,
-        "tick_us": profiled["overhead_median_us"] + (v1 - v0),
+        "camera_filter_us": camera,
+        "tick_us": profiled["overhead_median_us"] + camera,
         "realtime_factor": sim / wall,
+        "realtime_factor_cpu": sim / cpu,
         "policy_call_us": _policy_us(policy, demo.states[catching[len(catching) // 2]]),
         "n_subset": len(skill.policies["regrasp"].gp.subset_indices_),
     }
@@ -193,7 +204,8 @@ def main() -> None:
         if "tick_us" in r:
             line += (
                 f"; net + filter + policy + safety {r['tick_us']:.1f} us (target <= 20), "
-                f"{r['realtime_factor']:.1f}x real time (target >= 5)"
+                f"{r['realtime_factor']:.1f}x real time (target >= 5; "
+                f"{r['realtime_factor_cpu']:.1f}x on CPU time)"
             )
         else:
             line += "; target median <= 50 us"
