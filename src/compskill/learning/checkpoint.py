@@ -10,6 +10,8 @@ After every batch the learner's whole state is written into a run folder::
                                   (written once, never changed)
     RUN/graded_trials/trial_NNNNN.npz  each trial the human graded, when the critic is refitted
                                   on them (``CriticConfig.refit``; written once)
+    RUN/relabelled_trials/trial_NNNNN.npz  each trial the mentor relabelled, with its controls
+                                  (written once)
     RUN/checkpoint.json           the name of the latest complete checkpoint folder, its trial
                                   count and the run's seconds so far
 
@@ -58,7 +60,11 @@ __all__ = [
 CHECKPOINT_FORMAT_VERSION = 2
 
 # where the trials of each part of the state that keeps trials are written
-_TRIAL_DIRS = {"trial_data": "trial_data", "graded": "graded_trials"}
+_TRIAL_DIRS = {
+    "trial_data": "trial_data",
+    "relabelled": "relabelled_trials",
+    "graded": "graded_trials",
+}
 
 
 def _save_trial(path: Path, trial: TrialResult, weight: float) -> None:
@@ -145,6 +151,7 @@ def save_checkpoint(
     n = len(state.records)
     for kind, items in (
         ("trial_data", [(index, trial, w) for index, trial, w in state.trial_data]),
+        ("relabelled", [(index, trial, w) for index, trial, w in state.relabelled]),
         ("graded", [(index, trial, ev.score) for index, trial, ev in state.graded]),
     ):
         if not items:

@@ -104,6 +104,11 @@ class PolicyConfig:
         transitions run for that group's median duration.
     rhythm_gap : float, default 0.15
         Seconds between consecutive execution durations that separate two rhythms.
+    relabel_weight : float, default 1.0
+        Weight of each step of a practice trial the mentor relabelled (its own controls on
+        the robot's states, :meth:`~compskill.learning.learner.Learner.practise`'s
+        ``relabel``) in the data of the policies whose steps it relabelled, against a
+        demonstration's weight (its credit times its score, about 1).
     """
 
     n_subset: int = 200
@@ -116,6 +121,7 @@ class PolicyConfig:
     add_trial_data: bool = False
     one_rhythm: tuple[str, ...] = ()
     rhythm_gap: float = 0.15
+    relabel_weight: float = 1.0
 
     def __post_init__(self) -> None:
         check_int(self.n_subset, "policies.n_subset", low=1)
@@ -147,6 +153,7 @@ class PolicyConfig:
         _bool(self.add_trial_data, "policies.add_trial_data")
         self.one_rhythm = _names(self.one_rhythm, "policies.one_rhythm")
         check_real(self.rhythm_gap, "policies.rhythm_gap", low=0.0, low_open=True)
+        check_real(self.relabel_weight, "policies.relabel_weight", low=0.0, low_open=True)
 
     def stride(self, period: float) -> int:
         """Steps between kept samples for data sampled every ``period`` seconds (>= 1)."""

@@ -134,7 +134,9 @@ class DemoFitter:
         """Records, weights and source ids training ``policy``, and its transitions' indices.
 
         Source ids below ``len(demos)`` are demonstrations; ``len(demos) + k`` is the k-th
-        successful trial.
+        successful trial (when trial data is added), then come the trials the mentor
+        relabelled (:attr:`PracticeState.relabelled`), whose steps train the policies of the
+        transitions it relabelled.
         """
         indices = self.training_indices(state, policy, net)
         recs, weights, sources = [], [], []
@@ -149,9 +151,10 @@ class DemoFitter:
         rhythm = state.exploration.rhythms.get(policy)
         # a policy that searches learns from trials through its correction, not its data
         trial_data = [] if policy in state.exploration.residuals else self._trial_data(state)
-        for k, (index, trial, w) in enumerate(trial_data):
+        relabelled = [] if policy in state.exploration.residuals else state.relabelled
+        for k, (index, trial, w) in enumerate([*trial_data, *relabelled]):
             if rhythm is not None and rhythm.of_trial.get(index) != rhythm.current:
-                continue  # a success of another rhythm: not this rhythm's motion
+                continue  # a trial of another rhythm: not this rhythm's motion
             recs.append(trial)
             weights.append(w)
             sources.append(len(self.demos) + k)

@@ -49,7 +49,7 @@ from compskill.learning.config import LearnerConfig
 from compskill.learning.evaluate import demo_weight_by_style, evaluate_skill
 from compskill.learning.exploration import Exploration
 from compskill.learning.fitting import DemoFitter
-from compskill.learning.practice import HumanCallback, Practice
+from compskill.learning.practice import HumanCallback, Practice, RelabelCallback
 from compskill.learning.skill import LearnedSkill, task_settings
 from compskill.learning.state import PracticeState, TrialRecord
 from compskill.learning.tasks import TaskSpec, as_task, condition_input_names
@@ -61,6 +61,7 @@ __all__ = [
     "HumanCallback",
     "Learner",
     "LearnerConfig",
+    "RelabelCallback",
     "TrialRecord",
     "demo_weight_by_style",
     "evaluate_skill",
@@ -231,6 +232,7 @@ class Learner:
         human: HumanCallback | None = None,
         progress: Callable[[TrialRecord], object] | None = None,
         after_batch: Callable[[Learner], object] | None = None,
+        relabel: RelabelCallback | None = None,
     ) -> LearnedSkill:
         """Steps 5-12: practise until the success window reaches the target or the budget ends.
 
@@ -243,6 +245,13 @@ class Learner:
             Called with each :class:`TrialRecord` in order.
         after_batch : callable, optional
             Called with the learner after each batch's adaptations (for checkpoints).
+        relabel : callable, optional
+            ``relabel(trial_index, trial)`` may return the trial relabelled by the mentor: its
+            own controls on the steps it would have moved otherwise, ``transition`` -1 on the
+            other steps (:func:`~compskill.learning.practice.check_relabelled`), or None.
+            Those steps join the data of their transitions' policies (weight
+            ``policies.relabel_weight``) from the next refit on. Called on the trials
+            ``human`` grades (the first ``critic.human_trials``).
 
         Returns
         -------
@@ -255,6 +264,7 @@ class Learner:
             human=human,
             progress=progress,
             after_batch=None if after_batch is None else (lambda: after_batch(self)),
+            relabel=relabel,
         )
         return self.state.skill
 

@@ -15,7 +15,12 @@ worse than those it was given (or, with ``refit="batch"``, after every batch but
 Practice stops once the graded success rate over the last ``window`` trials reaches
 ``target`` (step 12) or the budget runs out; the exploring policies then keep their best arm.
 Reactive policies may explore around their mean and learn a correction
-(:mod:`compskill.learning.policy_search`).
+(:mod:`compskill.learning.policy_search`). A mentor who watches a trial may also relabel it
+(``relabel``): its own controls on the robot's states, on the steps it would have moved
+otherwise; these join the data of the policies of the transitions relabelled (with
+``policies.relabel_weight``), so the next refit moves them towards the mentor's law where the
+robot's own motion went (the data aggregation of DAgger, Ross et al. 2011; the demonstrations
+alone show the mentor's states, not the robot's).
 
 Adaptations are applied between batches in trial order, so results do not depend on the number
 of workers, and a run resumed from a checkpoint reaches the same result.
@@ -51,9 +56,55 @@ from compskill.petri import SkillDefinition, set_duration
 from compskill.runtime.executor import TrialResult
 from compskill.runtime.primitives import get_primitive
 
-__all__ = ["HumanCallback", "Practice"]
+__all__ = ["HumanCallback", "Practice", "RelabelCallback", "check_relabelled"]
 
 HumanCallback = Callable[[int, TrialResult, Evaluation], "Evaluation | None"]
+#: ``relabel(trial_index, trial)``: the trial with the mentor's controls on the steps it
+#: relabels and ``transition`` -1 on the others (:func:`check_relabelled`), or None.
+RelabelCallback = Callable[[int, TrialResult], "TrialResult | None"]
+
+
+def check_relabelled(relabelled: Any, trial: TrialResult) -> TrialResult:
+    """``relabelled`` if it is a valid relabelling of ``trial``, else a clear error.
+
+    A relabelling keeps the trial's states and length; its ``transition`` marks each step it
+    relabels with the trial's own transition there and every other step -1, and its controls
+    are finite on the relabelled steps (the others are not read).
+
+    Raises
+    ------
+    TypeError
+        If ``relabelled`` is not a TrialResult.
+    ValueError
+        If it changes the states, the length or the controls' width, marks a step with a
+        transition the trial did not run there, or has non-finite relabelled controls.
+    """
+    if not isinstance(relabelled, TrialResult):
+        raise TypeError(f"relabel: expected a TrialResult or None, got {type(relabelled).__name__}")
+    if relabelled.states.shape != trial.states.shape or not np.array_equal(
+        relabelled.states, trial.states
+    ):
+        raise ValueError("relabel: the relabelled trial's states must be the trial's own")
+    if relabelled.controls.shape != trial.controls.shape:
+        raise ValueError(
+            f"relabel: controls: expected shape {trial.controls.shape}, "
+            f"got {relabelled.controls.shape}"
+        )
+    tr = np.asarray(relabelled.transition)
+    if tr.shape != trial.transition.shape:
+        raise ValueError(
+            f"relabel: transition: expected shape {trial.transition.shape}, got {tr.shape}"
+        )
+    marked = tr >= 0
+    if np.any(tr[marked] != trial.transition[marked]) or np.any(tr[~marked] != -1):
+        raise ValueError(
+            "relabel: transition: expected the trial's own transition on each relabelled "
+            "step and -1 on the others"
+        )
+    if not np.isfinite(relabelled.controls[marked]).all():
+        raise ValueError("relabel: controls: expected finite values on the relabelled steps")
+    return relabelled
+
 
 #: Mixes into the rhythm draws' stream, beside the experiment seed and the batch's first trial.
 RHYTHM_STREAM = 0x5EED
@@ -111,8 +162,12 @@ class Practice:
         human: HumanCallback | None = None,
         progress: Callable[[TrialRecord], Any] | None = None,
         after_batch: Callable[[], Any] | None = None,
+        relabel: RelabelCallback | None = None,
     ) -> None:
         """Practise until :meth:`learned` or the trial budget ends (``state`` changes).
+
+        ``human`` grades and ``relabel`` relabels the trials the mentor watches (the first
+        ``critic.human_trials``, every one if None).
 
         Raises
         ------
@@ -158,7 +213,7 @@ class Practice:
                 decision_period=cfg.decision_period,
             )
             for k, (seed, trial) in enumerate(zip(batch, results, strict=True)):
-                self.learn_from_trial(state, start + k, seed, trial, human, progress)
+                self.learn_from_trial(state, start + k, seed, trial, human, progress, relabel)
             if self.config.critic.refit and len(state.graded) > state.critic_fitted_on:
                 # the mentor graded some of this batch: its labels refit the critic (step 4)
                 state.skill.critic = self.fitter.fit_critic(
@@ -478,8 +533,10 @@ class Practice:
         trial: TrialResult,
         human: HumanCallback | None = None,
         progress: Callable[[TrialRecord], Any] | None = None,
+        relabel: RelabelCallback | None = None,
     ) -> TrialRecord:
-        """Grade trial ``index`` (steps 5-6), credit the demonstrations, adapt or keep its data.
+        """Grade trial ``index`` (steps 5-6), credit the demonstrations, adapt or keep its data;
+        a trial the mentor watches (``critic.human_trials``) it may also ``relabel``.
 
         Returns
         -------
@@ -494,12 +551,21 @@ class Practice:
         if overruled:  # the critic took a trial the net ended as a failure for a success
             ev = dataclasses.replace(ev, success=False)
         limit = cfg.critic.human_trials
-        if human is not None and (limit is None or index < limit):
+        watched = limit is None or index < limit
+        if human is not None and watched:
             override = human(index, trial, ev)
             if override is not None:
                 ev, graded_by = override, "human"
                 if cfg.critic.refit:
                     state.graded.append((index, trial, ev))
+        n_relabelled = 0
+        if relabel is not None and watched:
+            fixed = relabel(index, trial)
+            if fixed is not None:
+                fixed = check_relabelled(fixed, trial)
+                n_relabelled = int((fixed.transition >= 0).sum())
+            if n_relabelled:
+                state.relabelled.append((index, fixed, cfg.policies.relabel_weight))
         exploration = state.exploration
         exploration.count_plans(index, self._drawn_plans(state, trial), bool(ev.success))
         if not exploration.settled:
@@ -544,7 +610,11 @@ class Practice:
             demo_weight_by_style=demo_weight_by_style(state.demo_weights, self.demos),
             graded_by=graded_by,
             explored=self._reward_tries(state, index, trial, ev),
-            extra={"learn_s": time.perf_counter() - t0, "failed_by_net": bool(overruled)},
+            extra={
+                "learn_s": time.perf_counter() - t0,
+                "failed_by_net": bool(overruled),
+                "relabelled_steps": n_relabelled,
+            },
         )
         state.records.append(rec)
         if progress is not None:

@@ -312,6 +312,7 @@ def learn_run(
     human: Any = None,
     resume: bool = False,
     overwrite: bool = False,
+    relabel: Any = None,
 ) -> Learner:
     """Steps 1-12 into a run folder: learn from demonstrations, practise, save.
 
@@ -338,6 +339,8 @@ def learn_run(
         Called with each practice :class:`TrialRecord` (when resuming: the new ones).
     human : callable, optional
         Step 6's human evaluation, see :meth:`Learner.practise`.
+    relabel : callable, optional
+        The mentor's relabelling of the trials it watches, see :meth:`Learner.practise`.
     resume : bool, default False
         Continue the run in ``out`` from its latest checkpoint.
     overwrite : bool, default False
@@ -416,7 +419,7 @@ def learn_run(
         atomic_write_text(out / "trials.jsonl", _jsonl([r.to_dict() for r in lr.records]))
         save_checkpoint(lr, out, wall_s=before_s + time.perf_counter() - t0)
 
-    learner.practise(progress=progress, human=human, after_batch=after_batch)
+    learner.practise(progress=progress, human=human, after_batch=after_batch, relabel=relabel)
     learner.skill.meta.update(
         {
             "trials": len(learner.records),

@@ -81,6 +81,10 @@ class PracticeState:
     trial_data : list of (int, TrialResult, float)
         The successful trials: index, trial and graded score (Eq. (4)'s firing states, and
         the policies' data when trial data is added).
+    relabelled : list of (int, TrialResult, float)
+        Practice trials the mentor relabelled (``Learner.practise``'s ``relabel``): index, the
+        trial with the mentor's controls on the steps it relabelled (``transition`` -1 on the
+        others) and the weight of its steps in the policies' data.
     data_policies : dict of str to list of str
         Policies trained on other policies' data (a recovery: its source's, then its own).
     dead_ends : dict of str to list of int
@@ -114,6 +118,7 @@ class PracticeState:
     records: list[TrialRecord] = field(default_factory=list)
     baseline: float | None = None
     trial_data: list[tuple[int, TrialResult, float]] = field(default_factory=list)
+    relabelled: list[tuple[int, TrialResult, float]] = field(default_factory=list)
     data_policies: dict[str, list[str]] = field(default_factory=dict)
     dead_ends: dict[str, list[int]] = field(default_factory=dict)
     hyper: dict[str, dict[str, Any]] = field(default_factory=dict)
@@ -129,15 +134,16 @@ class PracticeState:
     def to_json(self) -> dict[str, Any]:
         """A JSON-serialisable dict of the state, without the skills and the trials' data.
 
-        The trials of ``trial_data`` and ``graded`` appear by index only (a checkpoint writes
-        their data once, in files of their own); the skills and the champion's policies are
-        saved as folders.
+        The trials of ``trial_data``, ``relabelled`` and ``graded`` appear by index only (a
+        checkpoint writes their data once, in files of their own); the skills and the
+        champion's policies are saved as folders.
         """
         return {
             "records": [r.to_dict() for r in self.records],
             "demo_weights": self.demo_weights.tolist(),
             "baseline": self.baseline,
             "trial_data": [index for index, _, _ in self.trial_data],
+            "relabelled": [index for index, _, _ in self.relabelled],
             "data_policies": self.data_policies,
             "dead_ends": self.dead_ends,
             "hyper": {k: {kk: _plain(vv) for kk, vv in v.items()} for k, v in self.hyper.items()},
@@ -178,14 +184,15 @@ class PracticeState:
             The practised and the LfD-only skill, loaded from their folders.
         load_trial : callable
             ``load_trial(kind, index)`` returns trial ``index``'s data and weight, ``kind``
-            being ``"trial_data"`` or ``"graded"``.
+            being ``"trial_data"``, ``"relabelled"`` or ``"graded"``.
 
         Raises
         ------
         KeyError
             If ``d`` lacks a part of the state.
         """
-        optional = {"skill", "lfd_skill", "champion_policies", "versions", "champion"}
+        # ("relabelled": not in a checkpoint written before the mentor relabelled trials)
+        optional = {"skill", "lfd_skill", "champion_policies", "versions", "champion", "relabelled"}
         missing = sorted(set(cls.__dataclass_fields__) - optional - set(d))
         if missing:
             raise KeyError(f"practice state: missing {missing}")
@@ -196,6 +203,9 @@ class PracticeState:
             records=[TrialRecord(**r) for r in d["records"]],
             baseline=d["baseline"],
             trial_data=[(index, *load_trial("trial_data", index)) for index in d["trial_data"]],
+            relabelled=[
+                (index, *load_trial("relabelled", index)) for index in d.get("relabelled", [])
+            ],
             data_policies={k: list(v) for k, v in d["data_policies"].items()},
             dead_ends={k: list(v) for k, v in d["dead_ends"].items()},
             hyper={
