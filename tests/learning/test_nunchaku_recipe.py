@@ -128,3 +128,89 @@ def test_practice_demos_keeps_the_styles_and_every_failure():
         practice_demos(raw, ("jerk",))
     with pytest.raises(TypeError, match="demos: expected a DemoSet"):
         practice_demos(list(raw))
+
+
+def _catch_trial(net, rng, n=60):
+    """A synthetic trial of the camera's net: t2 for 20 steps, then t4 (the camera ready from
+    step 25 on), the states random within the swing's range."""
+    from compskill.petri.trace import FiringTrace
+    from compskill.runtime.executor import TrialResult
+
+    names, transitions = list(net.state_names), list(net.transitions)
+    x = rng.uniform(-1.0, 1.0, (n, len(names)))
+    x[:, names.index("cam_ready")] = (np.arange(n) >= 25).astype(float)
+    tr = np.full(n, -1, dtype=np.int16)
+    tr[:20] = transitions.index("t2")
+    tr[20:] = transitions.index("t4")
+    return TrialResult(
+        times=np.arange(n) * 0.001,
+        states=x,
+        controls=rng.uniform(-1.0, 1.0, (n, 7)),
+        transition=tr,
+        trace=FiringTrace.for_net(net),
+        outcome=None,
+        stop_reason=None,
+        truth={"success": False},
+        seed=0,
+    )
+
+
+def test_mentor_relabel_gives_its_tracking_law_on_what_the_robot_saw():
+    import math
+
+    from compskill.learning.practice import check_relabelled
+    from compskill.tasks.nunchaku._kinematics import hand_fk
+    from compskill.tasks.nunchaku._plan import READY
+    from compskill.tasks.nunchaku._tracking import stick_state_from_view
+    from compskill.tasks.nunchaku.recipe import MentorRelabel
+    from compskill.tasks.nunchaku.spec import CATCH_INPUTS
+
+    net = composite_skill(vision=True).net
+    names, transitions = list(net.state_names), list(net.transitions)
+    trial = _catch_trial(net, np.random.default_rng(0))
+    relabel = MentorRelabel(transitions, names)
+    out = check_relabelled(relabel(0, trial), trial)
+    t4 = transitions.index("t4")
+    assert np.array_equal(np.flatnonzero(out.transition == t4), np.arange(25, 60))
+    assert np.all(out.transition[:25] == -1)
+    assert np.array_equal(out.controls[:25], trial.controls[:25])
+    assert np.all(out.controls[25:, 6] == READY)
+    col = [names.index(n) for n in CATCH_INPUTS[:6]]
+    qi = [names.index(f"q{j}") for j in range(1, 7)]
+    dqi = [names.index(f"dq{j}") for j in range(1, 7)]
+    a = names.index("stick1_angle")
+    x = trial.states
+    a0 = x[0, a]
+    target = a0 + math.copysign(2 * math.pi, x[25, a] - a0)
+    for n in (25, 40, 59):
+        # the fist's state from the encoders, checked against the forward kinematics
+        h = 1e-6
+        q, dq = x[n, qi], x[n, dqi]
+        pose = hand_fk(q)
+        rate = (hand_fk(q + h * dq) - hand_fk(q - h * dq)) / (2 * h)
+        hand = np.concatenate([pose, rate])
+        np.testing.assert_allclose(relabel._hand(q, dq), hand, atol=1e-6)
+        stick = stick_state_from_view(x[n, col], hand)
+        expected = relabel._tracker.command(q, stick, target)
+        np.testing.assert_allclose(out.controls[n, :6], expected, atol=1e-4)
+    # J1 and J5 are held; the commands are within the tracker's caps
+    assert np.all(out.controls[25:, [0, 4]] == 0.0)
+    assert np.all(np.abs(out.controls[25:, :6]) <= relabel._tracker.caps + 1e-12)
+
+
+def test_mentor_relabel_leaves_a_trial_without_a_catch_and_checks_its_net():
+    from compskill.tasks.nunchaku.recipe import MentorRelabel
+
+    net = composite_skill(vision=True).net
+    names, transitions = list(net.state_names), list(net.transitions)
+    trial = _catch_trial(net, np.random.default_rng(1))
+    trial.transition[20:] = transitions.index("t7")  # the stick lost: no catch to relabel
+    assert MentorRelabel(transitions, names)(0, trial) is None
+    with pytest.raises(ValueError, match=r"transitions: expected the camera net's t4"):
+        MentorRelabel([t for t in transitions if t != "t4"], names)
+    with pytest.raises(
+        ValueError, match=r"state_names: the mentor's relabelling needs \['cam_ready'\]"
+    ):
+        MentorRelabel(transitions, [n for n in names if n != "cam_ready"])
+    with pytest.raises(TypeError, match="trial: expected a TrialResult"):
+        MentorRelabel(transitions, names)(0, {"states": []})

@@ -52,6 +52,9 @@ DEFAULTS: dict[str, Any] = {
     "explore_swing": True,
     "mistimed_ms": (-15, 15),
     "vision": False,
+    # the mentor's relabelling of the robot's catches: measured neutral on the main job
+    # (docs/nunchaku_feedback.md), so off
+    "relabel": False,
 }
 
 
@@ -104,6 +107,14 @@ def add_arguments(group: Any) -> None:
         "the camera and the predictive filter; the net nunchaku_flip_vision, whose t4 catches "
         "by feedback on the estimate), learned from the mentor's feedback demonstrations "
         f"(default: {'on' if DEFAULTS['vision'] else 'off'}: the paper's senses)",
+    )
+    g.add_argument(
+        "--relabel",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="with --vision: the mentor relabels the robot's catches in the trials it grades "
+        "with its tracking law's commands on what the robot saw, and t4's policy learns "
+        f"from them (DAgger; default: {'on' if DEFAULTS['relabel'] else 'off'})",
     )
     g.add_argument(
         "--demos-file",
@@ -192,6 +203,7 @@ def run(args: argparse.Namespace) -> int:
     from compskill.tasks.nunchaku.mentor import record_demos
     from compskill.tasks.nunchaku.recipe import (
         MentorGrade,
+        MentorRelabel,
         composite_skill,
         learner_config,
         practice_demos,
@@ -273,8 +285,18 @@ def run(args: argparse.Namespace) -> int:
         bar.update(1)
         bar.set_postfix(caught=f"{caught[True]}/{caught.total()}")
 
+    relabel = None
+    if args.vision and args.relabel:
+        relabel = MentorRelabel(skill_def.net.transitions, skill_def.state_names)
     learner = learn_run(
-        skill_def, demos, spec.name, out, config=config, human=grade, progress=practice
+        skill_def,
+        demos,
+        spec.name,
+        out,
+        config=config,
+        human=grade,
+        progress=practice,
+        relabel=relabel,
     )
     bar.close()
     recs = learner.records
@@ -283,9 +305,11 @@ def run(args: argparse.Namespace) -> int:
     said = grade.critic_verdicts  # in trial order: this job never resumes a run
     before = [bool(r.truth_success) == c for r, c in zip(recs[: len(said)], said, strict=True)]
     alone = [r.graded_success == r.truth_success for r in recs if r.graded_by == "critic"]
+    n_relabelled = len(learner.state.relabelled)
     print(
         f"      {len(recs)} practice trials: {sum(r.truth_success for r in recs)} caught, "
         f"learned: {learner.learned()}"
+        + (f"; the mentor relabelled the catch of {n_relabelled}" if relabel else "")
     )
 
     print(f"[3/5] evaluating on {args.trials} fresh seeds: learned, LfD-only, replay")
@@ -295,6 +319,7 @@ def run(args: argparse.Namespace) -> int:
     extra = _baselines_and_robustness(args, out, recorded, learner, summary)
     summary.update(extra)
     summary["mentor_graded_trials"] = len(grade.critic_verdicts)
+    summary["mentor_relabelled_trials"] = n_relabelled if relabel else None
     summary["critic_agreement_mentor_trials"] = float(np.mean(before)) if before else None
     summary["critic_agreement_own_trials"] = float(np.mean(alone)) if alone else None
     summary["critic_graded_trials"] = len(alone)

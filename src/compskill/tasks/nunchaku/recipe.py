@@ -15,14 +15,21 @@ These are the choices that the studies measured (``docs/nunchaku_lfd.md`` for th
   plans (``ExplorationConfig.policies``), the net deciding every millisecond.
 * :class:`MentorGrade`: step 6's human evaluation, simulated: the mentor watches a trial and
   grades it from the ground truth, as it labels its demonstrations.
+* :class:`MentorRelabel`: the mentor's other help in practice, simulated: on the robot's own
+  feedback catches (t4 of the camera's net), the command its tracking law would have given on
+  what the robot saw, the data aggregation of DAgger (``Learner.practise``'s ``relabel``).
 * :func:`practice_demos`: the successful demonstrations of the styles the policies learn from,
   every failed one, and the failures among the mentor's mistimed attempts (for the critic).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from collections.abc import Sequence
 from typing import Any
+
+import numpy as np
 
 from compskill.data import DemoSet
 from compskill.evaluation import Evaluation
@@ -37,11 +44,17 @@ from compskill.learning.config import (
 )
 from compskill.petri import SkillDefinition, skill_from_dict
 from compskill.petri.definition import load_skill
-from compskill.tasks.nunchaku.spec import NUNCHAKU, NUNCHAKU_VISION, align_demos
+from compskill.runtime.executor import TrialResult
+from compskill.tasks.nunchaku._model import BodyLimits
+from compskill.tasks.nunchaku._physics import NunchakuPhysics
+from compskill.tasks.nunchaku._plan import READY
+from compskill.tasks.nunchaku._tracking import CatchTracker, stick_state_from_view, zone_depth
+from compskill.tasks.nunchaku.spec import CATCH_INPUTS, NUNCHAKU, NUNCHAKU_VISION, align_demos
 
 __all__ = [
     "RELEASE_SECONDS",
     "MentorGrade",
+    "MentorRelabel",
     "composite_skill",
     "learner_config",
     "practice_demos",
@@ -171,6 +184,83 @@ class MentorGrade:
             score=1.0 if trial.success else min(ev.score, 0.5),
             transition_scores=scores,
         )
+
+
+class MentorRelabel:
+    """The mentor relabels the robot's feedback catches (``Learner.practise``'s ``relabel``).
+
+    Watching a practice trial of the camera's net (``composite_skill(vision=True)``), the
+    mentor shows the robot, on every step of its regrasp (t4), what it would have commanded
+    there: its tracking law (:class:`~compskill.tasks.nunchaku._tracking.CatchTracker`, the law
+    of its feedback demonstrations: the capture zone on the stick, velocity feed-forward, gain
+    30/s, within 0.95 of the robot's joint speed limits) on what the robot's camera and filter
+    gave at that step (:func:`~compskill.tasks.nunchaku._tracking.stick_state_from_view`, the
+    fist from the robot's joint encoders), aiming, as it does, for a full turn from the stick's
+    held angle (the estimate at t2's start); the hand cupped (``READY``), as in its own catches.
+    Steps at which the camera has no estimate yet (``cam_ready`` 0) are left out.
+
+    The demonstrations show the catch only in the states the mentor's own throws lead to; on
+    the robot's flights a GP learned from them alone catches no more often than the open-loop
+    plan, and learned from the robot's flights so labelled, as often as the law itself
+    (``docs/nunchaku_feedback.md``: 55 and 74 of 100).
+
+    Parameters
+    ----------
+    transitions : sequence of str
+        The net's transition names, in its order (the trials' ``transition`` indexes them).
+    state_names : sequence of str
+        The net's state names (the trials' ``states`` columns); they must hold
+        :data:`~compskill.tasks.nunchaku.spec.CATCH_INPUTS`, ``dq1..dq6`` and ``cam_ready``.
+    """
+
+    def __init__(self, transitions: Sequence[str], state_names: Sequence[str]) -> None:
+        names, trs = list(state_names), list(transitions)
+        for t in ("t2", "t4"):
+            if t not in trs:
+                raise ValueError(f"transitions: expected the camera net's {t}, got {trs}")
+        self.t2, self.t4 = trs.index("t2"), trs.index("t4")
+        needed = [*CATCH_INPUTS[:6], *(f"q{j}" for j in range(1, 7))]
+        needed += [*(f"dq{j}" for j in range(1, 7)), "cam_ready"]
+        missing = [n for n in needed if n not in names]
+        if missing:
+            raise ValueError(f"state_names: the mentor's relabelling needs {missing}")
+        self._view = np.array([names.index(n) for n in CATCH_INPUTS[:6]])
+        self._q = np.array([names.index(f"q{j}") for j in range(1, 7)])
+        self._dq = np.array([names.index(f"dq{j}") for j in range(1, 7)])
+        self._ready = names.index("cam_ready")
+        self._angle = names.index("stick1_angle")
+        # a private model for the fist's state from the encoders (NunchakuPhysics' own
+        # kinematics) and the capture zone's depth
+        self._ph = NunchakuPhysics()
+        self._tracker = CatchTracker(BodyLimits().velocity_caps * 0.95, zone_depth(self._ph))
+
+    def _hand(self, q: np.ndarray, dq: np.ndarray) -> tuple[float, ...]:
+        ph = self._ph
+        ph.data.qpos[ph._q_arm] = q
+        ph.data.qvel[ph._v_arm] = dq
+        return ph._hand_state()
+
+    def __call__(self, index: int, trial: TrialResult) -> TrialResult | None:
+        """The trial relabelled on its t4 steps, or None if t4 never ran with an estimate."""
+        if not isinstance(trial, TrialResult):
+            raise TypeError(f"trial: expected a TrialResult, got {type(trial).__name__}")
+        x = trial.states
+        steps = np.flatnonzero((trial.transition == self.t4) & (x[:, self._ready] > 0.5))
+        held = np.flatnonzero(trial.transition == self.t2)
+        if not len(steps) or not len(held):
+            return None
+        a0 = float(x[held[0], self._angle])
+        target = a0 + math.copysign(2.0 * math.pi, float(x[steps[0], self._angle]) - a0)
+        controls = trial.controls.copy()
+        for n in steps:
+            stick = stick_state_from_view(
+                x[n, self._view], self._hand(x[n, self._q], x[n, self._dq])
+            )
+            controls[n, :6] = self._tracker.command(x[n, self._q], stick, target)
+            controls[n, 6] = READY
+        transition = np.full_like(trial.transition, -1)
+        transition[steps] = self.t4
+        return dataclasses.replace(trial, controls=controls, transition=transition)
 
 
 def practice_demos(
