@@ -140,3 +140,26 @@ def test_ball_in_cup_camera_quick(tmp_path):
         r["starts"] == 2 and 0 <= r["catches_no_blunder"] <= r["starts_no_blunder"] <= 2
         for r in rows
     )
+
+
+@pytest.mark.experiments
+@pytest.mark.timeout(1800)
+def test_kept_choice_and_throw_oracle_studies_quick(tmp_path):
+    """Both studies read a finished camera main job's run folder (a quick one here)."""
+    from compskill.cli import main as cli
+
+    argv = ["demo", "--vision", "--out", str(tmp_path / "run"), "--no-video", "--robust", "0"]
+    argv += ["--forms-trials", "0", "--demos", "6", "--max-trials", "8", "--trials", "4"]
+    assert cli([*argv, "--mentor-trials", "4"]) == 0
+    out = run_quick("nunchaku_throw_oracle.py", tmp_path, "--run", "run", "--json", "o.json")
+    oracle = json.loads((tmp_path / "o.json").read_text())
+    assert oracle["starts"] == 6 and len(oracle["rows"]) == 6 and "oracle" in out
+    kept = subprocess.run(
+        [sys.executable, str(EXPERIMENTS / "nunchaku_kept_choice.py"), "--quick", "--run", "run"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    # a quick run's practice may catch nothing: then the study says so and exits non-zero
+    assert kept.returncode == 0 or "no rhythm and plan caught" in kept.stderr, kept.stderr
