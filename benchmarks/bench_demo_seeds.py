@@ -8,7 +8,7 @@ robot's camera, else the paper's senses; issue 16's target: every seed >= 0.85, 
 ``--task ball_in_cup`` runs the plug-in of ``examples/ball_in_cup`` (its target: >= 0.90).
 
     python benchmarks/bench_demo_seeds.py [--task nunchaku] [--seeds 2027 2028 2029] \\
-        [--vision] [--out runs/bench_demo_seeds] [--json OUT] [--quick]
+        [--vision [--relabel]] [--out runs/bench_demo_seeds] [--json OUT] [--quick]
 
 Each run writes its whole folder under ``--out`` (``seed<N>/``: report, plots, the skill); the
 videos are left out (``--no-video``), and for the nunchaku the changed nunchakus and the skill
@@ -28,7 +28,14 @@ from _common import make_parser, print_table, write_json
 
 
 def run_seed(
-    seed: int, out: Path, *, task: str, vision: bool, quick: bool, workers: int | None
+    seed: int,
+    out: Path,
+    *,
+    task: str,
+    vision: bool,
+    quick: bool,
+    workers: int | None,
+    relabel: bool = False,
 ) -> dict:
     """One main job; its summary's figures."""
     from compskill.cli import main as cli
@@ -39,6 +46,7 @@ def run_seed(
     if nunchaku:
         argv += ["--robust", "0", "--forms-trials", "0"]
         argv += ["--vision"] if vision else ["--no-vision"]
+        argv += ["--relabel"] if relabel else ["--no-relabel"]
     if quick:
         argv += ["--demos", "6", "--max-trials", "8", "--trials", "4"]
         argv += ["--mentor-trials", "4"] if nunchaku else []
@@ -58,6 +66,7 @@ def run_seed(
         "learned": summary.get("learned"),
         "practice_caught": summary.get("success_rate_final"),
         "demo_weight_by_style": summary.get("demo_weight_by_style"),
+        "mentor_relabelled_trials": summary.get("mentor_relabelled_trials"),
         "wall_s": time.perf_counter() - t0,
     }
 
@@ -75,6 +84,11 @@ def main() -> None:
     parser.add_argument(
         "--vision", action="store_true", help="the nunchaku job on the robot's camera"
     )
+    parser.add_argument(
+        "--relabel",
+        action="store_true",
+        help="with --vision: the mentor relabels the robot's catches in the trials it grades",
+    )
     parser.add_argument("--out", type=Path, default=Path("runs/bench_demo_seeds"))
     parser.add_argument("--workers", type=int, default=None)
     args = parser.parse_args()
@@ -84,6 +98,8 @@ def main() -> None:
         parser.error(f"--seeds: expected distinct seeds >= 0, got {args.seeds}")
     if args.vision and args.task != "nunchaku":
         parser.error("--vision: the nunchaku's camera job only")
+    if args.relabel and not args.vision:
+        parser.error("--relabel: the nunchaku's camera job only (with --vision)")
     records = [
         run_seed(
             s,
@@ -92,6 +108,7 @@ def main() -> None:
             vision=args.vision,
             quick=args.quick,
             workers=args.workers,
+            relabel=args.relabel,
         )
         for s in args.seeds
     ]
@@ -102,7 +119,8 @@ def main() -> None:
         "max": float(rates.max()),
         "std": float(rates.std(ddof=1)) if len(rates) > 1 else 0.0,
     }
-    senses = f" ({'camera' if args.vision else 'touch and wrist load'})"
+    senses = f" ({'camera' if args.vision else 'touch and wrist load'}"
+    senses += ", the mentor relabelling the catches)" if args.relabel else ")"
     print_table(
         records,
         [
@@ -129,6 +147,7 @@ def main() -> None:
             seeds=args.seeds,
             eval_success_rate=rates.tolist(),
             vision=args.vision,
+            relabel=args.relabel,
             quick=args.quick,
             **stats,
         )
