@@ -19,7 +19,7 @@ Reactive policies may explore around their mean and learn a correction
 (``relabel``): its own controls on the robot's states, on the steps it would have moved
 otherwise; these join the data of the policies of the transitions relabelled (with
 ``policies.relabel_weight``), so the next refit moves them towards the mentor's law where the
-robot's own motion went (the data aggregation of DAgger, Ross et al. 2011; the demonstrations
+robot's own motion went (the data aggregation of DAgger; the demonstrations
 alone show the mentor's states, not the robot's).
 
 Adaptations are applied between batches in trial order, so results do not depend on the number
