@@ -4,11 +4,12 @@ Runs ``compskill demo --task TASK`` once per ``--seeds`` value, each recording i
 demonstrations with the simulated mentor, learning and evaluating on 100 seeds that learning
 never used (``evaluation_seeds(seed + 1, 100)``), and prints each run's success rates beside
 the mean, the smallest and the spread. The default task is the nunchaku (``--vision``: on the
-robot's camera, else the paper's senses; issue 16's target: every seed >= 0.85, mean >= 0.90);
+robot's camera, with the mentor relabelling the robot's catches unless ``--no-relabel``, else
+the paper's senses; issue 16's target: every seed >= 0.85, mean >= 0.90);
 ``--task ball_in_cup`` runs the plug-in of ``examples/ball_in_cup`` (its target: >= 0.90).
 
     python benchmarks/bench_demo_seeds.py [--task nunchaku] [--seeds 2027 2028 2029] \\
-        [--vision [--relabel]] [--out runs/bench_demo_seeds] [--json OUT] [--quick]
+        [--vision [--no-relabel]] [--out runs/bench_demo_seeds] [--json OUT] [--quick]
 
 Each run writes its whole folder under ``--out`` (``seed<N>/``: report, plots, the skill); the
 videos are left out (``--no-video``), and for the nunchaku the changed nunchakus and the skill
@@ -18,6 +19,7 @@ file's forms (``--robust 0 --forms-trials 0``): the main job itself measures tho
 
 from __future__ import annotations
 
+import argparse
 import json
 import time
 from pathlib import Path
@@ -86,8 +88,10 @@ def main() -> None:
     )
     parser.add_argument(
         "--relabel",
-        action="store_true",
-        help="with --vision: the mentor relabels the robot's catches in the trials it grades",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="with --vision: the mentor relabels the robot's catches in the trials it grades "
+        "(default: on, as compskill demo --vision)",
     )
     parser.add_argument("--out", type=Path, default=Path("runs/bench_demo_seeds"))
     parser.add_argument("--workers", type=int, default=None)
@@ -98,8 +102,9 @@ def main() -> None:
         parser.error(f"--seeds: expected distinct seeds >= 0, got {args.seeds}")
     if args.vision and args.task != "nunchaku":
         parser.error("--vision: the nunchaku's camera job only")
-    if args.relabel and not args.vision:
-        parser.error("--relabel: the nunchaku's camera job only (with --vision)")
+    if args.relabel is not None and not args.vision:
+        parser.error("--relabel/--no-relabel: the nunchaku's camera job only (with --vision)")
+    args.relabel = bool(args.vision and args.relabel is not False)
     records = [
         run_seed(
             s,

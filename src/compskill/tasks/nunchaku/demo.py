@@ -52,9 +52,9 @@ DEFAULTS: dict[str, Any] = {
     "explore_swing": True,
     "mistimed_ms": (-15, 15),
     "vision": False,
-    # the mentor's relabelling of the robot's catches: measured neutral on the main job
-    # (docs/nunchaku_feedback.md), so off
-    "relabel": False,
+    # with --vision, the mentor relabels the robot's catches in the trials it grades (over 5
+    # demonstration seeds: mean +0.13, docs/nunchaku_feedback.md)
+    "relabel": True,
 }
 
 
