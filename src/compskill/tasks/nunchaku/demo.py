@@ -21,7 +21,9 @@ With ``--vision`` (``make demo-vision``) the same job runs on the robot's camera
 ``nunchaku_vision`` (``compskill/NunchakuFlip-v1``: the camera and the predictive filter in
 the observation), its net ``nunchaku_flip_vision`` (t4 a reactive catch on the estimate, its
 condition learned by Eq. (4)) and the mentor's feedback demonstrations
-(``record_demos(..., catch="feedback")``; ``docs/nunchaku_feedback.md``).
+(``record_demos(..., catch="feedback")``; ``docs/nunchaku_feedback.md``); the mentor also
+relabels the robot's catches in the trials it grades
+(:class:`~compskill.tasks.nunchaku.recipe.MentorRelabel`; ``--no-relabel``: not).
 """
 
 from __future__ import annotations
