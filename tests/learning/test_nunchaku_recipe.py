@@ -159,7 +159,7 @@ def test_mentor_relabel_gives_its_tracking_law_on_what_the_robot_saw():
     import math
 
     from compskill.learning.practice import check_relabelled
-    from compskill.tasks.nunchaku._kinematics import hand_fk
+    from compskill.tasks.nunchaku._kinematics import hand_fk, hand_state
     from compskill.tasks.nunchaku._plan import READY
     from compskill.tasks.nunchaku._tracking import stick_state_from_view
     from compskill.tasks.nunchaku.recipe import MentorRelabel
@@ -189,7 +189,7 @@ def test_mentor_relabel_gives_its_tracking_law_on_what_the_robot_saw():
         pose = hand_fk(q)
         rate = (hand_fk(q + h * dq) - hand_fk(q - h * dq)) / (2 * h)
         hand = np.concatenate([pose, rate])
-        np.testing.assert_allclose(relabel._hand(q, dq), hand, atol=1e-6)
+        np.testing.assert_allclose(hand_state(q, dq), hand, atol=1e-6)
         stick = stick_state_from_view(x[n, col], hand)
         expected = relabel._tracker.command(q, stick, target)
         np.testing.assert_allclose(out.controls[n, :6], expected, atol=1e-4)

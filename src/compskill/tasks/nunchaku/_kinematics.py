@@ -16,11 +16,14 @@ so that both wrist joints carry the fast pitching of the flip; the elbow stays "
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
 
 from compskill.tasks.nunchaku._model import A2, A3, D1, D5
 
-__all__ = ["PITCH0", "WORKSPACE", "WRIST_SHARE", "hand_fk", "hand_ik"]
+__all__ = ["PITCH0", "WORKSPACE", "WRIST_SHARE", "hand_fk", "hand_ik", "hand_state"]
 
 #: Reference pitch (the fist lying forward, palm down) and J6's share of pitch offsets from it.
 PITCH0 = np.pi / 2
@@ -50,6 +53,31 @@ def hand_fk(q: np.ndarray) -> np.ndarray:
     x = A2 * np.sin(q2) + A3 * np.sin(a) + D5 * np.sin(b)
     z = D1 + A2 * np.cos(q2) + A3 * np.cos(a) + D5 * np.cos(b)
     return np.stack([x, z, b + q6], axis=-1)
+
+
+def hand_state(
+    q: Sequence[float], dq: Sequence[float]
+) -> tuple[float, float, float, float, float, float]:
+    """``(x, z, pitch, vx, vz, pitch_rate)`` of the fist centre: :func:`hand_fk` and its time
+    derivative, from the joint angles ``q`` and speeds ``dq`` (6 each; q1, q5 and their speeds
+    are not read). Plain floats: the physics calls it every step."""
+    _, q2, q3, q4, _, q6 = q
+    _, w2, w3, w4, _, w6 = dq
+    a, b = q2 + q3, q2 + q3 + q4
+    wa, wb = w2 + w3, w2 + w3 + w4
+    s2, c2, sa, ca, sb, cb = (
+        math.sin(q2),
+        math.cos(q2),
+        math.sin(a),
+        math.cos(a),
+        math.sin(b),
+        math.cos(b),
+    )
+    x = A2 * s2 + A3 * sa + D5 * sb
+    z = D1 + A2 * c2 + A3 * ca + D5 * cb
+    vx = A2 * c2 * w2 + A3 * ca * wa + D5 * cb * wb
+    vz = -A2 * s2 * w2 - A3 * sa * wa - D5 * sb * wb
+    return x, z, b + q6, vx, vz, wb + w6
 
 
 def hand_ik(pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -41,11 +41,8 @@ import mujoco
 import numpy as np
 
 from compskill._validation import check_real
+from compskill.tasks.nunchaku._kinematics import hand_state
 from compskill.tasks.nunchaku._model import (
-    A2,
-    A3,
-    D1,
-    D5,
     BodyLimits,
     HandGeometry,
     NunchakuParams,
@@ -307,23 +304,8 @@ class NunchakuPhysics:
 
     def _hand_state(self) -> tuple[float, float, float, float, float, float]:
         """``(x, z, pitch, vx, vz, pitch_rate)`` of the fist centre from the joint state."""
-        _, q2, q3, q4, _, q6 = self.data.qpos[self._q_arm].tolist()
-        _, w2, w3, w4, _, w6 = self.data.qvel[self._v_arm].tolist()
-        a, b = q2 + q3, q2 + q3 + q4
-        wa, wb = w2 + w3, w2 + w3 + w4
-        s2, c2, sa, ca, sb, cb = (
-            math.sin(q2),
-            math.cos(q2),
-            math.sin(a),
-            math.cos(a),
-            math.sin(b),
-            math.cos(b),
-        )
-        x = A2 * s2 + A3 * sa + D5 * sb
-        z = D1 + A2 * c2 + A3 * ca + D5 * cb
-        vx = A2 * c2 * w2 + A3 * ca * wa + D5 * cb * wb
-        vz = -A2 * s2 * w2 - A3 * sa * wa - D5 * sb * wb
-        return x, z, b + q6, vx, vz, wb + w6
+        d = self.data
+        return hand_state(d.qpos[self._q_arm].tolist(), d.qvel[self._v_arm].tolist())
 
     def hand_pose(self) -> np.ndarray:
         """``(x, z, pitch)`` of the fist centre in the swing plane (from the joint angles)."""

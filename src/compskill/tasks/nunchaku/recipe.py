@@ -45,6 +45,7 @@ from compskill.learning.config import (
 from compskill.petri import SkillDefinition, skill_from_dict
 from compskill.petri.definition import load_skill
 from compskill.runtime.executor import TrialResult
+from compskill.tasks.nunchaku._kinematics import hand_state
 from compskill.tasks.nunchaku._model import BodyLimits
 from compskill.tasks.nunchaku._physics import NunchakuPhysics
 from compskill.tasks.nunchaku._plan import READY
@@ -229,16 +230,10 @@ class MentorRelabel:
         self._dq = np.array([names.index(f"dq{j}") for j in range(1, 7)])
         self._ready = names.index("cam_ready")
         self._angle = names.index("stick1_angle")
-        # a private model for the fist's state from the encoders (NunchakuPhysics' own
-        # kinematics) and the capture zone's depth
-        self._ph = NunchakuPhysics()
-        self._tracker = CatchTracker(BodyLimits().velocity_caps * 0.95, zone_depth(self._ph))
-
-    def _hand(self, q: np.ndarray, dq: np.ndarray) -> tuple[float, ...]:
-        ph = self._ph
-        ph.data.qpos[ph._q_arm] = q
-        ph.data.qvel[ph._v_arm] = dq
-        return ph._hand_state()
+        # the law of the mentor's feedback demonstrations, on the robot's body
+        self._tracker = CatchTracker(
+            BodyLimits().velocity_caps * 0.95, zone_depth(NunchakuPhysics())
+        )
 
     def __call__(self, index: int, trial: TrialResult) -> TrialResult | None:
         """The trial relabelled on its t4 steps, or None if t4 never ran with an estimate."""
@@ -253,9 +248,8 @@ class MentorRelabel:
         target = a0 + math.copysign(2.0 * math.pi, float(x[steps[0], self._angle]) - a0)
         controls = trial.controls.copy()
         for n in steps:
-            stick = stick_state_from_view(
-                x[n, self._view], self._hand(x[n, self._q], x[n, self._dq])
-            )
+            hand = hand_state(x[n, self._q].tolist(), x[n, self._dq].tolist())
+            stick = stick_state_from_view(x[n, self._view], hand)
             controls[n, :6] = self._tracker.command(x[n, self._q], stick, target)
             controls[n, 6] = READY
         transition = np.full_like(trial.transition, -1)
