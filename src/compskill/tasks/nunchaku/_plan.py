@@ -30,7 +30,7 @@ from scipy.interpolate import CubicSpline
 
 from compskill.tasks.nunchaku._kinematics import WORKSPACE, hand_fk, hand_ik
 from compskill.tasks.nunchaku._physics import NunchakuPhysics
-from compskill.tasks.nunchaku._swing import _KP, DT, track_angles
+from compskill.tasks.nunchaku._swing import DT, track_angles, track_feed_forward
 from compskill.tasks.nunchaku._tracking import START_FLIP, CatchTracker, stick_state_of
 
 __all__ = [
@@ -106,9 +106,7 @@ class Plan:
         """:meth:`command` from given joint angles ``q`` (e.g. the robot's sensed ones)."""
         if k >= len(self.q_ref) - 2:
             return track_angles(q, self.q_ref[-1], self.q_ref[-1], caps)
-        # track_angles(q, q_ref[k], q_ref[k + 1], caps), the same arithmetic
-        cmd = self._feed_forward[k] + _KP * (self.q_ref[k] - q)
-        return np.minimum(np.maximum(cmd, -caps, out=cmd), caps, out=cmd)
+        return track_feed_forward(q, self.q_ref[k], self._feed_forward[k], caps)
 
 
 @dataclass

@@ -33,6 +33,7 @@ __all__ = [
     "swing_angle",
     "track",
     "track_angles",
+    "track_feed_forward",
 ]
 
 DT = 0.001
@@ -94,8 +95,17 @@ def track_angles(
     q: np.ndarray, q_ref: np.ndarray, q_next: np.ndarray, caps: np.ndarray
 ) -> np.ndarray:
     """:func:`track` from given joint angles ``q`` (e.g. the robot's sensed ones)."""
-    cmd = (q_next - q_ref) / DT + _KP * (q_ref - q)
-    return np.clip(cmd, -caps, caps)
+    return track_feed_forward(q, q_ref, (q_next - q_ref) / DT, caps)
+
+
+def track_feed_forward(
+    q: np.ndarray, q_ref: np.ndarray, feed_forward: np.ndarray, caps: np.ndarray
+) -> np.ndarray:
+    """:func:`track_angles` with its feed-forward ``(q_next - q_ref) / DT`` given (a plan
+    computes every step's once): ``clip(feed_forward + KP (q_ref - q), -caps, caps)``, a new
+    array."""
+    cmd = feed_forward + _KP * (q_ref - q)
+    return np.minimum(np.maximum(cmd, -caps, out=cmd), caps, out=cmd)
 
 
 class SwingUp:
