@@ -27,29 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
-from compskill.data import load_demos
 from compskill.learning.bandit import best_arm
-from compskill.learning.checkpoint import load_checkpoint
-from compskill.learning.config import LearnerConfig
 from compskill.learning.evaluate import evaluate_skill
 from compskill.learning.learner import Learner
-from compskill.learning.run import evaluation_seeds, resolve_task, run_config, run_demos
-from compskill.petri import load_skill
+from compskill.learning.run import evaluation_seeds, load_learner
 
 _STREAM = 6151  # evaluation_seeds(_STREAM + run seed): not the main job's (seed + 1) stream
-
-
-def _learner(run: Path) -> Learner:
-    """The run's learner at its last checkpoint (as ``learn_run(resume=True)`` rebuilds it)."""
-    cfg = run_config(run)
-    learner = Learner(
-        load_skill(run / "definition.yaml"),
-        load_demos(run_demos(run, cfg)),
-        resolve_task(cfg["task"]),
-        LearnerConfig.from_saved(cfg["learner"]),
-    )
-    load_checkpoint(learner, run)
-    return learner
 
 
 def _candidates(learner: Learner, min_successes: int) -> list[tuple[str, int, int, int, int]]:
@@ -101,7 +84,7 @@ def main() -> None:
         args.eval = 4
     run = Path(args.run)
     t0 = time.perf_counter()
-    learner = _learner(run)
+    learner = load_learner(run)
     kept = json.loads((run / "summary.json").read_text())
     seeds = evaluation_seeds(_STREAM + learner.config.seed, args.eval)
     final = learner.state.exploration

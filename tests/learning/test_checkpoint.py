@@ -311,3 +311,18 @@ def test_resume_keeps_the_searched_style_mixes_and_the_gain_arms(tmp_path):
     np.testing.assert_array_equal(resumed.skill.demo_weights, whole.skill.demo_weights)
     a = whole.state.exploration.residuals["drive"].to_dict()
     assert resumed.state.exploration.residuals["drive"].to_dict() == a
+
+
+def test_load_learner_gives_the_checkpointed_state_and_writes_nothing(tmp_path, reference):
+    from compskill.learning.run import load_learner
+
+    before = sorted((p.name, p.stat().st_mtime_ns) for p in reference.rglob("*"))
+    learner = load_learner(reference)
+    assert sorted((p.name, p.stat().st_mtime_ns) for p in reference.rglob("*")) == before
+    saved = json.loads((reference / "checkpoint.json").read_text())
+    assert len(learner.records) == saved["n_trials"]
+    assert [r.to_dict() for r in learner.records] == [
+        json.loads(line) for line in (reference / "trials.jsonl").read_text().splitlines()
+    ]
+    with pytest.raises(FileNotFoundError, match="not a run folder"):
+        load_learner(tmp_path)

@@ -56,6 +56,7 @@ __all__ = [
     "evaluation_seeds",
     "is_run_folder",
     "learn_run",
+    "load_learner",
     "load_records",
     "prepare_run_folder",
     "resolve_task",
@@ -377,12 +378,7 @@ def learn_run(
         if not (out / "config.json").exists():
             raise FileNotFoundError(f"{out}: not a run folder to resume (no config.json)")
         remove_stale_temporaries(out)  # what a killed session was writing (the files are intact)
-        cfg = run_config(out)
-        spec = resolve_task(cfg["task"])
-        definition = load_skill(out / "definition.yaml")
-        demos_file = run_demos(out, cfg)
-        demo_set = load_demos(demos_file)
-        config = LearnerConfig.from_saved(cfg["learner"])
+        spec, definition, demos_file, demo_set, config = _saved_run(out)
     else:
         check_run_folder(out, overwrite=overwrite)
         spec = resolve_task(task) if isinstance(task, str) else task
@@ -435,6 +431,43 @@ def learn_run(
     summary["resumed"] = bool(resume)
     summary["wall_s"] = summary["learn_wall_s"] + float(summary.get("eval_wall_s", 0.0))
     atomic_write_json(out / "summary.json", summary)
+    return learner
+
+
+def _saved_run(run: Path) -> tuple[TaskSpec, SkillDefinition, Path, DemoSet, LearnerConfig]:
+    """What a run folder saved to rebuild its learner: task, definition, demonstration file,
+    demonstrations and settings (:meth:`LearnerConfig.from_saved`)."""
+    cfg = run_config(run)
+    demos_file = run_demos(run, cfg)
+    return (
+        resolve_task(cfg["task"]),
+        load_skill(run / "definition.yaml"),
+        demos_file,
+        load_demos(demos_file),
+        LearnerConfig.from_saved(cfg["learner"]),
+    )
+
+
+def load_learner(run: str | os.PathLike[str]) -> Learner:
+    """The learner of the run folder ``run`` as its latest checkpoint left it (after the last
+    practice batch it saved; a finished run's, before practice settled on its best arms), to
+    study or resume by hand. Nothing in ``run`` is written.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``run`` has no ``config.json`` or no checkpoint.
+    ValueError
+        As :func:`learn_run` when resuming (a changed or damaged run).
+    """
+    from compskill.learning.checkpoint import load_checkpoint
+
+    run = Path(run)
+    if not (run / "config.json").exists():
+        raise FileNotFoundError(f"{run}: not a run folder (no config.json)")
+    spec, definition, _, demo_set, config = _saved_run(run)
+    learner = Learner(definition, demo_set, spec, config)
+    load_checkpoint(learner, run)
     return learner
 
 
