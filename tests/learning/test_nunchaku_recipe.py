@@ -64,8 +64,9 @@ def test_learner_config_defaults_and_overrides():
     assert cfg.policies.one_rhythm == ("swing",) and cfg.exploration.policies == ("release",)
     assert cfg.practice.max_trials == 150 and cfg.practice.decision_period == 0.001
     assert not cfg.policies.learn_conditions
-    # the per-trial credit and the critic alone, as for the README's nunchaku figures
-    assert cfg.credit.search is False and cfg.critic.net_verdict is False
+    # the per-trial credit, as for the README's nunchaku figures; the net's verdict
+    assert cfg.credit.search is False and cfg.critic.net_verdict is True
+    assert cfg.practice.refit == "batch"
     assert learner_config(vision=True).credit.search is False
     cfg = learner_config(max_trials=7, seed=3, practice={"window": 5})
     assert cfg.practice.max_trials == 7 and cfg.seed == 3 and cfg.practice.window == 5

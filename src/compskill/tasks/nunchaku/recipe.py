@@ -120,9 +120,14 @@ def learner_config(*, vision: bool = False, **overrides: Any) -> LearnerConfig:
     ``always``); decisions every millisecond (a Bernoulli draw of lambda_2 that fails delays
     the release by one decision period, and the catch's margin is about 5 ms); 150 practice
     trials at most, 95 % over the last 30 to call the skill learned, the policies refitted
-    after every batch on the demonstrations and the successful trials; the styles credited
-    per trial and every trial graded by the critic alone (``credit.search`` and
-    ``critic.net_verdict`` off, not the learner's defaults).
+    after every batch on the demonstrations and the successful trials (``practice.refit``
+    ``"batch"``, not the learner's default: by graded windows the camera's skill gave
+    0.75 / 0.24 / 0.38 / 0.13 on demonstration seeds 2027-2030, against 0.60 / 0.29 / 0.71 /
+    0.10, ``docs/nunchaku_feedback.md``); the styles credited per trial (``credit.search``
+    off, not the learner's default); a trial the safety layer stopped, or whose net reached a
+    failure place, graded a failure whatever the critic says (``critic.net_verdict``, the
+    learner's default: with the critic alone a camera run kept a swing rhythm whose unsafe
+    stops the critic took for successes, and caught in none of 100 evaluation trials).
 
     Raises
     ------
@@ -140,15 +145,17 @@ def learner_config(*, vision: bool = False, **overrides: Any) -> LearnerConfig:
             add_trial_data=True,  # as when the README's nunchaku figures were measured
         ),
         exploration=ExplorationConfig(policies=("release",)),
-        # the per-trial credit of the styles and the critic's verdict alone, as when the
-        # README's nunchaku figures were measured (the defaults: measured on the pendulum)
+        # the per-trial credit of the styles, as when the README's nunchaku figures were
+        # measured (the default, searched mixes: measured on the pendulum); the net's verdict
+        # (the default) overrules the critic on trials the safety layer stopped
         credit=CreditConfig(search=False),
-        critic=CriticConfig(net_verdict=False),
+        critic=CriticConfig(net_verdict=True),
         adaptation=AdaptationConfig(
             condition_n_std=3.0, condition_spread="all_trials", blame="labelled"
         ),
         # refitted after every batch, as when the README's nunchaku figures were measured
-        # (practice by graded windows with rollback, the default, is measured on the pendulum)
+        # (by graded windows with rollback, the default, the camera's skill gained on one
+        # demonstration seed of four and lost on two: docs/nunchaku_feedback.md)
         practice=PracticeConfig(
             max_trials=150, window=30, target=0.95, decision_period=0.001, refit="batch"
         ),
