@@ -144,8 +144,8 @@ def test_ball_in_cup_camera_quick(tmp_path):
 
 @pytest.mark.experiments
 @pytest.mark.timeout(1800)
-def test_kept_choice_and_throw_oracle_studies_quick(tmp_path):
-    """Both studies read a finished camera main job's run folder (a quick one here)."""
+def test_kept_choice_throw_oracle_and_throw_gain_studies_quick(tmp_path):
+    """The three studies read a finished camera main job's run folder (a quick one here)."""
     from compskill.cli import main as cli
 
     argv = ["demo", "--vision", "--out", str(tmp_path / "run"), "--no-video", "--robust", "0"]
@@ -154,6 +154,12 @@ def test_kept_choice_and_throw_oracle_studies_quick(tmp_path):
     out = run_quick("nunchaku_throw_oracle.py", tmp_path, "--run", "run", "--json", "o.json")
     oracle = json.loads((tmp_path / "o.json").read_text())
     assert oracle["starts"] == 6 and len(oracle["rows"]) == 6 and "oracle" in out
+    out = run_quick("nunchaku_throw_gain.py", tmp_path, "--run", "run", "--json", "g.json")
+    rows = records(tmp_path / "g.json")
+    # --quick: 4 starts at gains 1 (the skill itself) and 1.2
+    assert [r["gain"] for r in rows] == [1.0, 1.2] and "joint commands scaled" in out
+    assert {r["run"] for r in rows} == {"run"}
+    assert all(r["caught"].endswith("/4") and 0 <= r["success_rate"] <= 1 for r in rows)
     kept = subprocess.run(
         [sys.executable, str(EXPERIMENTS / "nunchaku_kept_choice.py"), "--quick", "--run", "run"],
         cwd=tmp_path,
