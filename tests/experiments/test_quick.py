@@ -160,6 +160,11 @@ def test_kept_choice_throw_oracle_and_throw_gain_studies_quick(tmp_path):
     assert [r["gain"] for r in rows] == [1.0, 1.2] and "joint commands scaled" in out
     assert {r["run"] for r in rows} == {"run"}
     assert all(r["caught"].endswith("/4") and 0 <= r["success_rate"] <= 1 for r in rows)
+    trigger = json.loads((tmp_path / "g.json").read_text())["trigger"]
+    # the mentor's successful demonstrations by style beside the skill's own trials
+    assert all(r["who"] == "robot" or r["who"].startswith("mentor, ") for r in trigger)
+    assert any(r["who"].startswith("mentor, ") for r in trigger)
+    assert all("stick2_rate" in r and r["n"] >= 1 for r in trigger)
     kept = subprocess.run(
         [sys.executable, str(EXPERIMENTS / "nunchaku_kept_choice.py"), "--quick", "--run", "run"],
         cwd=tmp_path,
