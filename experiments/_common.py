@@ -21,6 +21,7 @@ from benchmarks._common import make_parser, print_table, write_json
 from compskill.data import DemoSet, load_demos
 
 __all__ = [
+    "FRESH_STARTS_STREAM",
     "QUICK_BUDGET",
     "QUICK_DEMOS",
     "QUICK_MISTIMED",
@@ -33,6 +34,10 @@ __all__ = [
     "write_json",
 ]
 
+#: The starts the studies of a learned camera skill's own trials run on
+#: (``evaluation_seeds(FRESH_STARTS_STREAM, n)``): neither practice's seeds nor the main job's
+#: evaluation seeds, and the same for every such study, so their figures are of the same starts.
+FRESH_STARTS_STREAM = 8311
 #: The mentor's search budget (candidates per post-trigger search) of a ``--quick`` run: fewer
 #: candidates than the mentor's default (64-96), so recording is quicker and fails more often.
 QUICK_BUDGET = 8

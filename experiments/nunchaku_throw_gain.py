@@ -30,11 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-from _common import make_parser, print_table, write_json
+from _common import FRESH_STARTS_STREAM, make_parser, print_table, write_json
 from compskill.learning.run import evaluation_seeds
 from compskill.learning.skill import LearnedSkill
-
-_STREAM = 8311  # starts: evaluation_seeds(_STREAM, n), used by neither practice nor evaluation
 
 
 class ScaledRelease:
@@ -62,10 +60,10 @@ def _gains_of(run: str, starts: int, gains: list[float], trigger: list[dict]) ->
     if "release" not in skill.policies:
         raise SystemExit(f"--run {run}: the skill has no release policy ({sorted(skill.policies)})")
     executor = skill.executor()
-    controls = list(skill.critic.control_names)  # the skill file's, which the critic keeps
+    controls = list(skill.definition.control_names)
     joints = np.array([i for i, c in enumerate(controls) if c.startswith("dq")])
     inner = executor.policies["release"]
-    seeds = evaluation_seeds(_STREAM, starts)
+    seeds = evaluation_seeds(FRESH_STARTS_STREAM, starts)
     rows = []
     for gain in gains:
         executor.policies["release"] = ScaledRelease(inner, joints, gain)
@@ -147,7 +145,12 @@ def main() -> None:
     print(f"({time.perf_counter() - t0:.0f} s)")
     if args.json:
         write_json(
-            args.json, rows, runs=args.run, starts=args.starts, stream=_STREAM, trigger=trigger
+            args.json,
+            rows,
+            runs=args.run,
+            starts=args.starts,
+            stream=FRESH_STARTS_STREAM,
+            trigger=trigger,
         )
 
 

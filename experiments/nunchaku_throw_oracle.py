@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from _common import FRESH_STARTS_STREAM
 from compskill.learning.run import evaluation_seeds
 from compskill.learning.skill import LearnedSkill
 from compskill.tasks.nunchaku._library import PLAN_LIBRARY
@@ -42,8 +43,6 @@ from compskill.tasks.nunchaku._plan import Plan, rollout
 from compskill.tasks.nunchaku._search import search_plan
 from compskill.tasks.nunchaku._tracking import CatchTracker, zone_depth
 from compskill.tasks.nunchaku.mentor import _SPREAD
-
-_STREAM = 8311  # starts: evaluation_seeds(_STREAM, n), used by neither practice nor evaluation
 
 
 def _trigger(skill: LearnedSkill, executor, seed: int):
@@ -110,7 +109,7 @@ def main() -> None:
     executor = skill.executor()
     rng = np.random.default_rng(args.seed)
     rows, snaps = [], []
-    for seed in evaluation_seeds(_STREAM, args.starts):
+    for seed in evaluation_seeds(FRESH_STARTS_STREAM, args.starts):
         trial, snap = _trigger(skill, executor, seed)
         row = {"seed": int(seed), "robot": bool(trial.success), "triggered": snap is not None}
         if snap is not None:
